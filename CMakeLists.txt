@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.18)
+# C is required: Debian's PCL pulls VTK, whose config wants MPI::MPI_C.
+project(hybridmap VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HYBRIDMAP_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(HYBRIDMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(HYBRIDMAP_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+
+# Warnings for our own targets only (third-party headers are SYSTEM includes).
+add_library(hm_warnings INTERFACE)
+target_compile_options(hm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+                       -Wnon-virtual-dtor)
+if(HYBRIDMAP_WERROR)
+  target_compile_options(hm_warnings INTERFACE -Werror)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "/usr/share/cmake/geographiclib")
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+
+# Heavy libraries are found once here and linked only where a .cpp needs them.
+find_package(CGAL REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo)
+find_package(PCL REQUIRED COMPONENTS common kdtree search registration features filters io)
+find_package(GeographicLib REQUIRED)
+find_package(draco REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
+
+# Every project header is included as "formats/x.h", "stages/common/x.h", ...
+set(HM_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(formats)
+add_subdirectory(stages)
+add_subdirectory(sim)
+add_subdirectory(pipeline)
+
+if(HYBRIDMAP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HYBRIDMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,77 @@
+#include "formats/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "formats/error.h"
+
+namespace hm::formats {
+namespace fs = std::filesystem;
+
+namespace {
+std::atomic<int> g_temp_counter{0};
+
+std::string ErrnoText() { return std::strerror(errno); }
+}  // namespace
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  fs::path parent = fs::path(path_).parent_path();
+  if (!parent.empty()) MakeDirs(parent.string());
+  temp_ = path_ + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_temp_counter++);
+  out_.open(temp_, std::ios::binary | std::ios::trunc);
+  if (!out_) throw FormatError(path_, 0, "cannot open temporary file for writing: " + ErrnoText());
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    out_.close();
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+}
+
+void AtomicFile::Commit() {
+  out_.flush();
+  if (!out_) throw FormatError(path_, 0, "write failed (disk full?)");
+  out_.close();
+  // fsync so that the rename never exposes a file whose data is not on disk yet.
+  int fd = ::open(temp_.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    throw FormatError(path_, 0, "cannot rename temporary file into place: " + ErrnoText());
+  }
+  committed_ = true;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  AtomicFile f(path);
+  f.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
+  f.Commit();
+}
+
+void MakeDirs(const std::string& path) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec) throw FormatError(path, 0, "cannot create directory: " + ec.message());
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path, 0, "cannot open file for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw FormatError(path, 0, "read error");
+  return ss.str();
+}
+
+}  // namespace hm::formats

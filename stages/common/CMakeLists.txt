@@ -1,0 +1,18 @@
+# stages/common/: what the stages share (stage framework, options, logging, geometry, camera
+# model). Above formats/, below every stage.
+file(GLOB_RECURSE HM_CONFIG_FILES CONFIGURE_DEPENDS ${HM_ROOT}/configs/*.yaml)
+set(HM_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_configs.cpp)
+add_custom_command(
+  OUTPUT ${HM_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DCONFIG_DIR=${HM_ROOT}/configs -DOUTPUT=${HM_EMBEDDED}
+          -P ${HM_ROOT}/cmake/EmbedConfigs.cmake
+  DEPENDS ${HM_CONFIG_FILES} ${HM_ROOT}/cmake/EmbedConfigs.cmake
+  COMMENT "Embedding configs/")
+
+add_library(hm_common STATIC
+  camera_model.cpp geometry.cpp options.cpp stage.cpp logging.cpp ${HM_EMBEDDED})
+target_include_directories(hm_common PUBLIC ${HM_ROOT})
+target_compile_definitions(hm_common PUBLIC HM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(hm_common
+  PUBLIC hm_formats Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11
+  PRIVATE hm_warnings)
