@@ -1,0 +1,141 @@
+#include "stages/common/kdtree.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace hm {
+
+KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
+  if (leaf_size < 1) throw std::invalid_argument("KdTree3d: leaf_size must be >= 1");
+  std::vector<int> order(points.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  // A balanced tree has about 2n/leaf_size nodes; reserving avoids regrowth during Build.
+  nodes_.reserve(2 * points.size() / static_cast<size_t>(leaf_size) + 1);
+  // Build partitions `order` (indices into the caller's array) in place; the points are then
+  // copied in that order so that each leaf is one contiguous run.
+  points_ = points;
+  if (!order.empty()) Build(&order, 0, static_cast<int>(order.size()), leaf_size);
+  for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
+  leaf_position_.resize(order.size());
+  for (size_t i = 0; i < order.size(); ++i) leaf_position_[order[i]] = static_cast<int>(i);
+  original_index_ = std::move(order);
+}
+
+int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size) {
+  const int id = static_cast<int>(nodes_.size());
+  nodes_.push_back(Node{0.0, -1, begin, end});
+  if (end - begin <= leaf_size) return id;
+
+  // Split the widest axis of the bounding box at the median: balanced depth, and cells that
+  // stay roughly cubic so that the ball-overlap test prunes well.
+  Eigen::Vector3d lo = points_[(*order)[begin]], hi = lo;
+  for (int i = begin + 1; i < end; ++i) {
+    lo = lo.cwiseMin(points_[(*order)[i]]);
+    hi = hi.cwiseMax(points_[(*order)[i]]);
+  }
+  int axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  if (hi[axis] == lo[axis]) return id;  // all points coincide: keep them in one leaf
+
+  const int mid = begin + (end - begin) / 2;
+  auto first = order->begin();
+  std::nth_element(first + begin, first + mid, first + end,
+                   [&](int a, int b) { return points_[a][axis] < points_[b][axis]; });
+  const double split = points_[(*order)[mid]][axis];
+  const int left = Build(order, begin, mid, leaf_size);
+  const int right = Build(order, mid, end, leaf_size);
+  nodes_[id] = Node{split, axis, left, right};
+  return id;
+}
+
+bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
+                       double* sq_dist) const {
+  if (nodes_.empty()) return false;
+  double best_sq = max_sq_dist;
+  int best = -1;
+  if (hint >= 0 && static_cast<size_t>(hint) < points_.size()) {
+    const int pos = leaf_position_[hint];
+    const double d = (points_[pos] - query).squaredNorm();
+    if (d < best_sq) {
+      best_sq = d;
+      best = pos;
+    }
+  }
+  Eigen::Vector3d off = Eigen::Vector3d::Zero();
+  SearchNearest(0, query, 0.0, &off, &best_sq, &best);
+  if (best < 0) return false;
+  *index = original_index_[best];
+  *sq_dist = best_sq;
+  return true;
+}
+
+void KdTree3d::SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                             double* best_sq, int* best) const {
+  const Node& n = nodes_[node];
+  if (n.axis < 0) {
+    for (int i = n.left; i < n.right; ++i) {
+      const double d = (points_[i] - q).squaredNorm();
+      if (d < *best_sq) {
+        *best_sq = d;
+        *best = i;
+      }
+    }
+    return;
+  }
+  const double diff = q[n.axis] - n.split;
+  const int near = diff < 0.0 ? n.left : n.right;
+  const int far = diff < 0.0 ? n.right : n.left;
+  SearchNearest(near, q, rd, off, best_sq, best);
+  // The far cell is at least as far as its bounding box; replace this axis's offset by the
+  // distance to the splitting plane.
+  const double old = (*off)[n.axis];
+  const double far_rd = rd - old * old + diff * diff;
+  if (far_rd < *best_sq) {
+    (*off)[n.axis] = diff;
+    SearchNearest(far, q, far_rd, off, best_sq, best);
+    (*off)[n.axis] = old;
+  }
+}
+
+int KdTree3d::KNearest(const Eigen::Vector3d& query, int k, int* indices, double* sq_dists) const {
+  if (nodes_.empty() || k <= 0) return 0;
+  int count = 0;
+  Eigen::Vector3d off = Eigen::Vector3d::Zero();
+  SearchK(0, query, 0.0, &off, k, &count, indices, sq_dists);
+  for (int i = 0; i < count; ++i) indices[i] = original_index_[indices[i]];
+  return count;
+}
+
+void KdTree3d::SearchK(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off, int k,
+                       int* count, int* idx, double* dist) const {
+  const Node& n = nodes_[node];
+  if (n.axis < 0) {
+    for (int i = n.left; i < n.right; ++i) {
+      const double d = (points_[i] - q).squaredNorm();
+      if (*count == k && d >= dist[k - 1]) continue;
+      // Insertion into the sorted candidate list; k is small (≈10–20) so this beats a heap.
+      int pos = *count < k ? (*count)++ : k - 1;
+      while (pos > 0 && dist[pos - 1] > d) {
+        dist[pos] = dist[pos - 1];
+        idx[pos] = idx[pos - 1];
+        --pos;
+      }
+      dist[pos] = d;
+      idx[pos] = i;
+    }
+    return;
+  }
+  const double diff = q[n.axis] - n.split;
+  const int near = diff < 0.0 ? n.left : n.right;
+  const int far = diff < 0.0 ? n.right : n.left;
+  SearchK(near, q, rd, off, k, count, idx, dist);
+  const double old = (*off)[n.axis];
+  const double far_rd = rd - old * old + diff * diff;
+  if (*count < k || far_rd < dist[k - 1]) {
+    (*off)[n.axis] = diff;
+    SearchK(far, q, far_rd, off, k, count, idx, dist);
+    (*off)[n.axis] = old;
+  }
+}
+
+}  // namespace hm

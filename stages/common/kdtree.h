@@ -1,0 +1,60 @@
+// A static 3-D k-d tree for the nearest-neighbour work of GICP: one nearest target point per
+// source point every iteration, and k neighbours per point for the covariances. Built once,
+// then queried concurrently from many threads (queries are const and allocate nothing).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace hm {
+
+class KdTree3d {
+ public:
+  // Copies the points in leaf order so that a leaf scan walks contiguous memory; that locality
+  // is most of the speed over a pointer-chasing tree. `leaf_size` [points] ≥ 1 bounds how many
+  // points a leaf holds (8–16 is a good trade between depth and brute-force scanning).
+  KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size);
+
+  size_t size() const { return points_.size(); }
+  // The caller's indices in leaf order: neighbouring entries are neighbours in space, so
+  // queries issued in this order reuse the cache.
+  const std::vector<int>& leaf_order() const { return original_index_; }
+
+  // The nearest point whose squared distance to `query` is below `max_sq_dist` [m²]. Returns
+  // false (and leaves the outputs alone) when there is none that close. `hint` (an index, or
+  // −1) is a likely answer, e.g. last iteration's partner: its distance bounds the search from
+  // the start, which prunes nearly the whole tree once the pose settles. The answer is still
+  // the exact nearest point.
+  bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
+               double* sq_dist) const;
+
+  // The k nearest points, ascending by distance, written to indices[0..) and sq_dists[0..)
+  // (both with room for k). Returns how many were found: min(k, size()).
+  int KNearest(const Eigen::Vector3d& query, int k, int* indices, double* sq_dists) const;
+
+ private:
+  // Inner nodes split on `axis` at `split` (points with coordinate < split go left); leaves
+  // (axis < 0) own points [left, right) of the reordered array.
+  struct Node {
+    double split;
+    int axis;
+    int left;   // child index (inner) or first point (leaf)
+    int right;  // child index (inner) or one past the last point (leaf)
+  };
+
+  int Build(std::vector<int>* order, int begin, int end, int leaf_size);
+  // `rd` is the squared distance from q to the node's cell, accumulated from the per-axis
+  // offsets in `off` (Arya & Mount's incremental distance): a tighter prune than the distance
+  // to the last splitting plane alone.
+  void SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                     double* best_sq, int* best) const;
+  void SearchK(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off, int k,
+               int* count, int* idx, double* dist) const;
+
+  std::vector<Node> nodes_;
+  std::vector<Eigen::Vector3d> points_;  // in leaf order
+  std::vector<int> original_index_;      // leaf order → caller's index
+  std::vector<int> leaf_position_;       // caller's index → leaf order
+};
+
+}  // namespace hm

@@ -1,0 +1,266 @@
+#include "stages/common/gicp.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "formats/ply.h"
+#include "stages/common/geometry.h"
+#include "stages/common/kdtree.h"
+#include "tests/support/gicp_fixtures.h"
+
+namespace hm {
+namespace {
+
+using testing::GicpTestOptions;
+using testing::kPi;
+using testing::PoseYpr;
+
+constexpr double kDeg = kPi / 180.0;
+
+const std::string kPairDir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair/";
+
+// Two station scans of the synthetic room 3.6 m apart, 35° of yaw and a little tilt between
+// them, with the Mid-360's 2 cm (1σ) range noise; both downsampled to 10 cm voxels.
+struct StationPair {
+  std::vector<Eigen::Vector3d> target, source;
+  Eigen::Isometry3d truth;  // target_from_source
+};
+
+StationPair MakeStationPair(double range_sigma_m) {
+  const auto scene = testing::SyntheticRoom();
+  const Eigen::Isometry3d world_from_a = PoseYpr(-2.0, -1.0, 1.2, 0.0, 1.0, -0.5);
+  const Eigen::Isometry3d world_from_b = PoseYpr(1.5, 0.2, 1.3, 35.0, -2.0, 1.5);
+  StationPair p;
+  p.target = VoxelDownsample(
+      testing::SimulateStationScan(scene, world_from_a, 120000, range_sigma_m, 1), 0.1);
+  p.source = VoxelDownsample(
+      testing::SimulateStationScan(scene, world_from_b, 120000, range_sigma_m, 2), 0.1);
+  p.truth = world_from_a.inverse() * world_from_b;
+  return p;
+}
+
+// The fine stage starts from gimbal/station priors off by up to 20 cm / 3° (issue 6).
+Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& T) {
+  return T * MakeIsometry(Eigen::Vector3d(1.0, -2.0, 2.0).normalized() * 3.0 * kDeg,
+                          Eigen::Vector3d(0.12, -0.1, 0.12));
+}
+
+GicpResult AlignPoints(const std::vector<Eigen::Vector3d>& target,
+                       const std::vector<Eigen::Vector3d>& source, const Eigen::Isometry3d& init,
+                       const GicpOptions& o) {
+  return AlignGicp(GicpCloud(target, o), GicpCloud(source, o), init, o);
+}
+
+TEST(GicpOptions, TestOptionsPassAndZeroedStructFails) {
+  std::string why;
+  EXPECT_TRUE(GicpTestOptions().Check(&why)) << why;
+  GicpOptions zero{};
+  EXPECT_FALSE(zero.Check(&why));
+  EXPECT_NE(why.find("max_iterations"), std::string::npos) << why;
+
+  GicpOptions o = GicpTestOptions();
+  o.num_neighbors = 2;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("num_neighbors"), std::string::npos);
+  o = GicpTestOptions();
+  o.robust_kernel = RobustKernel::kHuber;  // width 0 is only fine without a kernel
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("robust_kernel_width_m"), std::string::npos);
+  o.num_threads = 0;
+  EXPECT_THROW(GicpCloud({{0, 0, 0}}, o), std::invalid_argument);
+}
+
+TEST(GicpCloud, TooFewPointsThrows) {
+  const GicpOptions o = GicpTestOptions();
+  std::vector<Eigen::Vector3d> few(static_cast<size_t>(o.num_neighbors - 1),
+                                   Eigen::Vector3d::Zero());
+  EXPECT_THROW(GicpCloud(few, o), std::invalid_argument);
+}
+
+TEST(KdTree3d, MatchesBruteForce) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  std::vector<Eigen::Vector3d> pts(3000);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), 0.1 * u(rng));
+  pts.push_back(pts[10]);  // duplicates must not break the split
+  const KdTree3d tree(pts, 8);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    std::vector<double> d(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) d[i] = (pts[i] - q).squaredNorm();
+    std::vector<double> sorted = d;
+    std::sort(sorted.begin(), sorted.end());
+    int idx = -1;
+    double sq = 0.0;
+    ASSERT_TRUE(tree.Nearest(q, 1e9, -1, &idx, &sq));
+    EXPECT_DOUBLE_EQ(sq, sorted[0]);
+    EXPECT_DOUBLE_EQ(d[static_cast<size_t>(idx)], sorted[0]);
+    // A hint that is not the answer must not change it.
+    const int hint = trial * 13 % static_cast<int>(pts.size());
+    ASSERT_TRUE(tree.Nearest(q, 1e9, hint, &idx, &sq));
+    EXPECT_DOUBLE_EQ(d[static_cast<size_t>(idx)], sorted[0]);
+    EXPECT_FALSE(tree.Nearest(q, sorted[0] * 0.999, hint, &idx, &sq));
+    int k_idx[15];
+    double k_sq[15];
+    ASSERT_EQ(tree.KNearest(q, 15, k_idx, k_sq), 15);
+    for (int j = 0; j < 15; ++j) {
+      EXPECT_DOUBLE_EQ(k_sq[j], sorted[static_cast<size_t>(j)]);
+      EXPECT_DOUBLE_EQ(d[static_cast<size_t>(k_idx[j])], k_sq[j]);
+    }
+  }
+}
+
+TEST(VoxelDownsample, AveragesEachVoxel) {
+  const std::vector<Eigen::Vector3d> pts = {
+      {0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.5, 0.2, 0.2}, {-0.2, 0.1, 0.1}};
+  const auto out = VoxelDownsample(pts, 1.0);
+  ASSERT_EQ(out.size(), 3u);
+  // Sorted by voxel key: x = −1, then 0, then 1.
+  EXPECT_TRUE(out[0].isApprox(Eigen::Vector3d(-0.2, 0.1, 0.1)));
+  EXPECT_TRUE(out[1].isApprox(Eigen::Vector3d(0.2, 0.2, 0.2)));
+  EXPECT_TRUE(out[2].isApprox(Eigen::Vector3d(1.5, 0.2, 0.2)));
+  EXPECT_THROW(VoxelDownsample(pts, 0.0), std::invalid_argument);
+  EXPECT_THROW(VoxelDownsample({{1e9, 0, 0}}, 0.01), std::invalid_argument);
+}
+
+TEST(GicpCloud, PlaneCovarianceAndNormal) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::Vector3d> plane(500);
+  for (auto& p : plane) p = Eigen::Vector3d(u(rng), u(rng), 0.0);
+  const GicpCloud c(plane, GicpTestOptions());
+  for (size_t i = 0; i < c.size(); ++i) {
+    EXPECT_NEAR(std::abs(c.normals()[i].z()), 1.0, 1e-9);
+    EXPECT_NEAR(c.covariances()[i](2, 2), GicpTestOptions().covariance_epsilon, 1e-9);
+    EXPECT_NEAR(c.covariances()[i].trace(), 2.0 + GicpTestOptions().covariance_epsilon, 1e-9);
+  }
+}
+
+// Fine's acceptance asks 5 mm / 0.05° per station; the core must do at least that on a pair.
+TEST(AlignGicp, RecoversSyntheticStationPair) {
+  const StationPair p = MakeStationPair(0.02);
+  const GicpResult r = AlignPoints(p.target, p.source, Perturbed(p.truth), GicpTestOptions());
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(TranslationDistance(r.target_from_source, p.truth), 0.005);
+  EXPECT_LT(RotationAngle(r.target_from_source, p.truth), 0.05 * kDeg);
+  EXPECT_GT(r.num_inliers, static_cast<int>(p.source.size()) / 2);
+  EXPECT_GT(r.iterations, 1);
+  // The Hessian is the information of a well-constrained pose: symmetric, positive definite.
+  EXPECT_TRUE(r.hessian.isApprox(r.hessian.transpose(), 1e-9));
+  using Solver = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>>;
+  EXPECT_GT(Solver(r.hessian).eigenvalues().minCoeff(), 0.0);
+}
+
+TEST(AlignGicp, PointToPlaneRecoversSyntheticStationPair) {
+  const StationPair p = MakeStationPair(0.02);
+  GicpOptions o = GicpTestOptions();
+  o.factor = GicpFactor::kPointToPlane;
+  const GicpResult r = AlignPoints(p.target, p.source, Perturbed(p.truth), o);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(TranslationDistance(r.target_from_source, p.truth), 0.005);
+  EXPECT_LT(RotationAngle(r.target_from_source, p.truth), 0.05 * kDeg);
+}
+
+// A fifth of the source replaced by clutter 0.3–0.8 m off the surfaces (people, carts).
+TEST(AlignGicp, HuberKernelCopesWithClutter) {
+  StationPair p = MakeStationPair(0.02);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (size_t i = 0; i < p.source.size(); i += 5) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    p.source[i] += (0.3 + 0.25 * (u(rng) + 1.0)) * dir;
+  }
+  GicpOptions o = GicpTestOptions();
+  o.robust_kernel = RobustKernel::kHuber;
+  o.robust_kernel_width_m = 0.1;
+  const GicpResult r = AlignPoints(p.target, p.source, Perturbed(p.truth), o);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(TranslationDistance(r.target_from_source, p.truth), 0.01);
+  EXPECT_LT(RotationAngle(r.target_from_source, p.truth), 0.1 * kDeg);
+}
+
+// The real pair (koide3/small_gicp's data) from the identity: the reference is itself an
+// alignment known to ≈2 cm, hence the tolerance.
+class RealPair : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    target_ = VoxelDownsample(formats::ReadPly(kPairDir + "target.ply").cloud.xyz, 0.25);
+    source_ = VoxelDownsample(formats::ReadPly(kPairDir + "source.ply").cloud.xyz, 0.25);
+    reference_ = testing::ReadMatrix4Text(kPairDir + "T_target_source.txt");
+  }
+  std::vector<Eigen::Vector3d> target_, source_;
+  Eigen::Isometry3d reference_;
+};
+
+TEST_F(RealPair, GicpFromIdentityMatchesReference) {
+  const GicpResult r =
+      AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), GicpTestOptions());
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(TranslationDistance(r.target_from_source, reference_), 0.02);
+  EXPECT_LT(RotationAngle(r.target_from_source, reference_), 0.2 * kDeg);
+}
+
+TEST_F(RealPair, PointToPlaneFromIdentityMatchesReference) {
+  GicpOptions o = GicpTestOptions();
+  o.factor = GicpFactor::kPointToPlane;
+  const GicpResult r = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(TranslationDistance(r.target_from_source, reference_), 0.02);
+  EXPECT_LT(RotationAngle(r.target_from_source, reference_), 0.2 * kDeg);
+}
+
+TEST_F(RealPair, OneAndTwoThreadsGiveIdenticalResults) {
+  GicpOptions o1 = GicpTestOptions();
+  GicpOptions o2 = o1;
+  o2.num_threads = 2;
+  const GicpResult r1 = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o1);
+  const GicpResult r2 = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o2);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  EXPECT_EQ(r1.num_inliers, r2.num_inliers);
+  EXPECT_EQ(r1.final_error, r2.final_error);
+  EXPECT_TRUE(r1.target_from_source.matrix() == r2.target_from_source.matrix());
+  EXPECT_TRUE(r1.hessian == r2.hessian);
+}
+
+// Source moved 100 m away: nothing within the correspondence distance, so no pose is claimed.
+TEST_F(RealPair, NoOverlapIsNotConverged) {
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() = Eigen::Vector3d(100.0, 0.0, 0.0);
+  const GicpResult r = AlignPoints(target_, source_, far, GicpTestOptions());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.num_inliers, 0);
+  EXPECT_NE(r.message.find("pairs within"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.target_from_source.isApprox(far));
+}
+
+// Too few iterations to get there from the identity must be reported, not passed off as done.
+TEST_F(RealPair, IterationLimitIsNotConverged) {
+  GicpOptions o = GicpTestOptions();
+  o.max_iterations = 1;
+  const GicpResult r = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_NE(r.message.find("max_iterations"), std::string::npos) << r.message;
+}
+
+// On a single plane, GICP weighs in-plane offsets only at the ε level (its covariances keep
+// (ε, 1, 1)): the Hessian must show x, y and yaw as ~ε-weak for a pose graph to discount them.
+TEST(AlignGicp, HessianShowsWeakDirectionsOfAPlane) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Vector3d> plane(4000);
+  for (auto& p : plane) p = Eigen::Vector3d(u(rng), u(rng), 0.0);
+  const GicpOptions o = GicpTestOptions();
+  const GicpResult r = AlignPoints(plane, plane, Eigen::Isometry3d::Identity(), o);
+  const Eigen::VectorXd ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>>(r.hessian).eigenvalues();
+  EXPECT_LT(ev[2], 10.0 * o.covariance_epsilon * ev[5]);  // x, y, yaw
+  EXPECT_GT(ev[3], 0.1 * ev[5]);                          // z, roll, pitch
+}
+
+}  // namespace
+}  // namespace hm
