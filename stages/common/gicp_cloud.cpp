@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -37,12 +38,25 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   {
     std::vector<int> idx(k);
     std::vector<double> sq(k);
-    // Leaf order: consecutive queries share most of their neighbourhoods, hence the cache.
+    // Leaf order: consecutive queries share most of their neighbourhoods, hence the cache,
+    // and the previous query's k-th distance r bounds this one's: its k neighbours all lie
+    // within r + |p − p_prev| of p (triangle inequality), so the bound never loses a point.
     const std::vector<int>& order = tree_->leaf_order();
+    const double inf = std::numeric_limits<double>::infinity();
+    int prev = -1;
+    double prev_kth = inf;
 #pragma omp for schedule(static)
     for (int p = 0; p < n; ++p) {
       const int i = order[static_cast<size_t>(p)];
-      const int found = tree_->KNearest(points_[i], k, idx.data(), sq.data());
+      double bound = inf;
+      if (prev >= 0) {
+        const double r = std::sqrt(prev_kth) + (points_[i] - points_[prev]).norm();
+        bound = r * r * (1.0 + 1e-9) + 1e-12;  // margin for rounding in the sums above
+      }
+      int found = tree_->KNearest(points_[i], k, bound, idx.data(), sq.data());
+      if (found < k) found = tree_->KNearest(points_[i], k, inf, idx.data(), sq.data());
+      prev = i;
+      prev_kth = sq[static_cast<size_t>(found - 1)];
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (int j = 0; j < found; ++j) mean += points_[idx[j]];
       mean /= found;

@@ -97,22 +97,23 @@ void KdTree3d::SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eige
   }
 }
 
-int KdTree3d::KNearest(const Eigen::Vector3d& query, int k, int* indices, double* sq_dists) const {
+int KdTree3d::KNearest(const Eigen::Vector3d& query, int k, double max_sq_dist, int* indices,
+                       double* sq_dists) const {
   if (nodes_.empty() || k <= 0) return 0;
   int count = 0;
   Eigen::Vector3d off = Eigen::Vector3d::Zero();
-  SearchK(0, query, 0.0, &off, k, &count, indices, sq_dists);
+  SearchK(0, query, 0.0, &off, k, max_sq_dist, &count, indices, sq_dists);
   for (int i = 0; i < count; ++i) indices[i] = original_index_[indices[i]];
   return count;
 }
 
 void KdTree3d::SearchK(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off, int k,
-                       int* count, int* idx, double* dist) const {
+                       double bound, int* count, int* idx, double* dist) const {
   const Node& n = nodes_[node];
   if (n.axis < 0) {
     for (int i = n.left; i < n.right; ++i) {
       const double d = (points_[i] - q).squaredNorm();
-      if (*count == k && d >= dist[k - 1]) continue;
+      if (d >= (*count < k ? bound : dist[k - 1])) continue;
       // Insertion into the sorted candidate list; k is small (≈10–20) so this beats a heap.
       int pos = *count < k ? (*count)++ : k - 1;
       while (pos > 0 && dist[pos - 1] > d) {
@@ -128,12 +129,12 @@ void KdTree3d::SearchK(int node, const Eigen::Vector3d& q, double rd, Eigen::Vec
   const double diff = q[n.axis] - n.split;
   const int near = diff < 0.0 ? n.left : n.right;
   const int far = diff < 0.0 ? n.right : n.left;
-  SearchK(near, q, rd, off, k, count, idx, dist);
+  SearchK(near, q, rd, off, k, bound, count, idx, dist);
   const double old = (*off)[n.axis];
   const double far_rd = rd - old * old + diff * diff;
-  if (*count < k || far_rd < dist[k - 1]) {
+  if (far_rd < (*count < k ? bound : dist[k - 1])) {
     (*off)[n.axis] = diff;
-    SearchK(far, q, far_rd, off, k, count, idx, dist);
+    SearchK(far, q, far_rd, off, k, bound, count, idx, dist);
     (*off)[n.axis] = old;
   }
 }

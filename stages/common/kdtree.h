@@ -28,9 +28,11 @@ class KdTree3d {
   bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
                double* sq_dist) const;
 
-  // The k nearest points, ascending by distance, written to indices[0..) and sq_dists[0..)
-  // (both with room for k). Returns how many were found: min(k, size()).
-  int KNearest(const Eigen::Vector3d& query, int k, int* indices, double* sq_dists) const;
+  // The k nearest points closer than sqrt(max_sq_dist) [m], ascending by distance, written to
+  // indices[0..) and sq_dists[0..) (both with room for k). Returns how many were found. A
+  // finite bound known to hold k points (e.g. from a nearby query) prunes the search early.
+  int KNearest(const Eigen::Vector3d& query, int k, double max_sq_dist, int* indices,
+               double* sq_dists) const;
 
  private:
   // Inner nodes split on `axis` at `split` (points with coordinate < split go left); leaves
@@ -49,7 +51,7 @@ class KdTree3d {
   void SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
                      double* best_sq, int* best) const;
   void SearchK(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off, int k,
-               int* count, int* idx, double* dist) const;
+               double bound, int* count, int* idx, double* dist) const;
 
   std::vector<Node> nodes_;
   std::vector<Eigen::Vector3d> points_;  // in leaf order

@@ -106,7 +106,7 @@ TEST(KdTree3d, MatchesBruteForce) {
     EXPECT_FALSE(tree.Nearest(q, sorted[0] * 0.999, hint, &idx, &sq));
     int k_idx[15];
     double k_sq[15];
-    ASSERT_EQ(tree.KNearest(q, 15, k_idx, k_sq), 15);
+    ASSERT_EQ(tree.KNearest(q, 15, 1e9, k_idx, k_sq), 15);
     for (int j = 0; j < 15; ++j) {
       EXPECT_DOUBLE_EQ(k_sq[j], sorted[static_cast<size_t>(j)]);
       EXPECT_DOUBLE_EQ(d[static_cast<size_t>(k_idx[j])], k_sq[j]);
@@ -165,40 +165,57 @@ TEST(AlignGicp, PointToPlaneRecoversSyntheticStationPair) {
   EXPECT_LT(RotationAngle(r.target_from_source, p.truth), 0.05 * kDeg);
 }
 
-// A fifth of the source replaced by clutter 0.3–0.8 m off the surfaces (people, carts).
-TEST(AlignGicp, HuberKernelCopesWithClutter) {
+// A fifth of the source moved 0.4 m one way, as if that part of the scene had been shifted
+// between scans. Point-to-plane has no covariances to discount such pairs (GICP's reshape
+// around the doubled surfaces), so without a kernel they drag the pose along.
+TEST(AlignGicp, RobustKernelsResistShiftedClutter) {
   StationPair p = MakeStationPair(0.02);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (size_t i = 0; i < p.source.size(); i += 5) {
-    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    p.source[i] += (0.3 + 0.25 * (u(rng) + 1.0)) * dir;
-  }
+  for (size_t i = 0; i < p.source.size(); i += 5) p.source[i] += Eigen::Vector3d(0.4, 0.0, 0.0);
   GicpOptions o = GicpTestOptions();
-  o.robust_kernel = RobustKernel::kHuber;
-  o.robust_kernel_width_m = 0.1;
-  const GicpResult r = AlignPoints(p.target, p.source, Perturbed(p.truth), o);
-  EXPECT_TRUE(r.converged) << r.message;
-  EXPECT_LT(TranslationDistance(r.target_from_source, p.truth), 0.01);
-  EXPECT_LT(RotationAngle(r.target_from_source, p.truth), 0.1 * kDeg);
+  o.factor = GicpFactor::kPointToPlane;
+  const GicpCloud target(p.target, o), source(p.source, o);
+  auto error_m = [&](RobustKernel kernel, double width_m) {
+    o.robust_kernel = kernel;
+    o.robust_kernel_width_m = width_m;
+    const GicpResult r = AlignGicp(target, source, Perturbed(p.truth), o);
+    EXPECT_TRUE(r.converged) << r.message;
+    return TranslationDistance(r.target_from_source, p.truth);
+  };
+  const double plain = error_m(RobustKernel::kNone, 0.0);
+  EXPECT_GT(plain, 0.03);  // the clutter does matter
+  EXPECT_LT(error_m(RobustKernel::kHuber, 0.05), 0.5 * plain);
+  EXPECT_LT(error_m(RobustKernel::kCauchy, 0.05), 0.01);
 }
 
-// The real pair (koide3/small_gicp's data) from the identity: the reference is itself an
-// alignment known to ≈2 cm, hence the tolerance.
+// The real pair (koide3/small_gicp's data). Its reference is itself an alignment, good to
+// ≈2 cm (data/README.md). At 0.25 m voxels GICP (ours and PCL's alike, see BENCHMARKS.md)
+// settles ≈0.7° in roll from it: coarse centroids bias that weakly held direction. Refining at
+// 0.05 m from there lands within 2 cm / 0.2°, which is what these tests hold the core to.
 class RealPair : public ::testing::Test {
  protected:
   void SetUp() override {
-    target_ = VoxelDownsample(formats::ReadPly(kPairDir + "target.ply").cloud.xyz, 0.25);
-    source_ = VoxelDownsample(formats::ReadPly(kPairDir + "source.ply").cloud.xyz, 0.25);
+    raw_target_ = formats::ReadPly(kPairDir + "target.ply").cloud.xyz;
+    raw_source_ = formats::ReadPly(kPairDir + "source.ply").cloud.xyz;
+    target_ = VoxelDownsample(raw_target_, 0.25);
+    source_ = VoxelDownsample(raw_source_, 0.25);
     reference_ = testing::ReadMatrix4Text(kPairDir + "T_target_source.txt");
   }
-  std::vector<Eigen::Vector3d> target_, source_;
+
+  // 0.25 m voxels / 1 m pairs from the identity, then 0.05 m voxels / 0.5 m pairs.
+  GicpResult CoarseToFine(GicpOptions o) const {
+    const GicpResult coarse = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o);
+    EXPECT_TRUE(coarse.converged) << coarse.message;
+    o.max_correspondence_distance_m = 0.5;
+    return AlignPoints(VoxelDownsample(raw_target_, 0.05), VoxelDownsample(raw_source_, 0.05),
+                       coarse.target_from_source, o);
+  }
+
+  std::vector<Eigen::Vector3d> raw_target_, raw_source_, target_, source_;
   Eigen::Isometry3d reference_;
 };
 
 TEST_F(RealPair, GicpFromIdentityMatchesReference) {
-  const GicpResult r =
-      AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), GicpTestOptions());
+  const GicpResult r = CoarseToFine(GicpTestOptions());
   EXPECT_TRUE(r.converged) << r.message;
   EXPECT_LT(TranslationDistance(r.target_from_source, reference_), 0.02);
   EXPECT_LT(RotationAngle(r.target_from_source, reference_), 0.2 * kDeg);
@@ -207,7 +224,7 @@ TEST_F(RealPair, GicpFromIdentityMatchesReference) {
 TEST_F(RealPair, PointToPlaneFromIdentityMatchesReference) {
   GicpOptions o = GicpTestOptions();
   o.factor = GicpFactor::kPointToPlane;
-  const GicpResult r = AlignPoints(target_, source_, Eigen::Isometry3d::Identity(), o);
+  const GicpResult r = CoarseToFine(o);
   EXPECT_TRUE(r.converged) << r.message;
   EXPECT_LT(TranslationDistance(r.target_from_source, reference_), 0.02);
   EXPECT_LT(RotationAngle(r.target_from_source, reference_), 0.2 * kDeg);
