@@ -46,7 +46,9 @@ set(HM_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(formats)
 add_subdirectory(stages)
-add_subdirectory(sim)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
 add_subdirectory(pipeline)
 
 if(HYBRIDMAP_BUILD_TESTS)

@@ -21,14 +21,46 @@ inline double LoadScalar(const uint8_t* p, ScalarType t, bool big_endian = false
   std::memcpy(b, p, n);
   if (big_endian) SwapBytes(b, n);
   switch (t) {
-    case ScalarType::kInt8: { int8_t v; std::memcpy(&v, b, 1); return v; }
-    case ScalarType::kUInt8: { uint8_t v; std::memcpy(&v, b, 1); return v; }
-    case ScalarType::kInt16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-    case ScalarType::kUInt16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case ScalarType::kInt32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-    case ScalarType::kUInt32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-    case ScalarType::kFloat32: { float v; std::memcpy(&v, b, 4); return v; }
-    case ScalarType::kFloat64: { double v; std::memcpy(&v, b, 8); return v; }
+    case ScalarType::kInt8: {
+      int8_t v;
+      std::memcpy(&v, b, 1);
+      return v;
+    }
+    case ScalarType::kUInt8: {
+      uint8_t v;
+      std::memcpy(&v, b, 1);
+      return v;
+    }
+    case ScalarType::kInt16: {
+      int16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case ScalarType::kUInt16: {
+      uint16_t v;
+      std::memcpy(&v, b, 2);
+      return v;
+    }
+    case ScalarType::kInt32: {
+      int32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case ScalarType::kUInt32: {
+      uint32_t v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case ScalarType::kFloat32: {
+      float v;
+      std::memcpy(&v, b, 4);
+      return v;
+    }
+    case ScalarType::kFloat64: {
+      double v;
+      std::memcpy(&v, b, 8);
+      return v;
+    }
   }
   return 0.0;
 }
@@ -38,14 +70,45 @@ inline void StoreScalar(std::string* out, double v, ScalarType t) {
   auto put = [out](const void* p, size_t n) { out->append(static_cast<const char*>(p), n); };
   auto round_ll = [](double x) { return static_cast<long long>(x < 0 ? x - 0.5 : x + 0.5); };
   switch (t) {
-    case ScalarType::kInt8: { int8_t x = int8_t(round_ll(v)); put(&x, 1); break; }
-    case ScalarType::kUInt8: { uint8_t x = uint8_t(round_ll(v)); put(&x, 1); break; }
-    case ScalarType::kInt16: { int16_t x = int16_t(round_ll(v)); put(&x, 2); break; }
-    case ScalarType::kUInt16: { uint16_t x = uint16_t(round_ll(v)); put(&x, 2); break; }
-    case ScalarType::kInt32: { int32_t x = int32_t(round_ll(v)); put(&x, 4); break; }
-    case ScalarType::kUInt32: { uint32_t x = uint32_t(round_ll(v)); put(&x, 4); break; }
-    case ScalarType::kFloat32: { float x = float(v); put(&x, 4); break; }
-    case ScalarType::kFloat64: { put(&v, 8); break; }
+    case ScalarType::kInt8: {
+      int8_t x = int8_t(round_ll(v));
+      put(&x, 1);
+      break;
+    }
+    case ScalarType::kUInt8: {
+      uint8_t x = uint8_t(round_ll(v));
+      put(&x, 1);
+      break;
+    }
+    case ScalarType::kInt16: {
+      int16_t x = int16_t(round_ll(v));
+      put(&x, 2);
+      break;
+    }
+    case ScalarType::kUInt16: {
+      uint16_t x = uint16_t(round_ll(v));
+      put(&x, 2);
+      break;
+    }
+    case ScalarType::kInt32: {
+      int32_t x = int32_t(round_ll(v));
+      put(&x, 4);
+      break;
+    }
+    case ScalarType::kUInt32: {
+      uint32_t x = uint32_t(round_ll(v));
+      put(&x, 4);
+      break;
+    }
+    case ScalarType::kFloat32: {
+      float x = float(v);
+      put(&x, 4);
+      break;
+    }
+    case ScalarType::kFloat64: {
+      put(&v, 8);
+      break;
+    }
   }
 }
 

@@ -31,7 +31,8 @@ ImageGeometry ImageGeometryFromYaml(const YAML::Node& n, const std::string& file
   g.cols = int(YamlInt(n["cols"], file, key + ".cols"));
   g.ring_min_px = YamlDouble(n["ring_min_px"], file, key + ".ring_min_px");
   g.ring_max_px = YamlDouble(n["ring_max_px"], file, key + ".ring_max_px");
-  if (g.rows <= 0 || g.cols <= 0) throw FormatError(file, YamlLine(n), key + ": rows/cols must be > 0");
+  if (g.rows <= 0 || g.cols <= 0)
+    throw FormatError(file, YamlLine(n), key + ": rows/cols must be > 0");
   if (g.ring_min_px < 0 || g.ring_max_px <= g.ring_min_px) {
     throw FormatError(file, YamlLine(n), key + ": need 0 <= ring_min_px < ring_max_px");
   }
@@ -54,21 +55,21 @@ YAML::Node CalibrationToYaml(const Calibration& cal) {
   YAML::Node n;
   n["camera_from_lidar"] = RigidToYaml(cal.camera_from_lidar);
   YAML::Node k;
-  k["u0"] = cal.intrinsics.u0;
-  k["v0"] = cal.intrinsics.v0;
-  k["c"] = cal.intrinsics.c;
-  k["d"] = cal.intrinsics.d;
-  k["e"] = cal.intrinsics.e;
+  k["u0"] = YamlNum(cal.intrinsics.u0);
+  k["v0"] = YamlNum(cal.intrinsics.v0);
+  k["c"] = YamlNum(cal.intrinsics.c);
+  k["d"] = YamlNum(cal.intrinsics.d);
+  k["e"] = YamlNum(cal.intrinsics.e);
   YAML::Node a(YAML::NodeType::Sequence);
-  for (double x : cal.intrinsics.a) a.push_back(x);
+  for (double x : cal.intrinsics.a) a.push_back(YamlNum(x));
   a.SetStyle(YAML::EmitterStyle::Flow);
   k["a"] = a;
   n["intrinsics"] = k;
   YAML::Node g;
   g["rows"] = cal.image.rows;
   g["cols"] = cal.image.cols;
-  g["ring_min_px"] = cal.image.ring_min_px;
-  g["ring_max_px"] = cal.image.ring_max_px;
+  g["ring_min_px"] = YamlNum(cal.image.ring_min_px);
+  g["ring_max_px"] = YamlNum(cal.image.ring_max_px);
   n["image"] = g;
   return n;
 }

@@ -14,15 +14,15 @@
 namespace hm::formats {
 
 struct RingIntrinsics {
-  double u0 = 0, v0 = 0;  // image centre [px] (row, column)
+  double u0 = 0, v0 = 0;       // image centre [px] (row, column)
   double c = 1, d = 0, e = 0;  // affine [[c, d], [e, 1]] (unitless)
   std::vector<double> a;       // r(θ) = a0 + a1 θ + ... [px, px/rad, px/rad², ...]
 };
 
 struct ImageGeometry {
-  int rows = 0, cols = 0;            // image size [px]
-  double ring_min_px = 0;            // inner radius of the valid ring about (u0, v0) [px]
-  double ring_max_px = 0;            // outer radius [px]
+  int rows = 0, cols = 0;  // image size [px]
+  double ring_min_px = 0;  // inner radius of the valid ring about (u0, v0) [px]
+  double ring_max_px = 0;  // outer radius [px]
 };
 
 struct Calibration {

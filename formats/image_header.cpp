@@ -30,12 +30,23 @@ ImageInfo ReadImageInfo(const std::string& path) {
     info.rows = int(Be32(&head[20]));
     info.bit_depth = head[24];
     switch (head[25]) {
-      case 0: info.channels = 1; break;
-      case 2: info.channels = 3; break;
-      case 3: info.channels = 3; break;  // palette
-      case 4: info.channels = 2; break;
-      case 6: info.channels = 4; break;
-      default: throw FormatError(path, 0, "unknown PNG colour type");
+      case 0:
+        info.channels = 1;
+        break;
+      case 2:
+        info.channels = 3;
+        break;
+      case 3:
+        info.channels = 3;
+        break;  // palette
+      case 4:
+        info.channels = 2;
+        break;
+      case 6:
+        info.channels = 4;
+        break;
+      default:
+        throw FormatError(path, 0, "unknown PNG colour type");
     }
     return info;
   }
@@ -45,10 +56,13 @@ ImageInfo ReadImageInfo(const std::string& path) {
     while (i + 4 <= head.size()) {
       if (head[i] != 0xff) throw FormatError(path, 0, "corrupt JPEG marker stream");
       uint8_t marker = head[i + 1];
-      if (marker == 0xff) { ++i; continue; }
+      if (marker == 0xff) {
+        ++i;
+        continue;
+      }
       uint16_t len = Be16(&head[i + 2]);
-      bool sof = (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 &&
-                  marker != 0xcc);
+      bool sof =
+          (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc);
       if (sof) {
         if (i + 10 > head.size()) break;
         info.bit_depth = head[i + 4];

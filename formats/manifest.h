@@ -22,11 +22,11 @@ struct Manifest {
   std::string status = "ok";  // "ok" (only ok manifests are written as manifest.json)
   std::vector<FileEntry> inputs;
   std::vector<FileEntry> outputs;
-  std::string config_hash;     // SHA-256 of the resolved config text
-  std::string started_at;      // ISO 8601 UTC
-  std::string finished_at;     // ISO 8601 UTC
-  double wall_time_s = 0;      // [s]
-  double peak_rss_mb = 0;      // [MiB] peak resident set of the process
+  std::string config_hash;                            // SHA-256 of the resolved config text
+  std::string started_at;                             // ISO 8601 UTC
+  std::string finished_at;                            // ISO 8601 UTC
+  double wall_time_s = 0;                             // [s]
+  double peak_rss_mb = 0;                             // [MiB] peak resident set of the process
   nlohmann::json metrics = nlohmann::json::object();  // stage figures, documented per stage
 };
 

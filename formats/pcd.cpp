@@ -69,8 +69,9 @@ PcdHeader ParseHeader(const std::string& bytes, const std::string& path) {
     } else if (key == "COUNT") {
       for (size_t i = 1; i < w.size(); ++i) {
         if (w[i] != "1") {
-          throw FormatError(path, line_no, "COUNT other than 1 is not supported (field " +
-                                               std::to_string(i) + ")");
+          throw FormatError(
+              path, line_no,
+              "COUNT other than 1 is not supported (field " + std::to_string(i) + ")");
         }
       }
     } else if (key == "WIDTH") {
@@ -84,10 +85,14 @@ PcdHeader ParseHeader(const std::string& bytes, const std::string& path) {
       h.have_points = true;
     } else if (key == "DATA") {
       std::string enc = w.size() > 1 ? w[1] : "";
-      if (enc == "ascii") h.encoding = PcdEncoding::kAscii;
-      else if (enc == "binary") h.encoding = PcdEncoding::kBinary;
-      else if (enc == "binary_compressed") h.encoding = PcdEncoding::kBinaryCompressed;
-      else throw FormatError(path, line_no, "unknown DATA encoding '" + enc + "'");
+      if (enc == "ascii")
+        h.encoding = PcdEncoding::kAscii;
+      else if (enc == "binary")
+        h.encoding = PcdEncoding::kBinary;
+      else if (enc == "binary_compressed")
+        h.encoding = PcdEncoding::kBinaryCompressed;
+      else
+        throw FormatError(path, line_no, "unknown DATA encoding '" + enc + "'");
       have_data = true;
     } else {
       throw FormatError(path, line_no, "unknown header keyword '" + key + "'");
@@ -211,10 +216,14 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
     cloud.fields.push_back(ScalarField{h.names[f], h.types[f], std::vector<double>(h.points)});
   }
   auto set_value = [&](size_t pt, size_t f, double v) {
-    if (int(f) == ix) cloud.xyz[pt].x() = v;
-    else if (int(f) == iy) cloud.xyz[pt].y() = v;
-    else if (int(f) == iz) cloud.xyz[pt].z() = v;
-    else cloud.fields[field_slot[f]].values[pt] = v;
+    if (int(f) == ix)
+      cloud.xyz[pt].x() = v;
+    else if (int(f) == iy)
+      cloud.xyz[pt].y() = v;
+    else if (int(f) == iz)
+      cloud.xyz[pt].z() = v;
+    else
+      cloud.fields[field_slot[f]].values[pt] = v;
   };
   size_t point_size = 0;
   std::vector<size_t> offsets(nf);
@@ -231,9 +240,9 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
       std::vector<std::string> w = Words(line);
       if (w.empty()) continue;
       if (w.size() != nf) {
-        throw FormatError(path, 0, "point " + std::to_string(pt) + " has " +
-                                       std::to_string(w.size()) + " values, expected " +
-                                       std::to_string(nf));
+        throw FormatError(path, 0,
+                          "point " + std::to_string(pt) + " has " + std::to_string(w.size()) +
+                              " values, expected " + std::to_string(nf));
       }
       for (size_t f = 0; f < nf; ++f) {
         double v;
@@ -246,18 +255,21 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
       ++pt;
     }
     if (pt != h.points) {
-      throw FormatError(path, 0, "truncated: header declares " + std::to_string(h.points) +
-                                     " points, body has " + std::to_string(pt));
+      throw FormatError(path, 0,
+                        "truncated: header declares " + std::to_string(h.points) +
+                            " points, body has " + std::to_string(pt));
     }
   } else if (h.encoding == PcdEncoding::kBinary) {
     if (bytes.size() < body + point_size * h.points) {
-      throw FormatError(path, 0, "truncated: header declares " + std::to_string(h.points) +
-                                     " points (" + std::to_string(point_size * h.points) +
-                                     " bytes), body has " + std::to_string(bytes.size() - body));
+      throw FormatError(path, 0,
+                        "truncated: header declares " + std::to_string(h.points) + " points (" +
+                            std::to_string(point_size * h.points) + " bytes), body has " +
+                            std::to_string(bytes.size() - body));
     }
     const uint8_t* p = reinterpret_cast<const uint8_t*>(bytes.data()) + body;
     for (size_t pt = 0; pt < h.points; ++pt) {
-      for (size_t f = 0; f < nf; ++f) set_value(pt, f, internal::LoadScalar(p + offsets[f], h.types[f]));
+      for (size_t f = 0; f < nf; ++f)
+        set_value(pt, f, internal::LoadScalar(p + offsets[f], h.types[f]));
       p += point_size;
     }
   } else {

@@ -86,10 +86,14 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
     if (key == "format") {
       std::string f, ver;
       in >> f >> ver;
-      if (f == "ascii") enc = Enc::kAscii;
-      else if (f == "binary_little_endian") enc = Enc::kLe;
-      else if (f == "binary_big_endian") enc = Enc::kBe;
-      else throw FormatError(path, line_no, "unknown format '" + f + "'");
+      if (f == "ascii")
+        enc = Enc::kAscii;
+      else if (f == "binary_little_endian")
+        enc = Enc::kLe;
+      else if (f == "binary_big_endian")
+        enc = Enc::kBe;
+      else
+        throw FormatError(path, line_no, "unknown format '" + f + "'");
       have_format = true;
     } else if (key == "element") {
       PlyElement e;
@@ -137,9 +141,13 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
       for (size_t k = 0; k < e.props.size(); ++k) {
         const auto& p = e.props[k];
         if (p.is_list) continue;
-        if (p.name == "x") { ix = int(k); data.cloud.position_type = p.type; }
-        else if (p.name == "y") iy = int(k);
-        else if (p.name == "z") iz = int(k);
+        if (p.name == "x") {
+          ix = int(k);
+          data.cloud.position_type = p.type;
+        } else if (p.name == "y")
+          iy = int(k);
+        else if (p.name == "z")
+          iz = int(k);
         else {
           slot[k] = int(data.cloud.fields.size());
           data.cloud.fields.push_back(ScalarField{p.name, p.type, std::vector<double>(e.count)});
@@ -149,7 +157,8 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
     } else if (is_face) {
       for (size_t k = 0; k < e.props.size(); ++k) {
         const auto& p = e.props[k];
-        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index")) ilist = int(k);
+        if (p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+          ilist = int(k);
         else if (!p.is_list) {
           slot[k] = int(data.mesh.face_fields.size());
           data.mesh.face_fields.push_back(ScalarField{p.name, p.type, {}});
@@ -178,10 +187,14 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
         }
         double v = reader.Next(p.type);
         if (is_vertex) {
-          if (int(k) == ix) data.cloud.xyz[i].x() = v;
-          else if (int(k) == iy) data.cloud.xyz[i].y() = v;
-          else if (int(k) == iz) data.cloud.xyz[i].z() = v;
-          else data.cloud.fields[slot[k]].values[i] = v;
+          if (int(k) == ix)
+            data.cloud.xyz[i].x() = v;
+          else if (int(k) == iy)
+            data.cloud.xyz[i].y() = v;
+          else if (int(k) == iz)
+            data.cloud.xyz[i].z() = v;
+          else
+            data.cloud.fields[slot[k]].values[i] = v;
         } else if (is_face && slot[k] >= 0) {
           data.mesh.face_fields[slot[k]].values.push_back(v);
         }
@@ -229,7 +242,8 @@ void WritePly(const std::string& path, const PointCloud& cloud, PlyEncoding enco
   AtomicFile file(path);
   std::string buf = Header(encoding, cloud.size(), cloud.position_type, cloud.fields, 0, {});
   for (size_t i = 0; i < cloud.size(); ++i) {
-    for (int c = 0; c < 3; ++c) AppendValue(&buf, cloud.xyz[i][c], cloud.position_type, ascii, c == 0);
+    for (int c = 0; c < 3; ++c)
+      AppendValue(&buf, cloud.xyz[i][c], cloud.position_type, ascii, c == 0);
     for (const auto& f : cloud.fields) AppendValue(&buf, f.values[i], f.type, ascii, false);
     if (ascii) buf += '\n';
     if (buf.size() > (1 << 22)) {  // stream in chunks: bounded memory for big clouds
@@ -256,7 +270,8 @@ void WritePlyMesh(const std::string& path, const TriangleMesh& mesh, PlyEncoding
   }
   for (size_t i = 0; i < mesh.faces.size(); ++i) {
     AppendValue(&buf, 3, ScalarType::kUInt8, ascii, true);
-    for (int c = 0; c < 3; ++c) AppendValue(&buf, mesh.faces[i][c], ScalarType::kInt32, ascii, false);
+    for (int c = 0; c < 3; ++c)
+      AppendValue(&buf, mesh.faces[i][c], ScalarType::kInt32, ascii, false);
     for (const auto& f : mesh.face_fields) AppendValue(&buf, f.values[i], f.type, ascii, false);
     if (ascii) buf += '\n';
   }

@@ -44,28 +44,45 @@ bool ScalarFromPlyName(const std::string& n, ScalarType* out) {
 
 const char* PlyName(ScalarType t) {
   switch (t) {
-    case ScalarType::kInt8: return "char";
-    case ScalarType::kUInt8: return "uchar";
-    case ScalarType::kInt16: return "short";
-    case ScalarType::kUInt16: return "ushort";
-    case ScalarType::kInt32: return "int";
-    case ScalarType::kUInt32: return "uint";
-    case ScalarType::kFloat32: return "float";
-    case ScalarType::kFloat64: return "double";
+    case ScalarType::kInt8:
+      return "char";
+    case ScalarType::kUInt8:
+      return "uchar";
+    case ScalarType::kInt16:
+      return "short";
+    case ScalarType::kUInt16:
+      return "ushort";
+    case ScalarType::kInt32:
+      return "int";
+    case ScalarType::kUInt32:
+      return "uint";
+    case ScalarType::kFloat32:
+      return "float";
+    case ScalarType::kFloat64:
+      return "double";
   }
   return "float";
 }
 
 bool ScalarFromPcd(char type, int size, ScalarType* out) {
-  if (type == 'F' && size == 4) *out = ScalarType::kFloat32;
-  else if (type == 'F' && size == 8) *out = ScalarType::kFloat64;
-  else if (type == 'I' && size == 1) *out = ScalarType::kInt8;
-  else if (type == 'I' && size == 2) *out = ScalarType::kInt16;
-  else if (type == 'I' && size == 4) *out = ScalarType::kInt32;
-  else if (type == 'U' && size == 1) *out = ScalarType::kUInt8;
-  else if (type == 'U' && size == 2) *out = ScalarType::kUInt16;
-  else if (type == 'U' && size == 4) *out = ScalarType::kUInt32;
-  else return false;
+  if (type == 'F' && size == 4)
+    *out = ScalarType::kFloat32;
+  else if (type == 'F' && size == 8)
+    *out = ScalarType::kFloat64;
+  else if (type == 'I' && size == 1)
+    *out = ScalarType::kInt8;
+  else if (type == 'I' && size == 2)
+    *out = ScalarType::kInt16;
+  else if (type == 'I' && size == 4)
+    *out = ScalarType::kInt32;
+  else if (type == 'U' && size == 1)
+    *out = ScalarType::kUInt8;
+  else if (type == 'U' && size == 2)
+    *out = ScalarType::kUInt16;
+  else if (type == 'U' && size == 4)
+    *out = ScalarType::kUInt32;
+  else
+    return false;
   return true;
 }
 

@@ -34,17 +34,17 @@ class Diagnostics {
 };
 
 struct LidarRig {
-  std::string model;                    // e.g. "livox-mid360"
-  double fov_horizontal_deg = 360;      // [deg]
-  double fov_vertical_min_deg = -7;     // [deg] lowest elevation
-  double fov_vertical_max_deg = 52;     // [deg] highest elevation
-  double range_min_m = 0.1;             // [m]
-  double range_max_m = 40;              // [m] at 10 % reflectivity
+  std::string model;                 // e.g. "livox-mid360"
+  double fov_horizontal_deg = 360;   // [deg]
+  double fov_vertical_min_deg = -7;  // [deg] lowest elevation
+  double fov_vertical_max_deg = 52;  // [deg] highest elevation
+  double range_min_m = 0.1;          // [m]
+  double range_max_m = 40;           // [m] at 10 % reflectivity
 };
 
 struct CameraRig {
-  std::string model;    // e.g. "ring-omni"
-  ImageGeometry image;  // rows × cols and ring mask radii [px]
+  std::string model;          // e.g. "ring-omni"
+  ImageGeometry image;        // rows × cols and ring mask radii [px]
   RingIntrinsics intrinsics;  // initial guess
 };
 

@@ -47,9 +47,7 @@ std::vector<StampedPose> ParseTum(const std::string& text, const std::string& pa
   return out;
 }
 
-std::vector<StampedPose> ReadTum(const std::string& path) {
-  return ParseTum(ReadFile(path), path);
-}
+std::vector<StampedPose> ReadTum(const std::string& path) { return ParseTum(ReadFile(path), path); }
 
 void WriteTum(const std::string& path, const std::vector<StampedPose>& poses) {
   std::string s = "# stamp x y z qx qy qz qw  (map_from_base; s, m)\n";

@@ -9,7 +9,7 @@
 namespace hm::formats {
 
 struct StampedPose {
-  double stamp = 0.0;                                    // session clock [s]
+  double stamp = 0.0;                                      // session clock [s]
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // target_from_source at stamp
 };
 

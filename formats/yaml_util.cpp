@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "formats/atomic_file.h"
+#include "formats/csv.h"
 #include "formats/error.h"
 
 namespace hm::formats {
@@ -100,12 +101,14 @@ YAML::Node RigidToYaml(const Eigen::Isometry3d& T) {
   YAML::Node m(YAML::NodeType::Sequence);
   Eigen::Matrix4d M = T.matrix();
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) m.push_back(M(r, c));
+    for (int c = 0; c < 4; ++c) m.push_back(YamlNum(M(r, c)));
   }
   m.SetStyle(YAML::EmitterStyle::Flow);
   n["matrix"] = m;
   return n;
 }
+
+YAML::Node YamlNum(double v) { return YAML::Node(FormatDouble(v)); }
 
 Eigen::Matrix3d RotationFromRxRyRz(double rx, double ry, double rz) {
   return (Eigen::AngleAxisd(rz, Eigen::Vector3d::UnitZ()) *

@@ -30,6 +30,10 @@ int YamlLine(const YAML::Node& n);
 // Euler angles as used at the config edge: R = Rz(rz)·Ry(ry)·Rx(rx) (FRAMES.md).
 Eigen::Matrix3d RotationFromRxRyRz(double rx, double ry, double rz);
 
+// A number node holding the shortest text that reads back to v (yaml-cpp's own conversion
+// writes 17 digits: 0.06 would become 0.059999999999999998).
+YAML::Node YamlNum(double v);
+
 // Emits a node as block YAML text, ending with a newline.
 std::string YamlToString(const YAML::Node& n);
 

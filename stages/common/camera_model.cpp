@@ -36,8 +36,10 @@ bool RingCamera::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* ray,
   for (int it = 0; it < 60; ++it) {
     const double f = Radius(theta) - rho;
     if (std::abs(f) < 1e-10) break;
-    if ((Radius(lo) - rho) * f < 0) hi = theta;
-    else lo = theta;
+    if ((Radius(lo) - rho) * f < 0)
+      hi = theta;
+    else
+      lo = theta;
     const double df = RadiusDerivative(theta);
     double next = df != 0 ? theta - f / df : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);

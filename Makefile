@@ -1,0 +1,69 @@
+# hybridmap — top-level Makefile.
+#   make            build (build/hybridmap)
+#   make deps       install missing Debian packages (apt-get; as root or via sudo)
+#   make test       deps + build + ctest, with a summary
+#   make demo       deps + build + simulate a session + run the chain + print the report path
+#   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
+#            [SET="key=value stage.key=value"]        (see pipeline/session.mk)
+
+BUILD ?= build
+HYBRIDMAP := $(abspath $(BUILD))/hybridmap
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+ifeq ($(CI),true)
+  CMAKE_FLAGS += -DHYBRIDMAP_WERROR=ON
+endif
+
+# Everything the build, the tests and the demo need, as Debian 12 packages.
+APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
+  libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
+  libdraco-dev draco libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
+  libgtest-dev libgmock-dev libomp-dev
+
+.PHONY: all build deps test demo clean help
+all: build
+
+help:
+	@sed -n '2,8p' Makefile | sed 's/^# \{0,1\}//'
+
+deps:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$missing"; \
+	  if [ "$$(id -u)" -eq 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  $$SUDO apt-get update -q && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
+	else echo "make deps: all $(words $(APT_PACKAGES)) packages present"; fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS)
+
+# The binary as a file target, for the order-only prerequisites of pipeline/session.mk.
+$(HYBRIDMAP):
+	$(MAKE) build
+
+test: deps
+	$(MAKE) build
+	@cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900 | tee ctest.log; \
+	status=$${PIPESTATUS[0]}; \
+	echo "== test summary: $$(grep -E 'tests passed|tests failed' ctest.log)"; exit $$status
+
+DEMO_DIR ?= demo
+demo: deps
+	$(MAKE) build
+	rm -rf $(DEMO_DIR)/session
+	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed 1 --out $(DEMO_DIR)/session
+	$(MAKE) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
+	@echo "demo: outputs under $(abspath $(DEMO_DIR))/work (ingest: $(abspath $(DEMO_DIR))/work/ingest/manifest.json)"
+DEMO_PRESET ?= demo
+
+clean:
+	rm -rf $(BUILD)
+
+SHELL := /bin/bash
+include pipeline/session.mk

@@ -1,0 +1,12 @@
+# pipeline/: the top — the binary and its command table. Imports stages/, sim/, reports/.
+add_library(hm_pipeline STATIC commands.cpp)
+target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_common PRIVATE hm_warnings)
+if(TARGET hm_sim)
+  target_link_libraries(hm_pipeline PUBLIC hm_sim)
+  target_compile_definitions(hm_pipeline PRIVATE HM_HAVE_SIM=1)
+endif()
+
+add_executable(hybridmap main.cpp)
+target_link_libraries(hybridmap PRIVATE hm_pipeline hm_warnings)
+# The binary lands at build/hybridmap, where the Makefile and the docs expect it.
+set_target_properties(hybridmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,37 @@
+# The stage chain of one session as Make rules (included by the top-level Makefile).
+#
+#   make run SESSION=<raw session folder> WORK=<work dir> [STAGES="ingest ..."]
+#            [CONFIG=<config.yaml>] [SET="key=value stage.key=value ..."]
+#
+# One rule per stage; its target is W/<stage>/manifest.json, which a stage writes last and only
+# on success. A stage reruns when one of its inputs changes, or when its own resolved config
+# changes: W/.config/<stage>.yaml is rewritten by `hybridmap config` on every make run but only
+# when its content differs, so its timestamp moves only on a real change. The binary is an
+# order-only prerequisite: rebuilding hybridmap does not rerun finished stages.
+# Paths with spaces are not supported (Make's limitation).
+
+HM ?= $(HYBRIDMAP)
+ALL_STAGES := ingest
+STAGES ?= $(ALL_STAGES)
+HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
+
+.DELETE_ON_ERROR:
+.PHONY: run FORCE
+FORCE:
+
+ifneq ($(WORK),)
+run: $(foreach s,$(STAGES),$(WORK)/$(s)/manifest.json)
+
+$(WORK)/.config/%.yaml: FORCE | $(HM)
+	@mkdir -p $(dir $@)
+	@$(HM) config $* $(HM_CONFIG_ARGS) --out $@
+
+SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \) 2>/dev/null | sort))
+
+$(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
+	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
+	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+else
+run:
+	@echo "usage: make run SESSION=<raw session folder> WORK=<work dir> [STAGES=...] [CONFIG=...] [SET=...]"; exit 2
+endif

@@ -1,0 +1,5 @@
+include(GoogleTest)
+add_subdirectory(support)
+add_subdirectory(unit)
+add_subdirectory(stage)
+add_subdirectory(e2e)

@@ -1,0 +1,5 @@
+add_subdirectory(formats)
+add_subdirectory(common)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt AND TARGET hm_sim)
+  add_subdirectory(sim)
+endif()

@@ -1,0 +1,93 @@
+#include "formats/ply.h"
+
+#include <gtest/gtest.h>
+
+#include "formats/atomic_file.h"
+#include "formats/error.h"
+#include "tests/support/test_support.h"
+
+namespace hm::formats {
+namespace {
+
+PointCloud Cloud() {
+  PointCloud c;
+  for (int i = 0; i < 300; ++i) c.xyz.emplace_back(0.5 * i, -0.25 * i, 1e-3 * i);
+  auto& r = c.AddField("red", ScalarType::kUInt8);
+  auto& s = c.AddField("scan_id", ScalarType::kInt32);
+  auto& q = c.AddField("quality", ScalarType::kFloat64);
+  for (int i = 0; i < 300; ++i) {
+    r.values[i] = i % 256;
+    s.values[i] = -i;
+    q.values[i] = 1.0 / (i + 1);
+  }
+  return c;
+}
+
+class PlyRoundTrip : public ::testing::TestWithParam<PlyEncoding> {};
+
+TEST_P(PlyRoundTrip, KeepsExtraProperties) {
+  test::TempDir d("ply");
+  PointCloud c = Cloud();
+  c.position_type = ScalarType::kFloat64;
+  WritePly(d / "c.ply", c, GetParam());
+  PlyData r = ReadPly(d / "c.ply");
+  ASSERT_EQ(r.cloud.size(), 300u);
+  ASSERT_EQ(r.cloud.fields.size(), 3u);
+  for (size_t i = 0; i < 300; ++i) {
+    ASSERT_EQ(r.cloud.xyz[i], c.xyz[i]);
+    ASSERT_EQ(r.cloud.Find("red")->values[i], c.Find("red")->values[i]);
+    ASSERT_EQ(r.cloud.Find("scan_id")->values[i], c.Find("scan_id")->values[i]);
+    ASSERT_DOUBLE_EQ(r.cloud.Find("quality")->values[i], c.Find("quality")->values[i]);
+  }
+  EXPECT_EQ(r.cloud.Find("red")->type, ScalarType::kUInt8);
+}
+
+INSTANTIATE_TEST_SUITE_P(Encodings, PlyRoundTrip,
+                         ::testing::Values(PlyEncoding::kAscii, PlyEncoding::kBinaryLittleEndian));
+
+TEST(Ply, MeshWithFaceMaterial) {
+  test::TempDir d("plymesh");
+  TriangleMesh m;
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.faces = {{0, 1, 2}, {0, 1, 3}};
+  m.face_fields.push_back({"material_id", ScalarType::kUInt16, {3, 7}});
+  WritePlyMesh(d / "m.ply", m);
+  PlyData r = ReadPly(d / "m.ply");
+  ASSERT_EQ(r.mesh.faces.size(), 2u);
+  EXPECT_EQ(r.mesh.faces[1], Eigen::Vector3i(0, 1, 3));
+  ASSERT_EQ(r.mesh.face_fields.size(), 1u);
+  EXPECT_EQ(r.mesh.face_fields[0].values[1], 7);
+}
+
+TEST(Ply, ReadsBigEndianAndSkipsUnknownElements) {
+  std::string s =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nelement camera 1\nproperty uchar k\n"
+      "end_header\n";
+  const unsigned char xyz[12] = {0x3f, 0x80, 0, 0, 0x40, 0, 0, 0, 0x40, 0x40, 0, 0};  // 1 2 3
+  s.append(reinterpret_cast<const char*>(xyz), 12);
+  s.push_back(9);
+  PlyData r = ParsePly(s, "be.ply");
+  ASSERT_EQ(r.cloud.size(), 1u);
+  EXPECT_EQ(r.cloud.xyz[0], Eigen::Vector3d(1, 2, 3));
+}
+
+TEST(Ply, MalformedFilesAreErrors) {
+  EXPECT_THROW(ParsePly("plx\n", "a.ply"), FormatError);
+  EXPECT_THROW(ParsePly("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                        "property float y\nproperty float z\nend_header\n1 2 3\n",
+                        "short.ply"),
+               FormatError);
+  EXPECT_THROW(ParsePly("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", "h.ply"),
+               FormatError);
+  try {
+    ParsePly("ply\nformat ascii 1.0\nelement vertex 1\nproperty quaternion x\nend_header\n",
+             "t.ply");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_EQ(e.line(), 4);
+  }
+}
+
+}  // namespace
+}  // namespace hm::formats
