@@ -115,14 +115,14 @@ Case RealPair(const std::string& dir) {
   c.target = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/target.ply").cloud.xyz, 0.25);
   c.source = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/source.ply").cloud.xyz, 0.25);
   c.initial = Eigen::Isometry3d::Identity();
-  c.reference = hm::testing::ReadMatrix4Text(dir + "/T_target_source.txt");
+  c.reference = hm::test::ReadMatrix4Text(dir + "/T_target_source.txt");
   return c;
 }
 
 // Two station scans of the synthetic room (as in gicp_test), started from a prior off by
 // 20 cm / 3° like fine's gimbal/station priors.
 Case StationPair() {
-  namespace t = hm::testing;
+  namespace t = hm::test;
   const auto scene = t::SyntheticRoom();
   const Eigen::Isometry3d world_from_a = t::PoseYpr(-2.0, -1.0, 1.2, 0.0, 1.0, -0.5);
   const Eigen::Isometry3d world_from_b = t::PoseYpr(1.5, 0.2, 1.3, 35.0, -2.0, 1.5);
@@ -149,7 +149,7 @@ void Report(const Case& c, const std::vector<Row>& rows) {
     std::printf("| %s | %.1f | %.1fx | %d | %s | %.2f | %.4f |\n", r.method.c_str(), r.median_ms,
                 pcl_ms / r.median_ms, r.iterations, r.converged ? "yes" : "no",
                 1000.0 * hm::TranslationDistance(r.pose, c.reference),
-                hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::testing::kPi);
+                hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::test::kPi);
   }
 }
 
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gicp_bench: --repeats must be >= 1\n");
     return 2;
   }
-  const GicpOptions options = hm::testing::GicpTestOptions();
+  const GicpOptions options = hm::test::GicpTestOptions();
   std::printf(
       "k = %d, epsilon = %g, max correspondence distance = %g m, max iterations = %d, "
       "rotation/translation epsilon = %g rad / %g m; median of %d runs.\n",

@@ -10,9 +10,10 @@ add_custom_command(
   COMMENT "Embedding configs/")
 
 add_library(hm_common STATIC
-  camera_model.cpp geometry.cpp options.cpp stage.cpp logging.cpp ${HM_EMBEDDED})
+  camera_model.cpp geometry.cpp options.cpp stage.cpp logging.cpp ${HM_EMBEDDED}
+  gicp.cpp gicp_cloud.cpp kdtree.cpp)
 target_include_directories(hm_common PUBLIC ${HM_ROOT})
 target_compile_definitions(hm_common PUBLIC HM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hm_common
   PUBLIC hm_formats Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11
-  PRIVATE hm_warnings)
+  PRIVATE hm_warnings OpenMP::OpenMP_CXX)

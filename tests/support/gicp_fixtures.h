@@ -14,7 +14,7 @@
 
 #include "stages/common/gicp.h"
 
-namespace hm::testing {
+namespace hm::test {
 
 inline constexpr double kPi = 3.14159265358979323846;
 
@@ -146,4 +146,4 @@ inline Eigen::Isometry3d PoseYpr(double x, double y, double z, double yaw_deg, d
   return T;
 }
 
-}  // namespace hm::testing
+}  // namespace hm::test

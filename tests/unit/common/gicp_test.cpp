@@ -15,9 +15,9 @@
 namespace hm {
 namespace {
 
-using testing::GicpTestOptions;
-using testing::kPi;
-using testing::PoseYpr;
+using test::GicpTestOptions;
+using test::kPi;
+using test::PoseYpr;
 
 constexpr double kDeg = kPi / 180.0;
 
@@ -31,14 +31,14 @@ struct StationPair {
 };
 
 StationPair MakeStationPair(double range_sigma_m) {
-  const auto scene = testing::SyntheticRoom();
+  const auto scene = test::SyntheticRoom();
   const Eigen::Isometry3d world_from_a = PoseYpr(-2.0, -1.0, 1.2, 0.0, 1.0, -0.5);
   const Eigen::Isometry3d world_from_b = PoseYpr(1.5, 0.2, 1.3, 35.0, -2.0, 1.5);
   StationPair p;
   p.target = VoxelDownsample(
-      testing::SimulateStationScan(scene, world_from_a, 120000, range_sigma_m, 1), 0.1);
+      test::SimulateStationScan(scene, world_from_a, 120000, range_sigma_m, 1), 0.1);
   p.source = VoxelDownsample(
-      testing::SimulateStationScan(scene, world_from_b, 120000, range_sigma_m, 2), 0.1);
+      test::SimulateStationScan(scene, world_from_b, 120000, range_sigma_m, 2), 0.1);
   p.truth = world_from_a.inverse() * world_from_b;
   return p;
 }
@@ -198,7 +198,7 @@ class RealPair : public ::testing::Test {
     raw_source_ = formats::ReadPly(kPairDir + "source.ply").cloud.xyz;
     target_ = VoxelDownsample(raw_target_, 0.25);
     source_ = VoxelDownsample(raw_source_, 0.25);
-    reference_ = testing::ReadMatrix4Text(kPairDir + "T_target_source.txt");
+    reference_ = test::ReadMatrix4Text(kPairDir + "T_target_source.txt");
   }
 
   // 0.25 m voxels / 1 m pairs from the identity, then 0.05 m voxels / 0.5 m pairs.
