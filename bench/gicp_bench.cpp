@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -34,35 +35,26 @@ struct Case {
   Eigen::Isometry3d initial, reference;  // target_from_source
 };
 
-struct Row {
-  std::string method;
-  double median_ms;
+// One registration's outcome; the timing is filled in by the caller.
+struct Outcome {
   Eigen::Isometry3d pose;
   int iterations;
   bool converged;
 };
 
-double MedianMs(int repeats, const std::function<void()>& run) {
-  std::vector<double> ms;
-  for (int i = 0; i < repeats; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    run();
-    const auto t1 = std::chrono::steady_clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
-}
+struct Method {
+  std::string name;
+  std::function<Outcome()> run;  // one full registration from the downsampled points
+};
 
-Row RunOurs(const Case& c, GicpOptions o, int threads, int repeats) {
+Method Ours(const Case& c, GicpOptions o, int threads) {
   o.num_threads = threads;
-  GicpResult r;
-  const double ms = MedianMs(repeats, [&] {
-    const hm::GicpCloud target(c.target, o), source(c.source, o);
-    r = hm::AlignGicp(target, source, c.initial, o);
-  });
-  return {"hybridmap GICP, " + std::to_string(threads) + " thread" + (threads > 1 ? "s" : ""), ms,
-          r.target_from_source, r.iterations, r.converged};
+  return {"hybridmap GICP, " + std::to_string(threads) + " thread" + (threads > 1 ? "s" : ""),
+          [&c, o] {
+            const hm::GicpCloud target(c.target, o), source(c.source, o);
+            const GicpResult r = hm::AlignGicp(target, source, c.initial, o);
+            return Outcome{r.target_from_source, r.iterations, r.converged};
+          }};
 }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const std::vector<Eigen::Vector3d>& pts) {
@@ -81,39 +73,40 @@ class PclGicp : public pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl:
   int iterations() const { return nr_iterations_; }
 };
 
-Row RunPcl(const Case& c, const GicpOptions& o, int repeats) {
+// PCL 1.13's GICP is single-threaded. Its convergence test is on the largest change of a
+// rotation-matrix entry (≈ angle [rad]) and of a translation component [m], close to ours.
+Method Pcl(const Case& c, const GicpOptions& o) {
   const auto target = ToPcl(c.target), source = ToPcl(c.source);
-  Eigen::Matrix4f pose = Eigen::Matrix4f::Identity();
-  int iterations = 0;
-  bool converged = false;
-  const double ms = MedianMs(repeats, [&] {
-    // A fresh object per run, so that PCL too builds its k-d trees and covariances each time.
-    PclGicp gicp;
-    gicp.setMaximumIterations(o.max_iterations);
-    gicp.setMaxCorrespondenceDistance(o.max_correspondence_distance_m);
-    gicp.setCorrespondenceRandomness(o.num_neighbors);  // k for the covariances
-    gicp.setRotationEpsilon(o.rotation_epsilon_rad);
-    gicp.setTransformationEpsilon(o.translation_epsilon_m);
-    gicp.setInputTarget(target);
-    gicp.setInputSource(source);
-    pcl::PointCloud<pcl::PointXYZ> aligned;
-    gicp.align(aligned, c.initial.matrix().cast<float>());
-    pose = gicp.getFinalTransformation();
-    iterations = gicp.iterations();
-    converged = gicp.hasConverged();
-  });
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.matrix() = pose.cast<double>();
-  // Back onto SO(3): PCL hands back a float matrix.
-  T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
-  return {"PCL GeneralizedIterativeClosestPoint", ms, T, iterations, converged};
+  return {"PCL GeneralizedIterativeClosestPoint", [&c, o, target, source] {
+            // A fresh object per run, so that PCL too builds its trees and covariances.
+            PclGicp gicp;
+            gicp.setMaximumIterations(o.max_iterations);
+            gicp.setMaxCorrespondenceDistance(o.max_correspondence_distance_m);
+            gicp.setCorrespondenceRandomness(o.num_neighbors);  // k for the covariances
+            gicp.setRotationEpsilon(o.rotation_epsilon_rad);
+            gicp.setTransformationEpsilon(o.translation_epsilon_m);
+            gicp.setInputTarget(target);
+            gicp.setInputSource(source);
+            pcl::PointCloud<pcl::PointXYZ> aligned;
+            gicp.align(aligned, c.initial.matrix().cast<float>());
+            Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+            T.matrix() = gicp.getFinalTransformation().cast<double>();
+            // Back onto SO(3): PCL hands back a float matrix.
+            T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();
+            // PCL also reports "converged" when it merely ran out of iterations.
+            const bool converged = gicp.hasConverged() && gicp.iterations() < o.max_iterations;
+            return Outcome{T, gicp.iterations(), converged};
+          }};
 }
 
-Case RealPair(const std::string& dir) {
+Case RealPair(const std::string& dir, double voxel_m) {
   Case c;
-  c.name = "small_gicp pair (real, 0.25 m voxels, from identity)";
-  c.target = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/target.ply").cloud.xyz, 0.25);
-  c.source = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/source.ply").cloud.xyz, 0.25);
+  char name[96];
+  std::snprintf(name, sizeof(name), "small_gicp pair (real, %.2f m voxels, from identity)",
+                voxel_m);
+  c.name = name;
+  c.target = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/target.ply").cloud.xyz, voxel_m);
+  c.source = hm::VoxelDownsample(hm::formats::ReadPly(dir + "/source.ply").cloud.xyz, voxel_m);
   c.initial = Eigen::Isometry3d::Identity();
   c.reference = hm::test::ReadMatrix4Text(dir + "/T_target_source.txt");
   return c;
@@ -137,17 +130,41 @@ Case StationPair() {
   return c;
 }
 
-void Report(const Case& c, const std::vector<Row>& rows) {
+double LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double load = -1.0;
+  in >> load;
+  return load;
+}
+
+// Runs the methods interleaved (so that load from other processes on the machine falls on
+// all of them alike) and prints one Markdown table with median wall times.
+void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
+  std::vector<std::vector<double>> ms(methods.size());
+  std::vector<Outcome> outcome(methods.size());
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (size_t m = 0; m < methods.size(); ++m) {
+      const auto t0 = std::chrono::steady_clock::now();
+      outcome[m] = methods[m].run();
+      const auto t1 = std::chrono::steady_clock::now();
+      ms[m].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
+  }
+  std::vector<double> median(methods.size());
+  for (size_t m = 0; m < methods.size(); ++m) {
+    std::sort(ms[m].begin(), ms[m].end());
+    median[m] = ms[m][ms[m].size() / 2];
+  }
   std::printf("\n### %s\n\n%zu target / %zu source points after downsampling.\n\n", c.name.c_str(),
               c.target.size(), c.source.size());
   std::printf(
       "| method | median time [ms] | speed-up vs PCL | iterations | converged | "
       "translation error [mm] | rotation error [deg] |\n");
   std::printf("|---|---:|---:|---:|---|---:|---:|\n");
-  const double pcl_ms = rows.back().median_ms;
-  for (const Row& r : rows) {
-    std::printf("| %s | %.1f | %.1fx | %d | %s | %.2f | %.4f |\n", r.method.c_str(), r.median_ms,
-                pcl_ms / r.median_ms, r.iterations, r.converged ? "yes" : "no",
+  for (size_t m = 0; m < methods.size(); ++m) {
+    const Outcome& r = outcome[m];
+    std::printf("| %s | %.1f | %.1fx | %d | %s | %.2f | %.4f |\n", methods[m].name.c_str(),
+                median[m], median.back() / median[m], r.iterations, r.converged ? "yes" : "no",
                 1000.0 * hm::TranslationDistance(r.pose, c.reference),
                 hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::test::kPi);
   }
@@ -180,13 +197,12 @@ int main(int argc, char** argv) {
       options.num_neighbors, options.covariance_epsilon, options.max_correspondence_distance_m,
       options.max_iterations, options.rotation_epsilon_rad, options.translation_epsilon_m, repeats);
   try {
-    for (const Case& c : {RealPair(pair_dir), StationPair()}) {
-      std::vector<Row> rows;
-      rows.push_back(RunOurs(c, options, 1, repeats));
-      rows.push_back(RunOurs(c, options, 2, repeats));
-      rows.push_back(RunPcl(c, options, repeats));
-      Report(c, rows);
+    const double load_before = LoadAverage();
+    for (const Case& c : {RealPair(pair_dir, 0.25), RealPair(pair_dir, 0.1), StationPair()}) {
+      RunCase(c, {Ours(c, options, 1), Ours(c, options, 2), Pcl(c, options)}, repeats);
     }
+    std::printf("\n1-minute load average before / after: %.2f / %.2f (2 cores).\n", load_before,
+                LoadAverage());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gicp_bench: %s\n", e.what());
     return 1;

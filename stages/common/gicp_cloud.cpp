@@ -38,6 +38,8 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   {
     std::vector<int> idx(k);
     std::vector<double> sq(k);
+    // Dynamic chunks: on a shared machine a preempted thread's share is taken over by the
+    // others instead of holding everyone at the barrier.
     // Leaf order: consecutive queries share most of their neighbourhoods, hence the cache,
     // and the previous query's k-th distance r bounds this one's: its k neighbours all lie
     // within r + |p − p_prev| of p (triangle inequality), so the bound never loses a point.
@@ -45,7 +47,7 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
     const double inf = std::numeric_limits<double>::infinity();
     int prev = -1;
     double prev_kth = inf;
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 256)
     for (int p = 0; p < n; ++p) {
       const int i = order[static_cast<size_t>(p)];
       double bound = inf;
