@@ -25,10 +25,11 @@ enum class GicpFactor { kGicp, kPointToPlane };
 enum class RobustKernel { kNone, kHuber, kCauchy };
 
 // No field has a default here (configs/defaults.yaml holds them): value-initialize with `{}`
-// and set every field; a zero left behind fails Check() wherever zero is not meaningful.
+// and set every field. A zero left behind fails Check() wherever zero is not meaningful; the
+// zero of the enums (kGicp, kNone), of damping and of the kernel width are valid choices.
 struct GicpOptions {
-  GicpFactor factor;                     // plane-to-plane GICP or point-to-plane ICP
-  int max_iterations;                    // Gauss–Newton iterations before giving up [count] ≥ 1
+  GicpFactor factor;   // plane-to-plane GICP or point-to-plane ICP
+  int max_iterations;  // Gauss–Newton iterations; reaching it is "not converged" [count] ≥ 1
   double max_correspondence_distance_m;  // pairs farther apart at the current pose are
                                          // ignored [m] > 0
   int num_neighbors;                     // k nearest neighbours (self included) for each
