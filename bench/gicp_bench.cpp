@@ -5,7 +5,7 @@
 //
 //   gicp_bench [--pair-dir DIR] [--repeats N]
 //
-// Prints a Markdown table (median wall time over N runs) for docs/BENCHMARKS.md.
+// Prints Markdown tables (medians over N interleaved runs) for docs/BENCHMARKS.md.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/gicp.h>
@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -137,35 +138,52 @@ double LoadAverage() {
   return load;
 }
 
+// CPU time of the whole process [ms]: on a machine shared with other jobs it shows the work a
+// method did, whatever share of the cores it was given (for 2 threads it includes OpenMP's
+// spin-waiting at barriers).
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 // Runs the methods interleaved (so that load from other processes on the machine falls on
-// all of them alike) and prints one Markdown table with median wall times.
+// all of them alike) and prints one Markdown table with median wall and CPU times.
 void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
-  std::vector<std::vector<double>> ms(methods.size());
-  std::vector<Outcome> outcome(methods.size());
+  const size_t n = methods.size();
+  std::vector<std::vector<double>> wall(n), cpu(n);
+  std::vector<Outcome> outcome(n);
   for (int rep = 0; rep < repeats; ++rep) {
-    for (size_t m = 0; m < methods.size(); ++m) {
+    for (size_t m = 0; m < n; ++m) {
+      const double c0 = ProcessCpuMs();
       const auto t0 = std::chrono::steady_clock::now();
       outcome[m] = methods[m].run();
       const auto t1 = std::chrono::steady_clock::now();
-      ms[m].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      cpu[m].push_back(ProcessCpuMs() - c0);
+      wall[m].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
   }
-  std::vector<double> median(methods.size());
-  for (size_t m = 0; m < methods.size(); ++m) {
-    std::sort(ms[m].begin(), ms[m].end());
-    median[m] = ms[m][ms[m].size() / 2];
+  std::vector<double> wall_ms(n), cpu_ms(n);
+  for (size_t m = 0; m < n; ++m) {
+    wall_ms[m] = Median(wall[m]);
+    cpu_ms[m] = Median(cpu[m]);
   }
   std::printf("\n### %s\n\n%zu target / %zu source points after downsampling.\n\n", c.name.c_str(),
               c.target.size(), c.source.size());
   std::printf(
-      "| method | median time [ms] | speed-up vs PCL | iterations | converged | "
+      "| method | wall [ms] | speed-up vs PCL | CPU [ms] | iterations | converged | "
       "translation error [mm] | rotation error [deg] |\n");
-  std::printf("|---|---:|---:|---:|---|---:|---:|\n");
-  for (size_t m = 0; m < methods.size(); ++m) {
+  std::printf("|---|---:|---:|---:|---:|---|---:|---:|\n");
+  for (size_t m = 0; m < n; ++m) {
     const Outcome& r = outcome[m];
-    std::printf("| %s | %.1f | %.1fx | %d | %s | %.2f | %.4f |\n", methods[m].name.c_str(),
-                median[m], median.back() / median[m], r.iterations, r.converged ? "yes" : "no",
-                1000.0 * hm::TranslationDistance(r.pose, c.reference),
+    std::printf("| %s | %.1f | %.1fx | %.1f | %d | %s | %.2f | %.4f |\n", methods[m].name.c_str(),
+                wall_ms[m], wall_ms.back() / wall_ms[m], cpu_ms[m], r.iterations,
+                r.converged ? "yes" : "no", 1000.0 * hm::TranslationDistance(r.pose, c.reference),
                 hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::test::kPi);
   }
 }
