@@ -1,0 +1,4 @@
+# Benchmarks: run by hand (off in CI); figures and commands go to docs/BENCHMARKS.md.
+add_executable(ingest_bench ingest_bench.cpp)
+target_include_directories(ingest_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(ingest_bench PRIVATE hm_formats ${PCL_LIBRARIES} hm_warnings)
