@@ -46,6 +46,7 @@ set(HM_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(formats)
 add_subdirectory(stages)
+add_subdirectory(reports)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
   add_subdirectory(sim)
 endif()

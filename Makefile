@@ -5,6 +5,7 @@
 #   make demo       deps + build + simulate a session + run the chain + print the report path
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="key=value stage.key=value"]        (see pipeline/session.mk)
+#   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -24,7 +25,7 @@ APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 all: build
 
 help:
-	@sed -n '2,8p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,9p' Makefile | sed 's/^# \{0,1\}//'
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
@@ -67,3 +68,4 @@ clean:
 
 SHELL := /bin/bash
 include pipeline/session.mk
+include pipeline/nightly.mk

@@ -3,6 +3,11 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include <filesystem>
+#include <sstream>
+
+#include "formats/atomic_file.h"
+#include "reports/batch.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -47,6 +52,61 @@ int RunConfig(int argc, char** argv) {
   return WriteResolvedConfig(*def, inv, out);
 }
 
+// `hybridmap report --batch --out OUT [--stages "a b"] W...`: the nightly summary. The
+// per-session HTML report (issue 10) is not implemented yet and says so.
+int RunReport(int argc, char** argv) {
+  CLI::App app("QA reports; --batch writes the nightly summary of many work dirs",
+               "hybridmap report");
+  bool batch = false;
+  std::string out, stages_text;
+  std::vector<std::string> works;
+  app.add_flag("--batch", batch, "Summarize many session work dirs (the nightly summary)");
+  app.add_option("--out", out, "Batch: folder for status.json and index.html");
+  app.add_option("--stages", stages_text,
+                 "Batch: the chain's stages in order, space separated (default: all stages)");
+  app.add_option("work_dirs", works, "Batch: session work dirs");
+  app.footer(
+      "\nWrites OUT/status.json (per session: stage reached, pass/fail, error) and "
+      "OUT/index.html.\nExit codes: 0 all sessions passed, 1 a session failed or a write "
+      "error, 2 usage error.\n");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  if (!batch) {
+    std::cerr << "report: the per-session HTML report is not implemented yet (issue 10); "
+                 "only --batch is available\n";
+    return 1;
+  }
+  if (out.empty()) {
+    std::cerr << "report: --batch needs --out\n";
+    return 2;
+  }
+  std::vector<std::string> stages;
+  std::istringstream in(stages_text);
+  for (std::string s; in >> s;) stages.push_back(s);
+  if (stages.empty()) {
+    for (const StageDef* s : Stages()) stages.push_back(s->info.name);
+  }
+  std::vector<reports::SessionStatus> rows;
+  for (const auto& w : works) rows.push_back(reports::ReadSessionStatus(w, stages));
+  nlohmann::json j = reports::BatchStatusJson(rows);
+  try {
+    formats::WriteFileAtomic(out + "/status.json", j.dump(2) + "\n");
+    formats::WriteFileAtomic(out + "/index.html", reports::BatchPageHtml(rows, "hybridmap nightly summary"));
+  } catch (const std::exception& e) {
+    std::cerr << "report: " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << "report: " << rows.size() << " session(s), " << j["failed"].get<int>()
+            << " failed; summary " << out << "/index.html\n";
+  return j["failed"].get<int>() == 0 ? 0 : 1;
+}
+
 int RunVersion(int, char**) {
   std::cout << SoftwareVersion() << "\n";
   return 0;
@@ -88,6 +148,7 @@ const std::vector<Command>& Commands() {
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
 #endif
+    v.push_back({"report", "QA reports: --batch writes the nightly summary page", RunReport});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

@@ -1,0 +1,37 @@
+# The nightly batch (included by the top-level Makefile):
+#
+#   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N] [CONFIG=...] [SET=...]
+#
+# Every sub-folder of INBOX is a session. Each one's chain (pipeline/session.mk) runs as a
+# sub-make sharing Make's jobserver, so sessions run in parallel under -j. A failing session
+# does not stop the others: its exit code goes to OUT/<session>/.chain.rc and its output to
+# OUT/<session>/.chain.log. Then `hybridmap report --batch` writes OUT/status.json and the
+# summary page OUT/index.html, and exits non-zero when any session failed. Each session's
+# chain only redoes what changed, so a rerun over an unchanged inbox runs no stage.
+
+NIGHTLY_MK_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
+
+ifneq ($(INBOX),)
+NIGHTLY_SESSIONS := $(sort $(notdir $(patsubst %/,%,$(wildcard $(INBOX)/*/))))
+NIGHTLY_OUT := $(abspath $(OUT))
+
+.PHONY: nightly
+nightly: $(addprefix nightly-session/,$(NIGHTLY_SESSIONS)) | $(HM)
+	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }
+	$(HM) report --batch --out $(NIGHTLY_OUT) --stages "$(ALL_STAGES)" \
+	  $(addprefix $(NIGHTLY_OUT)/,$(NIGHTLY_SESSIONS))
+
+nightly-session/%: FORCE | $(HM)
+	@mkdir -p $(NIGHTLY_OUT)/$*
+	+@$(MAKE) --no-print-directory -f $(NIGHTLY_MK_DIR)session.mk run HM=$(HM) \
+	  SESSION=$(abspath $(INBOX))/$* WORK=$(NIGHTLY_OUT)/$* \
+	  $(if $(CONFIG),CONFIG=$(abspath $(CONFIG))) $(if $(SET),SET="$(SET)") \
+	  > $(NIGHTLY_OUT)/$*/.chain.log 2>&1; \
+	rc=$$?; echo $$rc > $(NIGHTLY_OUT)/$*/.chain.rc; \
+	if [ $$rc -ne 0 ]; then echo "nightly: session $* FAILED (see $(NIGHTLY_OUT)/$*/.chain.log)"; \
+	else echo "nightly: session $* ok"; fi
+else
+.PHONY: nightly
+nightly:
+	@echo "usage: make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]"; exit 2
+endif

@@ -1,0 +1,65 @@
+// The nightly batch (pipeline/nightly.mk): an inbox of three sessions, one broken, gives two
+// complete sessions, one clear failure, a summary page and status.json; a rerun runs nothing.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/test_support.h"
+
+namespace hm {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(Nightly, TwoGoodOneBrokenThenNothingToDo) {
+  test::TempDir d("nightly");
+  const std::string inbox = d / "inbox", out = d / "out";
+  for (const char* s : {"site_a", "site_b", "site_c"}) test::WriteValidSession(inbox + "/" + s);
+  fs::remove(inbox + "/site_b/imu.csv");  // broken
+  const std::string cmd = "make --no-print-directory -C '" + test::SourceDir() +
+                          "' nightly -j2 HM='" + test::HybridmapPath() + "' INBOX='" + inbox +
+                          "' OUT='" + out + "'";
+  auto r = test::RunCommand(cmd);
+  EXPECT_NE(r.exit_code, 0) << r.output;  // a session failed
+  EXPECT_NE(r.output.find("session site_b FAILED"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out + "/site_a/ingest/manifest.json"));
+  EXPECT_TRUE(fs::exists(out + "/site_c/ingest/manifest.json"));
+  EXPECT_FALSE(fs::exists(out + "/site_b/ingest/manifest.json"));
+  ASSERT_TRUE(fs::exists(out + "/index.html"));
+  nlohmann::json j = nlohmann::json::parse(test::ReadText(out + "/status.json"));
+  ASSERT_EQ(j["sessions"].size(), 3u);
+  EXPECT_EQ(j["failed"], 1);
+  for (const auto& s : j["sessions"]) {
+    if (s["session"] == "site_b") {
+      EXPECT_EQ(s["status"], "fail");
+      EXPECT_EQ(s["failed_stage"], "ingest");
+      EXPECT_NE(s["error"].get<std::string>().find("problem"), std::string::npos) << s.dump();
+    } else {
+      EXPECT_EQ(s["status"], "pass") << s.dump();
+    }
+  }
+  const std::string page = test::ReadText(out + "/index.html");
+  EXPECT_NE(page.find("site_b"), std::string::npos);
+  EXPECT_NE(page.find("class=\"fail\""), std::string::npos);
+  // A second run redoes nothing for the good sessions.
+  auto t = fs::last_write_time(out + "/site_a/ingest/manifest.json");
+  r = test::RunCommand(cmd);
+  EXPECT_EQ(fs::last_write_time(out + "/site_a/ingest/manifest.json"), t);
+  EXPECT_EQ(test::ReadText(out + "/site_a/.chain.log").find("ingest --session"), std::string::npos);
+}
+
+TEST(BatchReport, EscapesSessionStrings) {
+  test::TempDir d("batch-escape");
+  const std::string w = d / "<img src=x onerror=alert(1)>";
+  fs::create_directories(w + "/ingest");
+  test::WriteText(w + "/ingest/status.json", "{\"error\": \"bad <b>thing</b> & more\"}");
+  auto r = test::RunHybridmap("report --batch --out '" + (d / "out") + "' --stages ingest '" + w + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const std::string page = test::ReadText(d / "out/index.html");
+  EXPECT_EQ(page.find("<img"), std::string::npos);
+  EXPECT_NE(page.find("&lt;img src=x onerror=alert(1)&gt;"), std::string::npos);
+  EXPECT_NE(page.find("bad &lt;b&gt;thing&lt;/b&gt; &amp; more"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hm
