@@ -1,0 +1,282 @@
+// LAS reader: versions 1.0-1.4, point data record formats 0-3 and 6-8 (what mobile mappers and
+// TLS exports produce). Byte offsets are those of ASPRS LAS 1.4 R15.
+#include <cmath>
+#include <fstream>
+#include <vector>
+
+#include "formats/error.h"
+#include "formats/las.h"
+#include "formats/las_internal.h"
+
+namespace hm::formats {
+namespace {
+
+using internal::Get;
+using internal::GetFixed;
+
+constexpr size_t kLegacyHeaderSize = 227;     // LAS 1.0-1.2 public header block
+constexpr size_t kRecordsPerRead = 1 << 16;   // bounds the read buffer
+
+// Minimum record length of each supported PDRF; 0 = unsupported.
+int MinRecordLength(int format) {
+  switch (format) {
+    case 0: return 20;
+    case 1: return 28;
+    case 2: return 26;
+    case 3: return 34;
+    case 6: return 30;
+    case 7: return 36;
+    case 8: return 38;
+    default: return 0;
+  }
+}
+
+bool HasGpsTime(int f) { return f == 1 || f == 3 || f >= 6; }
+int RgbOffset(int f) {
+  switch (f) {
+    case 2: return 20;
+    case 3: return 28;
+    case 7:
+    case 8: return 30;
+    default: return -1;
+  }
+}
+
+class Input {
+ public:
+  explicit Input(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) throw FormatError(path, 0, "cannot open LAS file");
+    in_.seekg(0, std::ios::end);
+    size_ = static_cast<uint64_t>(in_.tellg());
+  }
+  uint64_t size() const { return size_; }
+  // Reads n bytes at `pos`; `what` names the part for the truncation message.
+  void Read(uint64_t pos, size_t n, std::vector<char>* buf, const std::string& what) {
+    if (pos > size_ || n > size_ - pos) {
+      throw FormatError(path_, 0, "truncated " + what + ": needs bytes " + std::to_string(pos) +
+                                      ".." + std::to_string(pos + n) + ", file has " +
+                                      std::to_string(size_));
+    }
+    buf->resize(n);
+    in_.seekg(static_cast<std::streamoff>(pos));
+    in_.read(buf->data(), static_cast<std::streamsize>(n));
+    if (!in_) throw FormatError(path_, 0, "read error in " + what);
+  }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  uint64_t size_ = 0;
+};
+
+LasHeader ParseHeader(Input* in, const std::string& path) {
+  std::vector<char> b;
+  if (in->size() < 4) throw FormatError(path, 0, "not a LAS file (shorter than its signature)");
+  in->Read(0, 4, &b, "signature");
+  if (std::string(b.data(), 4) != "LASF") {
+    throw FormatError(path, 0, "not a LAS file: signature is not 'LASF'");
+  }
+  in->Read(0, kLegacyHeaderSize, &b, "public header block");
+  const char* p = b.data();
+  LasHeader h;
+  h.file_source_id = Get<uint16_t>(p + 4);
+  h.global_encoding = Get<uint16_t>(p + 6);
+  h.version_major = Get<uint8_t>(p + 24);
+  h.version_minor = Get<uint8_t>(p + 25);
+  if (h.version_major != 1 || h.version_minor > 4) {
+    throw FormatError(path, 0, "unsupported LAS version " + std::to_string(h.version_major) +
+                                   "." + std::to_string(h.version_minor));
+  }
+  h.system_identifier = GetFixed(p + 26, 32);
+  h.generating_software = GetFixed(p + 58, 32);
+  h.creation_day_of_year = Get<uint16_t>(p + 90);
+  h.creation_year = Get<uint16_t>(p + 92);
+  h.header_size = Get<uint16_t>(p + 94);
+  h.offset_to_points = Get<uint32_t>(p + 96);
+  const uint32_t vlr_count = Get<uint32_t>(p + 100);
+  const uint8_t format_byte = Get<uint8_t>(p + 104);
+  if (format_byte & 0xC0) {
+    throw FormatError(path, 0, "compressed (LAZ) point data is not supported; decompress it "
+                               "first (e.g. with laszip or PDAL)");
+  }
+  h.point_format = format_byte & 0x3F;
+  h.record_length = Get<uint16_t>(p + 105);
+  h.legacy_point_count = Get<uint32_t>(p + 107);
+  for (int i = 0; i < 5; ++i) h.legacy_points_by_return[i] = Get<uint32_t>(p + 111 + 4 * i);
+  for (int k = 0; k < 3; ++k) {
+    h.scale[k] = Get<double>(p + 131 + 8 * k);
+    h.offset[k] = Get<double>(p + 155 + 8 * k);
+    h.max[k] = Get<double>(p + 179 + 16 * k);
+    h.min[k] = Get<double>(p + 187 + 16 * k);
+  }
+  const size_t needed = h.version_minor >= 4 ? internal::kLasHeaderSize14 : kLegacyHeaderSize;
+  if (h.header_size < needed) {
+    throw FormatError(path, 0, "header size " + std::to_string(h.header_size) +
+                                   " is below the " + std::to_string(needed) +
+                                   " bytes of LAS 1." + std::to_string(h.version_minor));
+  }
+  h.point_count = h.legacy_point_count;
+  for (int i = 0; i < 5; ++i) h.points_by_return[i] = h.legacy_points_by_return[i];
+  uint64_t evlr_start = 0;
+  uint32_t evlr_count = 0;
+  if (h.version_minor >= 4) {
+    in->Read(0, internal::kLasHeaderSize14, &b, "LAS 1.4 public header block");
+    p = b.data();
+    evlr_start = Get<uint64_t>(p + 235);
+    evlr_count = Get<uint32_t>(p + 243);
+    h.point_count = Get<uint64_t>(p + 247);
+    for (int i = 0; i < 15; ++i) h.points_by_return[i] = Get<uint64_t>(p + 255 + 8 * i);
+  }
+  const int min_len = MinRecordLength(h.point_format);
+  if (min_len == 0) {
+    throw FormatError(path, 0, "unsupported point data record format " +
+                                   std::to_string(h.point_format) + " (supported: 0-3, 6-8)");
+  }
+  if (h.record_length < min_len) {
+    throw FormatError(path, 0, "point record length " + std::to_string(h.record_length) +
+                                   " is below the " + std::to_string(min_len) +
+                                   " bytes of format " + std::to_string(h.point_format));
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!(h.scale[k] > 0.0) || !std::isfinite(h.offset[k])) {
+      throw FormatError(path, 0, "bad scale or offset on axis " + std::to_string(k));
+    }
+  }
+  // VLRs between the header and the points; EVLRs after the points (1.4).
+  uint64_t pos = h.header_size;
+  for (uint32_t i = 0; i < vlr_count; ++i) {
+    in->Read(pos, internal::kVlrHeaderSize, &b, "VLR " + std::to_string(i) + " header");
+    LasVlr v;
+    v.user_id = GetFixed(b.data() + 2, 16);
+    v.record_id = Get<uint16_t>(b.data() + 18);
+    uint16_t len = Get<uint16_t>(b.data() + 20);
+    v.description = GetFixed(b.data() + 22, 32);
+    pos += internal::kVlrHeaderSize;
+    if (pos + len > h.offset_to_points) {
+      throw FormatError(path, 0, "VLR " + std::to_string(i) + " runs past the point data");
+    }
+    in->Read(pos, len, &b, "VLR " + std::to_string(i) + " payload");
+    v.data.assign(b.data(), len);
+    pos += len;
+    h.vlrs.push_back(std::move(v));
+  }
+  for (uint32_t i = 0; i < evlr_count && evlr_start != 0; ++i) {
+    in->Read(evlr_start, internal::kEvlrHeaderSize, &b, "EVLR " + std::to_string(i) + " header");
+    LasVlr v;
+    v.extended = true;
+    v.user_id = GetFixed(b.data() + 2, 16);
+    v.record_id = Get<uint16_t>(b.data() + 18);
+    uint64_t len = Get<uint64_t>(b.data() + 20);
+    v.description = GetFixed(b.data() + 28, 32);
+    evlr_start += internal::kEvlrHeaderSize;
+    in->Read(evlr_start, static_cast<size_t>(len), &b, "EVLR " + std::to_string(i) + " payload");
+    v.data.assign(b.data(), b.size());
+    evlr_start += len;
+    h.vlrs.push_back(std::move(v));
+  }
+  for (const LasVlr& v : h.vlrs) {
+    if (v.user_id == "LASF_Projection" && v.record_id == 2112) {
+      ++h.wkt_record_count;
+      if (h.wkt.empty()) h.wkt = GetFixed(v.data.data(), v.data.size());
+    }
+  }
+  return h;
+}
+
+}  // namespace
+
+LasHeader ReadLasHeader(const std::string& path) {
+  Input in(path);
+  return ParseHeader(&in, path);
+}
+
+LasData ReadLas(const std::string& path) {
+  Input in(path);
+  LasData d;
+  d.header = ParseHeader(&in, path);
+  const LasHeader& h = d.header;
+  const int f = h.point_format;
+  const bool extended = f >= 6;
+  const uint64_t n = h.point_count;
+  const uint64_t len = h.record_length;
+  if (n > (in.size() - std::min<uint64_t>(in.size(), h.offset_to_points)) / len) {
+    throw FormatError(path, 0, "truncated point data: the header declares " + std::to_string(n) +
+                                   " records of " + std::to_string(len) + " bytes from offset " +
+                                   std::to_string(h.offset_to_points) + ", the file has " +
+                                   std::to_string(in.size()) + " bytes");
+  }
+  PointCloud& c = d.cloud;
+  c.position_type = ScalarType::kFloat64;
+  c.xyz.resize(n);
+  using T = ScalarType;
+  // The raw pointers below stay valid because no field is added after this reserve.
+  c.fields.reserve(17);
+  double* intensity = c.AddField("intensity", T::kUInt16).values.data();
+  double* ret = c.AddField("return_number", T::kUInt8).values.data();
+  double* nret = c.AddField("number_of_returns", T::kUInt8).values.data();
+  double* cls = c.AddField("classification", T::kUInt8).values.data();
+  double* flags = c.AddField("classification_flags", T::kUInt8).values.data();
+  double* dir = c.AddField("scan_direction", T::kUInt8).values.data();
+  double* edge = c.AddField("edge_of_flight_line", T::kUInt8).values.data();
+  double* user = c.AddField("user_data", T::kUInt8).values.data();
+  double* angle = c.AddField("scan_angle_deg", T::kFloat32).values.data();
+  double* src = c.AddField("point_source_id", T::kUInt16).values.data();
+  double* chan = extended ? c.AddField("scanner_channel", T::kUInt8).values.data() : nullptr;
+  double* gps = HasGpsTime(f) ? c.AddField("gps_time", T::kFloat64).values.data() : nullptr;
+  double* rgb[3] = {nullptr, nullptr, nullptr};
+  if (RgbOffset(f) >= 0) {
+    rgb[0] = c.AddField("red", T::kUInt16).values.data();
+    rgb[1] = c.AddField("green", T::kUInt16).values.data();
+    rgb[2] = c.AddField("blue", T::kUInt16).values.data();
+  }
+  double* nir = f == 8 ? c.AddField("nir", T::kUInt16).values.data() : nullptr;
+  std::vector<char> buf;
+  for (uint64_t begin = 0; begin < n; begin += kRecordsPerRead) {
+    const uint64_t count = std::min<uint64_t>(kRecordsPerRead, n - begin);
+    in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf,
+            "point data");
+    for (uint64_t j = 0; j < count; ++j) {
+      const char* r = buf.data() + j * len;
+      const uint64_t i = begin + j;
+      for (int k = 0; k < 3; ++k) {
+        c.xyz[i][k] = Get<int32_t>(r + 4 * k) * h.scale[k] + h.offset[k];
+      }
+      intensity[i] = Get<uint16_t>(r + 12);
+      const uint8_t b14 = Get<uint8_t>(r + 14);
+      const uint8_t b15 = Get<uint8_t>(r + 15);
+      if (extended) {
+        ret[i] = b14 & 0x0F;
+        nret[i] = b14 >> 4;
+        flags[i] = b15 & 0x0F;
+        chan[i] = (b15 >> 4) & 0x03;
+        dir[i] = (b15 >> 6) & 1;
+        edge[i] = (b15 >> 7) & 1;
+        cls[i] = Get<uint8_t>(r + 16);
+        user[i] = Get<uint8_t>(r + 17);
+        angle[i] = Get<int16_t>(r + 18) * 0.006;
+        src[i] = Get<uint16_t>(r + 20);
+        gps[i] = Get<double>(r + 22);
+      } else {
+        ret[i] = b14 & 0x07;
+        nret[i] = (b14 >> 3) & 0x07;
+        dir[i] = (b14 >> 6) & 1;
+        edge[i] = (b14 >> 7) & 1;
+        cls[i] = b15 & 0x1F;
+        // Legacy synthetic / key-point / withheld bits map onto bits 0-2 of the 1.4 flags.
+        flags[i] = (b15 >> 5) & 0x07;
+        angle[i] = Get<int8_t>(r + 16);
+        user[i] = Get<uint8_t>(r + 17);
+        src[i] = Get<uint16_t>(r + 18);
+        if (gps != nullptr) gps[i] = Get<double>(r + 20);
+      }
+      if (rgb[0] != nullptr) {
+        const int o = RgbOffset(f);
+        for (int k = 0; k < 3; ++k) rgb[k][i] = Get<uint16_t>(r + o + 2 * k);
+      }
+      if (nir != nullptr) nir[i] = Get<uint16_t>(r + 36);
+    }
+  }
+  return d;
+}
+
+}  // namespace hm::formats
