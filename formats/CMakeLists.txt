@@ -3,8 +3,8 @@
 add_library(hm_formats STATIC
   atomic_file.cpp calibration.cpp csv.cpp image_header.cpp manifest.cpp pcd.cpp ply.cpp
   point_cloud.cpp session.cpp sha256.cpp tum.cpp yaml_util.cpp
-  las.cpp las_reader.cpp)
+  las.cpp las_reader.cpp draco_io.cpp)
 target_include_directories(hm_formats PUBLIC ${HM_ROOT})
 target_link_libraries(hm_formats
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-  PRIVATE hm_warnings OpenMP::OpenMP_CXX)
+  PRIVATE hm_warnings OpenMP::OpenMP_CXX draco::draco)
