@@ -37,8 +37,8 @@ std::string WktRecord(const std::string& wkt) {
 }
 
 // Reads field `name` of point i as an integer within [lo, hi]; `fallback` when absent.
-long long IntField(const ScalarField* f, size_t i, long long lo, long long hi,
-                   long long fallback, const std::string& path) {
+long long IntField(const ScalarField* f, size_t i, long long lo, long long hi, long long fallback,
+                   const std::string& path) {
   if (f == nullptr) return fallback;
   double v = f->values[i];
   if (!std::isfinite(v) || v < lo - 0.5 || v > hi + 0.5) {
@@ -55,16 +55,17 @@ long long IntField(const ScalarField* f, size_t i, long long lo, long long hi,
 LasWriter::LasWriter(const std::string& path, LasWriteOptions options)
     : path_(path), options_(std::move(options)) {
   if (!(options_.scale > 0.0) || !std::isfinite(options_.scale)) {
-    throw FormatError(path_, 0, "LAS scale must be a positive number, got " +
-                                    std::to_string(options_.scale));
+    throw FormatError(path_, 0,
+                      "LAS scale must be a positive number, got " + std::to_string(options_.scale));
   }
   if (options_.system_identifier.size() > 31 || options_.generating_software.size() > 31) {
     throw FormatError(path_, 0, "LAS system identifier / generating software over 31 chars");
   }
   // A VLR payload is limited to 65535 bytes (u16 length) including the terminator.
   if (options_.wkt.size() + 1 > 65535) {
-    throw FormatError(path_, 0, "WKT of " + std::to_string(options_.wkt.size()) +
-                                    " bytes does not fit in a LAS VLR (65534 max)");
+    throw FormatError(path_, 0,
+                      "WKT of " + std::to_string(options_.wkt.size()) +
+                          " bytes does not fit in a LAS VLR (65534 max)");
   }
   if (options_.offset && !options_.offset->allFinite()) {
     throw FormatError(path_, 0, "LAS offset is not finite");
@@ -136,8 +137,7 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
     Put<int32_t>(&buffer_, q[2]);
     Put<uint16_t>(&buffer_, p.intensity);
     Put<uint8_t>(&buffer_, static_cast<uint8_t>(p.return_number | (p.number_of_returns << 4)));
-    Put<uint8_t>(&buffer_, static_cast<uint8_t>(p.classification_flags |
-                                                (p.scanner_channel << 4) |
+    Put<uint8_t>(&buffer_, static_cast<uint8_t>(p.classification_flags | (p.scanner_channel << 4) |
                                                 (p.scan_direction ? 0x40 : 0) |
                                                 (p.edge_of_flight_line ? 0x80 : 0)));
     Put<uint8_t>(&buffer_, p.classification);
@@ -193,8 +193,9 @@ void LasWriter::Write(const PointCloud& chunk) {
       if (f_angle != nullptr) {
         double units = f_angle->values[i] / 0.006;  // R15: scan angle in 0.006 degree steps
         if (!(std::fabs(units) <= 30000.5)) {
-          throw FormatError(path_, 0, "scan_angle_deg of point " + std::to_string(i) +
-                                          " is beyond +-180 degrees");
+          throw FormatError(
+              path_, 0,
+              "scan_angle_deg of point " + std::to_string(i) + " is beyond +-180 degrees");
         }
         p.scan_angle = int16_t(std::llround(units));
       }

@@ -32,8 +32,8 @@ struct LasWriteOptions {
   // record is written (the file says nothing about where it is).
   std::string wkt;
   LasTimeType time_type = LasTimeType::kGpsWeekTime;
-  uint16_t file_source_id = 0;                   // e.g. the session number; 0 = unassigned
-  std::string system_identifier = "hybridmap";   // max 31 characters (stored in 32 bytes)
+  uint16_t file_source_id = 0;                  // e.g. the session number; 0 = unassigned
+  std::string system_identifier = "hybridmap";  // max 31 characters (stored in 32 bytes)
   std::string generating_software = "hybridmap";
   uint16_t creation_day_of_year = 0;  // 1..366; 0 with year 0 = unknown
   uint16_t creation_year = 0;         // four digits, e.g. 2026
@@ -44,17 +44,17 @@ struct LasWriteOptions {
 struct LasPoint {
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();  // metres, in the file's frame (with offset)
   uint16_t intensity = 0;
-  uint8_t return_number = 1;           // 1..15
-  uint8_t number_of_returns = 1;       // 1..15
-  uint8_t classification_flags = 0;    // bit 0 synthetic, 1 key-point, 2 withheld, 3 overlap
-  uint8_t scanner_channel = 0;         // 0..3
-  bool scan_direction = false;         // true = positive scan direction
+  uint8_t return_number = 1;         // 1..15
+  uint8_t number_of_returns = 1;     // 1..15
+  uint8_t classification_flags = 0;  // bit 0 synthetic, 1 key-point, 2 withheld, 3 overlap
+  uint8_t scanner_channel = 0;       // 0..3
+  bool scan_direction = false;       // true = positive scan direction
   bool edge_of_flight_line = false;
-  uint8_t classification = 0;          // ASPRS class (0 = never classified, 1 = unclassified)
+  uint8_t classification = 0;  // ASPRS class (0 = never classified, 1 = unclassified)
   uint8_t user_data = 0;
-  int16_t scan_angle = 0;              // units of 0.006 degrees, -30000..30000
-  uint16_t point_source_id = 0;        // our scan or frame id
-  double gps_time = 0.0;               // seconds, per LasWriteOptions::time_type
+  int16_t scan_angle = 0;                 // units of 0.006 degrees, -30000..30000
+  uint16_t point_source_id = 0;           // our scan or frame id
+  double gps_time = 0.0;                  // seconds, per LasWriteOptions::time_type
   uint16_t red = 0, green = 0, blue = 0;  // 16-bit colour (8-bit values are scaled by 257)
 };
 

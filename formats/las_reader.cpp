@@ -14,31 +14,43 @@ namespace {
 using internal::Get;
 using internal::GetFixed;
 
-constexpr size_t kLegacyHeaderSize = 227;     // LAS 1.0-1.2 public header block
-constexpr size_t kRecordsPerRead = 1 << 16;   // bounds the read buffer
+constexpr size_t kLegacyHeaderSize = 227;    // LAS 1.0-1.2 public header block
+constexpr size_t kRecordsPerRead = 1 << 16;  // bounds the read buffer
 
 // Minimum record length of each supported PDRF; 0 = unsupported.
 int MinRecordLength(int format) {
   switch (format) {
-    case 0: return 20;
-    case 1: return 28;
-    case 2: return 26;
-    case 3: return 34;
-    case 6: return 30;
-    case 7: return 36;
-    case 8: return 38;
-    default: return 0;
+    case 0:
+      return 20;
+    case 1:
+      return 28;
+    case 2:
+      return 26;
+    case 3:
+      return 34;
+    case 6:
+      return 30;
+    case 7:
+      return 36;
+    case 8:
+      return 38;
+    default:
+      return 0;
   }
 }
 
 bool HasGpsTime(int f) { return f == 1 || f == 3 || f >= 6; }
 int RgbOffset(int f) {
   switch (f) {
-    case 2: return 20;
-    case 3: return 28;
+    case 2:
+      return 20;
+    case 3:
+      return 28;
     case 7:
-    case 8: return 30;
-    default: return -1;
+    case 8:
+      return 30;
+    default:
+      return -1;
   }
 }
 
@@ -53,9 +65,9 @@ class Input {
   // Reads n bytes at `pos`; `what` names the part for the truncation message.
   void Read(uint64_t pos, size_t n, std::vector<char>* buf, const std::string& what) {
     if (pos > size_ || n > size_ - pos) {
-      throw FormatError(path_, 0, "truncated " + what + ": needs bytes " + std::to_string(pos) +
-                                      ".." + std::to_string(pos + n) + ", file has " +
-                                      std::to_string(size_));
+      throw FormatError(path_, 0,
+                        "truncated " + what + ": needs bytes " + std::to_string(pos) + ".." +
+                            std::to_string(pos + n) + ", file has " + std::to_string(size_));
     }
     buf->resize(n);
     in_.seekg(static_cast<std::streamoff>(pos));
@@ -84,8 +96,9 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   h.version_major = Get<uint8_t>(p + 24);
   h.version_minor = Get<uint8_t>(p + 25);
   if (h.version_major != 1 || h.version_minor > 4) {
-    throw FormatError(path, 0, "unsupported LAS version " + std::to_string(h.version_major) +
-                                   "." + std::to_string(h.version_minor));
+    throw FormatError(path, 0,
+                      "unsupported LAS version " + std::to_string(h.version_major) + "." +
+                          std::to_string(h.version_minor));
   }
   h.system_identifier = GetFixed(p + 26, 32);
   h.generating_software = GetFixed(p + 58, 32);
@@ -96,8 +109,9 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   const uint32_t vlr_count = Get<uint32_t>(p + 100);
   const uint8_t format_byte = Get<uint8_t>(p + 104);
   if (format_byte & 0xC0) {
-    throw FormatError(path, 0, "compressed (LAZ) point data is not supported; decompress it "
-                               "first (e.g. with laszip or PDAL)");
+    throw FormatError(path, 0,
+                      "compressed (LAZ) point data is not supported; decompress it "
+                      "first (e.g. with laszip or PDAL)");
   }
   h.point_format = format_byte & 0x3F;
   h.record_length = Get<uint16_t>(p + 105);
@@ -111,9 +125,10 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   }
   const size_t needed = h.version_minor >= 4 ? internal::kLasHeaderSize14 : kLegacyHeaderSize;
   if (h.header_size < needed) {
-    throw FormatError(path, 0, "header size " + std::to_string(h.header_size) +
-                                   " is below the " + std::to_string(needed) +
-                                   " bytes of LAS 1." + std::to_string(h.version_minor));
+    throw FormatError(path, 0,
+                      "header size " + std::to_string(h.header_size) + " is below the " +
+                          std::to_string(needed) + " bytes of LAS 1." +
+                          std::to_string(h.version_minor));
   }
   h.point_count = h.legacy_point_count;
   for (int i = 0; i < 5; ++i) h.points_by_return[i] = h.legacy_points_by_return[i];
@@ -129,13 +144,15 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   }
   const int min_len = MinRecordLength(h.point_format);
   if (min_len == 0) {
-    throw FormatError(path, 0, "unsupported point data record format " +
-                                   std::to_string(h.point_format) + " (supported: 0-3, 6-8)");
+    throw FormatError(path, 0,
+                      "unsupported point data record format " + std::to_string(h.point_format) +
+                          " (supported: 0-3, 6-8)");
   }
   if (h.record_length < min_len) {
-    throw FormatError(path, 0, "point record length " + std::to_string(h.record_length) +
-                                   " is below the " + std::to_string(min_len) +
-                                   " bytes of format " + std::to_string(h.point_format));
+    throw FormatError(path, 0,
+                      "point record length " + std::to_string(h.record_length) + " is below the " +
+                          std::to_string(min_len) + " bytes of format " +
+                          std::to_string(h.point_format));
   }
   for (int k = 0; k < 3; ++k) {
     if (!(h.scale[k] > 0.0) || !std::isfinite(h.offset[k])) {
@@ -200,10 +217,11 @@ LasData ReadLas(const std::string& path) {
   const uint64_t n = h.point_count;
   const uint64_t len = h.record_length;
   if (n > (in.size() - std::min<uint64_t>(in.size(), h.offset_to_points)) / len) {
-    throw FormatError(path, 0, "truncated point data: the header declares " + std::to_string(n) +
-                                   " records of " + std::to_string(len) + " bytes from offset " +
-                                   std::to_string(h.offset_to_points) + ", the file has " +
-                                   std::to_string(in.size()) + " bytes");
+    throw FormatError(path, 0,
+                      "truncated point data: the header declares " + std::to_string(n) +
+                          " records of " + std::to_string(len) + " bytes from offset " +
+                          std::to_string(h.offset_to_points) + ", the file has " +
+                          std::to_string(in.size()) + " bytes");
   }
   PointCloud& c = d.cloud;
   c.position_type = ScalarType::kFloat64;
@@ -233,8 +251,7 @@ LasData ReadLas(const std::string& path) {
   std::vector<char> buf;
   for (uint64_t begin = 0; begin < n; begin += kRecordsPerRead) {
     const uint64_t count = std::min<uint64_t>(kRecordsPerRead, n - begin);
-    in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf,
-            "point data");
+    in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf, "point data");
     for (uint64_t j = 0; j < count; ++j) {
       const char* r = buf.data() + j * len;
       const uint64_t i = begin + j;
