@@ -107,6 +107,10 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
   buffer_.clear();
   buffer_.reserve(points.size() * kPdrf7Length);
   const double inv = 1.0 / options_.scale;
+  // Statistics are committed only once the whole chunk is valid, so a caller that catches an
+  // error never closes a file whose header disagrees with its records.
+  std::array<int32_t, 3> imin = imin_, imax = imax_;
+  std::array<uint64_t, 15> by_return = summary_.points_by_return;
   for (size_t i = 0; i < points.size(); ++i) {
     const LasPoint& p = points[i];
     const uint64_t index = summary_.point_count + i;
@@ -149,14 +153,17 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
     Put<uint16_t>(&buffer_, p.green);
     Put<uint16_t>(&buffer_, p.blue);
     for (int k = 0; k < 3; ++k) {
-      if (index == 0 || q[k] < imin_[k]) imin_[k] = q[k];
-      if (index == 0 || q[k] > imax_[k]) imax_[k] = q[k];
+      if (index == 0 || q[k] < imin[k]) imin[k] = q[k];
+      if (index == 0 || q[k] > imax[k]) imax[k] = q[k];
     }
-    ++summary_.points_by_return[p.return_number - 1];
+    ++by_return[p.return_number - 1];
   }
   file_->stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
   if (!file_->stream()) throw FormatError(file_->temp_path(), 0, "write failed");
   summary_.point_count += points.size();
+  summary_.points_by_return = by_return;
+  imin_ = imin;
+  imax_ = imax;
 }
 
 void LasWriter::Write(const PointCloud& chunk) {

@@ -139,8 +139,11 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
     p = b.data();
     evlr_start = Get<uint64_t>(p + 235);
     evlr_count = Get<uint32_t>(p + 243);
-    h.point_count = Get<uint64_t>(p + 247);
-    for (int i = 0; i < 15; ++i) h.points_by_return[i] = Get<uint64_t>(p + 255 + 8 * i);
+    // Some writers fill only the legacy counts; R15 makes the 64-bit ones authoritative.
+    if (Get<uint64_t>(p + 247) != 0 || h.legacy_point_count == 0) {
+      h.point_count = Get<uint64_t>(p + 247);
+      for (int i = 0; i < 15; ++i) h.points_by_return[i] = Get<uint64_t>(p + 255 + 8 * i);
+    }
   }
   const int min_len = MinRecordLength(h.point_format);
   if (min_len == 0) {

@@ -262,6 +262,26 @@ TEST_F(LasTest, WriterRejectsUnrepresentablePointsAndLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
+TEST_F(LasTest, RejectedChunkLeavesHeaderConsistent) {
+  LasWriter w(Path("partial.las"), LasWriteOptions());
+  PointCloud good = MakeCloud(100, 8);
+  w.Write(good);
+  PointCloud bad = MakeCloud(100, 9);
+  bad.xyz[50].z() = -1.0e7;  // a new minimum, then rejected
+  EXPECT_THROW(w.Write(bad), FormatError);
+  w.Write(good);
+  LasSummary s = w.Close();
+  LasData d = ReadLas(Path("partial.las"));
+  EXPECT_EQ(s.point_count, 200u);
+  EXPECT_EQ(d.header.point_count, 200u);
+  EXPECT_EQ(d.header.points_by_return[0] + d.header.points_by_return[1] +
+                d.header.points_by_return[2],
+            200u);
+  double min_z = d.cloud.xyz[0].z();
+  for (const auto& p : d.cloud.xyz) min_z = std::min(min_z, p.z());
+  EXPECT_EQ(d.header.min.z(), min_z);
+}
+
 // A LAS 1.2 PDRF 3 file built byte by byte (as older TLS software writes), read back.
 TEST_F(LasTest, ReadsLegacyFormat3) {
   std::string h(227, '\0');
