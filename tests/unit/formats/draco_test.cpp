@@ -39,6 +39,7 @@ PointCloud MakeCloud(size_t n) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PointCloud c;
   c.position_type = ScalarType::kFloat64;
+  c.fields.reserve(16);  // references to fields are held below
   for (size_t i = 0; i < n; ++i) {
     c.xyz.emplace_back(691234.5 + 60.0 * u(rng), 5334567.25 + 25.0 * u(rng), 410.0 + 6.0 * u(rng));
   }

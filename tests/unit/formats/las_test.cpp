@@ -51,6 +51,7 @@ PointCloud MakeCloud(size_t n, unsigned seed) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   PointCloud c;
   c.position_type = ScalarType::kFloat64;
+  c.fields.reserve(16);  // references to fields are held below
   for (size_t i = 0; i < n; ++i) {
     c.xyz.emplace_back(512345.678 + 40.0 * u(rng), 5123456.789 + 30.0 * u(rng),
                        231.5 + 8.0 * u(rng));
