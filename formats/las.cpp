@@ -36,14 +36,15 @@ std::string WktRecord(const std::string& wkt) {
   return rec;
 }
 
-// Reads field `name` of point i as an integer within [lo, hi]; `fallback` when absent.
+// Reads field f of point i as an integer within [lo, hi]; `fallback` when absent. `base` is
+// the number of points written before this cloud, so the message names the file's point.
 long long IntField(const ScalarField* f, size_t i, long long lo, long long hi, long long fallback,
-                   const std::string& path) {
+                   const std::string& path, uint64_t base) {
   if (f == nullptr) return fallback;
   double v = f->values[i];
   if (!std::isfinite(v) || v < lo - 0.5 || v > hi + 0.5) {
     throw FormatError(path, 0,
-                      "field '" + f->name + "' of point " + std::to_string(i) + " is " +
+                      "field '" + f->name + "' of point " + std::to_string(base + i) + " is " +
                           std::to_string(v) + ", outside " + std::to_string(lo) + ".." +
                           std::to_string(hi));
   }
@@ -182,38 +183,39 @@ void LasWriter::Write(const PointCloud& chunk) {
   const ScalarField* f_time = chunk.Find("gps_time");
   const ScalarField* f_rgb[3] = {chunk.Find("red"), chunk.Find("green"), chunk.Find("blue")};
   std::vector<LasPoint> pts;
+  const uint64_t base = summary_.point_count;
   for (size_t begin = 0; begin < chunk.size(); begin += kCloudChunk) {
     size_t end = std::min(chunk.size(), begin + kCloudChunk);
     pts.assign(end - begin, LasPoint());
     for (size_t i = begin; i < end; ++i) {
       LasPoint& p = pts[i - begin];
       p.xyz = chunk.xyz[i];
-      p.intensity = uint16_t(IntField(f_int, i, 0, 65535, 0, path_));
-      p.return_number = uint8_t(IntField(f_ret, i, 1, 15, 1, path_));
-      p.number_of_returns = uint8_t(IntField(f_nret, i, 1, 15, 1, path_));
-      p.classification = uint8_t(IntField(f_cls, i, 0, 255, 0, path_));
-      p.classification_flags = uint8_t(IntField(f_flags, i, 0, 15, 0, path_));
-      p.scanner_channel = uint8_t(IntField(f_chan, i, 0, 3, 0, path_));
-      p.scan_direction = IntField(f_dir, i, 0, 1, 0, path_) != 0;
-      p.edge_of_flight_line = IntField(f_edge, i, 0, 1, 0, path_) != 0;
-      p.user_data = uint8_t(IntField(f_user, i, 0, 255, 0, path_));
+      p.intensity = uint16_t(IntField(f_int, i, 0, 65535, 0, path_, base));
+      p.return_number = uint8_t(IntField(f_ret, i, 1, 15, 1, path_, base));
+      p.number_of_returns = uint8_t(IntField(f_nret, i, 1, 15, 1, path_, base));
+      p.classification = uint8_t(IntField(f_cls, i, 0, 255, 0, path_, base));
+      p.classification_flags = uint8_t(IntField(f_flags, i, 0, 15, 0, path_, base));
+      p.scanner_channel = uint8_t(IntField(f_chan, i, 0, 3, 0, path_, base));
+      p.scan_direction = IntField(f_dir, i, 0, 1, 0, path_, base) != 0;
+      p.edge_of_flight_line = IntField(f_edge, i, 0, 1, 0, path_, base) != 0;
+      p.user_data = uint8_t(IntField(f_user, i, 0, 255, 0, path_, base));
       if (f_angle != nullptr) {
         double units = f_angle->values[i] / 0.006;  // R15: scan angle in 0.006 degree steps
         if (!(std::fabs(units) <= 30000.5)) {
           throw FormatError(
               path_, 0,
-              "scan_angle_deg of point " + std::to_string(i) + " is beyond +-180 degrees");
+              "scan_angle_deg of point " + std::to_string(base + i) + " is beyond +-180 degrees");
         }
         p.scan_angle = int16_t(std::llround(units));
       }
-      p.point_source_id = uint16_t(IntField(f_src, i, 0, 65535, 0, path_));
+      p.point_source_id = uint16_t(IntField(f_src, i, 0, 65535, 0, path_, base));
       if (f_time != nullptr) p.gps_time = f_time->values[i];
       uint16_t* rgb[3] = {&p.red, &p.green, &p.blue};
       for (int k = 0; k < 3; ++k) {
         if (f_rgb[k] == nullptr) continue;
         // R15 asks for colour normalised to 16 bit; 8-bit sources map 255 onto 65535.
         bool eight_bit = f_rgb[k]->type == ScalarType::kUInt8;
-        long long v = IntField(f_rgb[k], i, 0, eight_bit ? 255 : 65535, 0, path_);
+        long long v = IntField(f_rgb[k], i, 0, eight_bit ? 255 : 65535, 0, path_, base);
         *rgb[k] = uint16_t(eight_bit ? v * 257 : v);
       }
     }
