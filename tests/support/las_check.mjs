@@ -6,7 +6,8 @@
 // Usage: node las_check.mjs FILE.las [FIRST_N]
 // Exit status 2 with a message on stderr when the file cannot be read.
 import {readFileSync} from 'node:fs';
-import {fileURLToPath} from 'node:url';
+import {createRequire} from 'node:module';
+import {fileURLToPath, pathToFileURL} from 'node:url';
 
 import {parse} from '@loaders.gl/core';
 import {LAZRsLoader} from '@loaders.gl/las';
@@ -14,7 +15,8 @@ import {LAZRsLoader} from '@loaders.gl/las';
 async function initLazRs() {
   // The loader fetch()es its WebAssembly next to its module, and Node's fetch cannot read
   // file: URLs, so hand the bytes to the same module instance the loader uses.
-  const index = import.meta.resolve('@loaders.gl/las');
+  // require.resolve works on Node 18 (Debian 12's nodejs) as well as 20.
+  const index = pathToFileURL(createRequire(import.meta.url).resolve('@loaders.gl/las'));
   const glue = new URL('./libs/laz-rs-wasm/laz_rs_wasm.js', index);
   const wasm = new URL('./libs/laz-rs-wasm/laz_rs_wasm_bg.wasm', index);
   const mod = await import(glue.href);
