@@ -275,9 +275,9 @@ TEST_F(LasTest, RejectedChunkLeavesHeaderConsistent) {
   LasData d = ReadLas(Path("partial.las"));
   EXPECT_EQ(s.point_count, 200u);
   EXPECT_EQ(d.header.point_count, 200u);
-  EXPECT_EQ(d.header.points_by_return[0] + d.header.points_by_return[1] +
-                d.header.points_by_return[2],
-            200u);
+  EXPECT_EQ(
+      d.header.points_by_return[0] + d.header.points_by_return[1] + d.header.points_by_return[2],
+      200u);
   double min_z = d.cloud.xyz[0].z();
   for (const auto& p : d.cloud.xyz) min_z = std::min(min_z, p.z());
   EXPECT_EQ(d.header.min.z(), min_z);
@@ -345,25 +345,33 @@ TEST_F(LasTest, IndependentReaderAgrees) {
   opt.wkt = kWkt;
   WriteLas(Path("map.las"), in, opt);
   const std::string json_path = Path("check.json");
-  const std::string cmd = "node " + support + "/las_check.mjs " + Path("map.las") + " 50 > " +
-                          json_path + " 2> " + Path("check.err");
+  const std::string cmd = "node " + support + "/las_check.mjs " + Path("map.las") + " " +
+                          std::to_string(in.size()) + " > " + json_path + " 2> " +
+                          Path("check.err");
   int rc = std::system(cmd.c_str());
   ASSERT_EQ(rc, 0) << "las_check.mjs failed: " << ReadFile(Path("check.err"));
   nlohmann::json j = nlohmann::json::parse(ReadFile(json_path));
   EXPECT_EQ(j["version"], "1.4");
   EXPECT_EQ(j["point_format"], 7);
   EXPECT_EQ(j["count"].get<uint64_t>(), in.size());
-  ASSERT_EQ(j["first"].size(), 50u);
-  for (size_t i = 0; i < 50; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(j["first"][i][k].get<double>(), in.xyz[i][k], 0.5 * opt.scale + 1e-9);
-    }
-  }
+  // Every point, in file order, within half the scale of what we were given.
+  ASSERT_EQ(j["first"].size(), in.size());
+  ASSERT_EQ(j["first_colors"].size(), in.size());
   EXPECT_TRUE(j["has_color"].get<bool>());
-  ASSERT_EQ(j["first_colors"].size(), 50u);
-  for (size_t i = 0; i < 50; ++i) {
+  Eigen::Vector3d lo = in.xyz[0], hi = in.xyz[0];
+  for (size_t i = 0; i < in.size(); ++i) {
+    lo = lo.cwiseMin(in.xyz[i]);
+    hi = hi.cwiseMax(in.xyz[i]);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(j["first"][i][k].get<double>(), in.xyz[i][k], 0.5 * opt.scale + 1e-9) << i;
+    }
     // The loader scales 16-bit colour back to 8 bit.
-    EXPECT_EQ(j["first_colors"][i][0].get<int>(), static_cast<int>(in.Find("red")->values[i]));
+    ASSERT_EQ(j["first_colors"][i][0].get<int>(), static_cast<int>(in.Find("red")->values[i]));
+    ASSERT_EQ(j["first_colors"][i][1].get<int>(), static_cast<int>(in.Find("green")->values[i]));
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(j["min"][k].get<double>(), lo[k], 0.5 * opt.scale + 1e-9);
+    EXPECT_NEAR(j["max"][k].get<double>(), hi[k], 0.5 * opt.scale + 1e-9);
   }
   EXPECT_EQ(j["crs"]["wkt_records"], 1);
   EXPECT_EQ(j["crs"]["wkt"], kWkt);
