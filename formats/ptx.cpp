@@ -146,14 +146,18 @@ PtxData ReadPtx(const std::string& path) {
                               std::to_string(info.header_line) + ") ends after " +
                               std::to_string(k) + " of " + std::to_string(cells) + " points");
       }
-      int n = r.Split(v);
+      const int n = r.Split(v);
+      if (n != 4 && n != 7) {
+        throw FormatError(
+            path, r.line(),
+            "a point line has 4 (x y z i) or 7 (x y z i r g b) values, got " + std::to_string(n));
+      }
+      // Exporters differ on how wide a "no return" line is, so only returns fix the width.
+      if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) {
+        ++info.missing;
+        continue;
+      }
       if (width == 0) {
-        if (n != 4 && n != 7) {
-          throw FormatError(path, r.line(),
-                            "a point line has 4 (x y z i) or 7 (x y z i r g b) "
-                            "values, got " +
-                                std::to_string(n));
-        }
         width = n;
         info.has_rgb = n == 7;
         any_rgb |= info.has_rgb;
@@ -161,10 +165,6 @@ PtxData ReadPtx(const std::string& path) {
         throw FormatError(path, r.line(),
                           "expected " + std::to_string(width) +
                               " values like the scan's first point, got " + std::to_string(n));
-      }
-      if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0) {
-        ++info.missing;  // no return in this cell
-        continue;
       }
       c.xyz.push_back(rot * Eigen::Vector3d(v[0], v[1], v[2]) + trans);
       intensity.push_back(v[3]);

@@ -142,11 +142,27 @@ void ExpectError(const std::string& path, int line, const std::string& needle) {
   }
 }
 
+TEST_F(PtxTest, NoReturnLinesMayBeNarrowerThanColourLines) {
+  const std::string text =
+      "1\n3\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+      "0 0 0 0.5\n"
+      "1 1 1 0.2 10 20 30\n"
+      "0 0 0 0 0 0 0\n";
+  PtxData d = ReadPtx(Write("mixed.ptx", text));
+  ASSERT_EQ(d.cloud.size(), 1u);
+  EXPECT_TRUE(d.scans[0].has_rgb);
+  EXPECT_EQ(d.scans[0].missing, 2u);
+  EXPECT_EQ(d.cloud.Find("blue")->values[0], 30);
+}
+
 TEST_F(PtxTest, MalformedFilesNameTheLine) {
   std::string text = kRotated;
   std::string bad = text;
   bad.replace(bad.find("-4 0.5 1 0.25"), 13, "-4 0.5 1");  // a value short
-  ExpectError(Write("short.ptx", bad), 13, "expected 4 values");
+  ExpectError(Write("short.ptx", bad), 13, "4 (x y z i) or 7");
+  bad = text;
+  bad.replace(bad.find("-4 0.5 1 0.25"), 13, "-4 0.5 1 0.25 1 2 3");  // wider than the first
+  ExpectError(Write("wide.ptx", bad), 13, "expected 4 values");
   bad = text;
   bad.replace(bad.find("10 20 30 1"), 10, "10 20 30 one");
   ExpectError(Write("nan.ptx", bad), 10, "not a number");
