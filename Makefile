@@ -4,7 +4,7 @@
 #   make test       deps + build + ctest, with a summary
 #   make demo       deps + build + simulate a session + run the chain + print the report path
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
-#            [SET="key=value stage.key=value"]        (see pipeline/session.mk)
+#            [SET="stage.key=value ..."]               (see pipeline/session.mk)
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
 
 BUILD ?= build
@@ -19,7 +19,7 @@ endif
 APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
   libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
   libdraco-dev draco libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
-  libgtest-dev libgmock-dev libomp-dev
+  libgtest-dev libgmock-dev libomp-dev chromium
 
 .PHONY: all build deps test demo clean help
 all: build

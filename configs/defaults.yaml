@@ -22,3 +22,15 @@ ingest:
   max_problems_per_file: 20
   # Read every image header to check size and bit depth [true|false].
   check_images: true
+
+report:
+  # Calibration passes when the projection error (paper eq. 10) is at most this [px].
+  max_projection_error_px: 3.0
+  # Coarse passes when the trajectory ATE vs truth (simulated sessions) is at most this [m].
+  max_ate_m: 0.05
+  # Fine map passes when the median plane thickness 4*sqrt(lambda3) is at most this [mm].
+  max_fine_precision_mm: 20
+  # Fine map passes when the mean |distance| to the registered TLS scan is at most this [mm].
+  max_accuracy_mm: 3
+  # Export passes when at least this share of the points has a colour [0..1].
+  min_colour_coverage: 0.9

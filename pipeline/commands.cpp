@@ -8,6 +8,7 @@
 
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
+#include "reports/report.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -52,14 +53,17 @@ int RunConfig(int argc, char** argv) {
   return WriteResolvedConfig(*def, inv, out);
 }
 
-// `hybridmap report --batch --out OUT [--stages "a b"] W...`: the nightly summary. The
-// per-session HTML report (issue 10) is not implemented yet and says so.
+// `hybridmap report --work W` is the report stage; `hybridmap report --batch --out OUT
+// [--stages "a b"] W...` writes the nightly summary.
 int RunReport(int argc, char** argv) {
   CLI::App app("QA reports; --batch writes the nightly summary of many work dirs",
                "hybridmap report");
   bool batch = false;
   std::string out, stages_text;
   std::vector<std::string> works;
+  bool is_batch = false;
+  for (int i = 1; i < argc; ++i) is_batch = is_batch || std::string(argv[i]) == "--batch";
+  if (!is_batch) return RunStage(reports::ReportStage(), argc, argv);
   app.add_flag("--batch", batch, "Summarize many session work dirs (the nightly summary)");
   app.add_option("--out", out, "Batch: folder for status.json and index.html");
   app.add_option("--stages", stages_text,
@@ -76,11 +80,6 @@ int RunReport(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return 2;
-  }
-  if (!batch) {
-    std::cerr << "report: the per-session HTML report is not implemented yet (issue 10); "
-                 "only --batch is available\n";
-    return 1;
   }
   if (out.empty()) {
     std::cerr << "report: --batch needs --out\n";
@@ -133,7 +132,8 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage()};
+  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
+                                                      &reports::ReportStage()};
   return kStages;
 }
 
@@ -141,6 +141,10 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> kCommands = [] {
     std::vector<Command> v;
     for (const StageDef* s : Stages()) {
+      if (s == &reports::ReportStage()) {
+        v.push_back({s->info.name, s->info.summary, RunReport});  // stage, or --batch
+        continue;
+      }
       v.push_back({s->info.name, s->info.summary,
                    [s](int argc, char** argv) { return RunStage(*s, argc, argv); }});
     }
@@ -148,7 +152,6 @@ const std::vector<Command>& Commands() {
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
 #endif
-    v.push_back({"report", "QA reports: --batch writes the nightly summary page", RunReport});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

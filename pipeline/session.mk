@@ -1,7 +1,9 @@
 # The stage chain of one session as Make rules (included by the top-level Makefile).
 #
 #   make run SESSION=<raw session folder> WORK=<work dir> [STAGES="ingest ..."]
-#            [CONFIG=<config.yaml>] [SET="key=value stage.key=value ..."]
+#            [CONFIG=<config.yaml>] [SET="stage.key=value ..."]
+# (in a chain, qualify --set keys with their stage: an unqualified key is an error for every
+# stage whose section lacks it)
 #
 # One rule per stage; its target is W/<stage>/manifest.json, which a stage writes last and only
 # on success. A stage reruns when one of its inputs changes, or when its own resolved config
@@ -11,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest
+ALL_STAGES := ingest report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -31,6 +33,12 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+
+# The report reads every other stage's manifest of the chain.
+$(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
+    $(foreach s,$(filter-out report,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
+	$(HM) report --work $(WORK) $(HM_CONFIG_ARGS)
+	@echo "report: $(abspath $(WORK))/report/index.html"
 else
 run:
 	@echo "usage: make run SESSION=<raw session folder> WORK=<work dir> [STAGES=...] [CONFIG=...] [SET=...]"; exit 2

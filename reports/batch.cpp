@@ -4,26 +4,11 @@
 #include <sstream>
 
 #include "formats/atomic_file.h"
+#include "reports/html.h"
 #include "stages/common/stage.h"
 
 namespace hm::reports {
 namespace fs = std::filesystem;
-
-std::string HtmlEscape(const std::string& s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&#39;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
 
 SessionStatus ReadSessionStatus(const std::string& work_dir,
                                 const std::vector<std::string>& stages) {

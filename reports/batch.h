@@ -26,7 +26,4 @@ SessionStatus ReadSessionStatus(const std::string& work_dir, const std::vector<s
 nlohmann::json BatchStatusJson(const std::vector<SessionStatus>& sessions);
 std::string BatchPageHtml(const std::vector<SessionStatus>& sessions, const std::string& title);
 
-// Escapes &, <, >, " and ' for HTML text and attribute values.
-std::string HtmlEscape(const std::string& s);
-
 }  // namespace hm::reports

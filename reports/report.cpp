@@ -1,0 +1,193 @@
+#include "reports/report.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "formats/atomic_file.h"
+#include "formats/manifest.h"
+#include "formats/session.h"
+#include "formats/yaml_util.h"
+#include "reports/html.h"
+
+namespace hm::reports {
+namespace fs = std::filesystem;
+
+void ReportOptions::Bind(OptionBinder& b) {
+  b.Double("max_projection_error_px", &max_projection_error_px, "px",
+           "Calibration passes when the projection error (eq. 10) is at most this", 0, 100);
+  b.Double("max_ate_m", &max_ate_m, "m", "Coarse passes when the ATE vs truth is at most this",
+           0, 10);
+  b.Double("max_fine_precision_mm", &max_fine_precision_mm, "mm",
+           "Fine map passes when the median plane thickness 4*sqrt(l3) is at most this", 0, 1000);
+  b.Double("max_accuracy_mm", &max_accuracy_mm, "mm",
+           "Fine map passes when the mean |distance| to the TLS reference is at most this", 0, 1000);
+  b.Double("min_colour_coverage", &min_colour_coverage, "",
+           "Export passes when at least this share of points has a colour", 0, 1);
+}
+
+const std::vector<std::string>& ChainStages() {
+  static const std::vector<std::string> k = {"ingest", "calibrate", "coarse",  "plan",  "fine",
+                                             "register", "metrics", "export"};
+  return k;
+}
+
+namespace {
+
+// metrics[stage][key] as a number, when present.
+bool Metric(const nlohmann::json& m, const std::string& stage, const std::string& key, double* v) {
+  if (!m.contains(stage) || !m[stage].contains(key) || !m[stage][key].is_number()) return false;
+  *v = m[stage][key].get<double>();
+  return true;
+}
+
+Check MakeCheck(const std::string& name, bool have, double value, double threshold,
+                bool lower_is_better, const std::string& unit, int decimals) {
+  Check c;
+  c.name = name;
+  c.threshold = (lower_is_better ? "<= " : ">= ") + Fixed(threshold, decimals) + " " + unit;
+  if (!have) {
+    c.verdict = "n/a";
+    return c;
+  }
+  c.value = Fixed(value, decimals) + " " + unit;
+  const bool ok = lower_is_better ? value <= threshold : value >= threshold;
+  c.verdict = ok ? "pass" : "fail";
+  return c;
+}
+
+void FlattenMetrics(const nlohmann::json& j, const std::string& prefix,
+                    std::vector<std::vector<std::string>>* rows) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      FlattenMetrics(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), rows);
+    }
+  } else if (j.is_array()) {
+    rows->push_back({prefix, "[" + std::to_string(j.size()) + " values]"});
+  } else {
+    std::string v = j.is_string() ? j.get<std::string>() : j.dump();
+    if (j.is_number_float()) {
+      char buf[32];
+      std::snprintf(buf, sizeof(buf), "%.6g", j.get<double>());
+      v = buf;
+    }
+    rows->push_back({prefix, v});
+  }
+}
+
+}  // namespace
+
+std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& m) {
+  double v = 0;
+  std::vector<Check> out;
+  bool have = Metric(m, "calibrate", "projection_error_px", &v);
+  out.push_back(MakeCheck("Projection error (eq. 10)", have, v, o.max_projection_error_px, true, "px", 2));
+  have = Metric(m, "coarse", "ate_m", &v);
+  out.push_back(MakeCheck("Coarse ATE vs truth", have, v, o.max_ate_m, true, "m", 3));
+  have = Metric(m, "metrics", "fine_precision_median_mm", &v);
+  out.push_back(MakeCheck("Fine precision (median 4√λ3)", have, v, o.max_fine_precision_mm, true, "mm", 1));
+  have = Metric(m, "metrics", "fine_accuracy_mean_abs_mm", &v);
+  out.push_back(MakeCheck("Fine accuracy vs TLS (mean |d|)", have, v, o.max_accuracy_mm, true, "mm", 1));
+  have = Metric(m, "export", "colour_coverage", &v);
+  out.push_back(MakeCheck("Colour coverage", have, v, o.min_colour_coverage, false, "", 3));
+  return out;
+}
+
+std::string RenderReport(const ReportOptions& o, const std::string& work_dir) {
+  nlohmann::json metrics = nlohmann::json::object();
+  std::vector<std::vector<std::string>> run_rows;
+  std::vector<std::pair<std::string, double>> times;
+  std::vector<formats::Manifest> manifests;
+  for (const std::string& st : ChainStages()) {
+    const std::string p = work_dir + "/" + st + "/manifest.json";
+    if (!fs::exists(p)) continue;
+    formats::Manifest man = formats::ReadManifest(p);
+    metrics[st] = man.metrics;
+    run_rows.push_back({st, Fixed(man.wall_time_s, 2), Fixed(man.peak_rss_mb, 0),
+                        man.software_version, man.config_hash.substr(0, 12), man.finished_at});
+    times.emplace_back(st, man.wall_time_s);
+    manifests.push_back(man);
+  }
+  formats::SessionMeta meta;
+  const std::string syaml = work_dir + "/ingest/session.yaml";
+  if (fs::exists(syaml)) {
+    formats::Diagnostics d;
+    meta = formats::SessionMetaFromYaml(formats::LoadYamlFile(syaml), syaml, &d);
+  }
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+    << "<title>hybridmap QA report — " << HtmlEscape(meta.session_id) << "</title><style>"
+    << "body{font-family:sans-serif;margin:2em;max-width:1100px;color:#222}"
+    << "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
+    << "text-align:left}.pass{color:#0a0;font-weight:bold}.fail{color:#c00;font-weight:bold}"
+    << ".na{color:#888}.fig{max-width:100%}section{margin-bottom:2em}</style></head><body>\n";
+  h << "<h1>QA report: " << HtmlEscape(meta.session_id) << "</h1>\n";
+  h << "<section id=\"summary\"><h2>Summary</h2><p>Site: " << HtmlEscape(meta.site)
+    << " · recorded " << HtmlEscape(meta.recorded_at) << " · " << manifests.size()
+    << " stage(s) ran</p>\n<table><tr><th>check</th><th>value</th><th>threshold</th>"
+    << "<th>result</th></tr>\n";
+  for (const Check& c : EvaluateChecks(o, metrics)) {
+    const std::string cls = c.verdict == "n/a" ? "na" : c.verdict;
+    h << "<tr><td>" << HtmlEscape(c.name) << "</td><td>" << HtmlEscape(c.value.empty() ? "not available" : c.value)
+      << "</td><td>" << HtmlEscape(c.threshold) << "</td><td class=\"" << cls << "\">"
+      << HtmlEscape(c.verdict) << "</td></tr>\n";
+  }
+  h << "</table></section>\n";
+  for (const std::string& st : ChainStages()) {
+    h << "<section id=\"" << st << "\"><h2>" << HtmlEscape(st) << "</h2>\n";
+    if (!metrics.contains(st)) {
+      h << "<p class=\"na\">Stage not run for this session.</p></section>\n";
+      continue;
+    }
+    for (const char* fig : {"topview.svg", "overlay_after.png", "coverage.svg"}) {
+      const std::string p = work_dir + "/" + st + "/" + fig;
+      if (!fs::exists(p)) continue;
+      const std::string mime = std::string(fig).find(".svg") != std::string::npos ? "image/svg+xml" : "image/png";
+      h << InlineImage(p, mime, st + " " + fig) << "\n";
+    }
+    std::vector<std::vector<std::string>> rows;
+    FlattenMetrics(metrics[st], "", &rows);
+    h << Table({"metric", "value"}, rows) << "</section>\n";
+  }
+  h << "<section id=\"run\"><h2>Run</h2>\n"
+    << Table({"stage", "wall time (s)", "peak RSS (MiB)", "software", "config hash", "finished"},
+             run_rows)
+    << SvgBars(times, "s") << "</section>\n</body></html>\n";
+  return h.str();
+}
+
+namespace {
+void Run(const StageOptions& base, RunContext& ctx) {
+  const auto& o = static_cast<const ReportOptions&>(base);
+  if (!fs::exists(ctx.WorkPath("ingest/manifest.json"))) {
+    throw DataError("report: " + ctx.WorkPath("ingest/manifest.json") + " is missing (run ingest first)");
+  }
+  for (const std::string& st : ChainStages()) {
+    const std::string p = ctx.WorkPath(st + "/manifest.json");
+    if (fs::exists(p)) ctx.AddInput(p);
+  }
+  const std::string out = ctx.StagePath("index.html");
+  formats::WriteFileAtomic(out, RenderReport(o, ctx.work_dir()));
+  ctx.AddOutput(out);
+  ctx.log().info("report: {}", fs::absolute(out).string());
+}
+}  // namespace
+
+const StageDef& ReportStage() {
+  static const StageDef def = [] {
+    StageDef d;
+    d.info.name = "report";
+    d.info.summary = "Write the self-contained HTML QA report of a session";
+    d.info.doc =
+        "Reads every stage's manifest under W and writes W/report/index.html: a pass/fail summary "
+        "against the thresholds below, one section per stage (figures inlined, metrics), and the "
+        "run table (stage times, peak memory, software version, config hash). With --batch "
+        "DIR... --out OUT it writes the nightly summary instead (OUT/index.html, OUT/status.json).";
+    d.make_options = [] { return std::make_unique<ReportOptions>(); };
+    d.run = Run;
+    return d;
+  }();
+  return def;
+}
+
+}  // namespace hm::reports
