@@ -153,7 +153,7 @@ double Median(std::vector<double> v) {
 }
 
 // Runs the methods interleaved (so that load from other processes on the machine falls on
-// all of them alike) and prints one Markdown table with median wall and CPU times.
+// all of them alike) and prints one Markdown table: median and best wall time, median CPU.
 void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
   const size_t n = methods.size();
   std::vector<std::vector<double>> wall(n), cpu(n);
@@ -168,22 +168,24 @@ void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
       wall[m].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
   }
-  std::vector<double> wall_ms(n), cpu_ms(n);
+  std::vector<double> wall_ms(n), best_ms(n), cpu_ms(n);
   for (size_t m = 0; m < n; ++m) {
     wall_ms[m] = Median(wall[m]);
+    best_ms[m] = *std::min_element(wall[m].begin(), wall[m].end());
     cpu_ms[m] = Median(cpu[m]);
   }
   std::printf("\n### %s\n\n%zu target / %zu source points after downsampling.\n\n", c.name.c_str(),
               c.target.size(), c.source.size());
   std::printf(
-      "| method | wall [ms] | speed-up vs PCL | CPU [ms] | iterations | converged | "
-      "translation error [mm] | rotation error [deg] |\n");
-  std::printf("|---|---:|---:|---:|---:|---|---:|---:|\n");
+      "| method | wall [ms] | speed-up vs PCL | best wall [ms] | CPU [ms] | iterations | "
+      "converged | translation error [mm] | rotation error [deg] |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---|---:|---:|\n");
   for (size_t m = 0; m < n; ++m) {
     const Outcome& r = outcome[m];
-    std::printf("| %s | %.1f | %.1fx | %.1f | %d | %s | %.2f | %.4f |\n", methods[m].name.c_str(),
-                wall_ms[m], wall_ms.back() / wall_ms[m], cpu_ms[m], r.iterations,
-                r.converged ? "yes" : "no", 1000.0 * hm::TranslationDistance(r.pose, c.reference),
+    std::printf("| %s | %.1f | %.1fx | %.1f | %.1f | %d | %s | %.2f | %.4f |\n",
+                methods[m].name.c_str(), wall_ms[m], wall_ms.back() / wall_ms[m], best_ms[m],
+                cpu_ms[m], r.iterations, r.converged ? "yes" : "no",
+                1000.0 * hm::TranslationDistance(r.pose, c.reference),
                 hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::test::kPi);
   }
 }
