@@ -51,6 +51,8 @@ struct GicpOptions {
 
 // A cloud made ready for registration, as target or source: points, a k-d tree over them,
 // per-point regularized covariances and unit normals. Prepare once, register many times.
+// The points are kept in the tree's leaf order (spatially coherent, which is what makes the
+// per-point loops cache-friendly); input_index()[i] is the caller's index of points()[i].
 class GicpCloud {
  public:
   // Uses num_neighbors, covariance_epsilon and num_threads of `options` (which must pass
@@ -60,14 +62,14 @@ class GicpCloud {
   GicpCloud(GicpCloud&&) noexcept;
   GicpCloud& operator=(GicpCloud&&) noexcept;
 
-  size_t size() const { return points_.size(); }
-  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  size_t size() const;
+  const std::vector<Eigen::Vector3d>& points() const;
+  const std::vector<int>& input_index() const;
   const std::vector<Eigen::Matrix3d>& covariances() const { return covariances_; }
   const std::vector<Eigen::Vector3d>& normals() const { return normals_; }
   const KdTree3d& tree() const { return *tree_; }
 
  private:
-  std::vector<Eigen::Vector3d> points_;
   std::vector<Eigen::Matrix3d> covariances_;
   std::vector<Eigen::Vector3d> normals_;
   std::unique_ptr<KdTree3d> tree_;

@@ -19,52 +19,51 @@ constexpr int kLeafSize = 12;
 
 }  // namespace
 
-GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& options)
-    : points_(std::move(points)) {
+GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& options) {
   std::string why;
   if (!options.Check(&why)) throw std::invalid_argument("GicpCloud: " + why);
   const int k = options.num_neighbors;
-  if (points_.size() < static_cast<size_t>(k)) {
-    throw std::invalid_argument("GicpCloud: " + std::to_string(points_.size()) +
+  if (points.size() < static_cast<size_t>(k)) {
+    throw std::invalid_argument("GicpCloud: " + std::to_string(points.size()) +
                                 " points, fewer than num_neighbors = " + std::to_string(k));
   }
-  tree_ = std::make_unique<KdTree3d>(points_, kLeafSize);
-  const int n = static_cast<int>(points_.size());
-  covariances_.resize(points_.size());
-  normals_.resize(points_.size());
+  tree_ = std::make_unique<KdTree3d>(points, kLeafSize);
+  points = {};  // the tree holds them now, in leaf order
+  const std::vector<Eigen::Vector3d>& pts = tree_->points();
+  const int n = static_cast<int>(pts.size());
+  covariances_.resize(pts.size());
+  normals_.resize(pts.size());
   const double eps = options.covariance_epsilon;
 
 #pragma omp parallel num_threads(options.num_threads)
   {
     std::vector<int> idx(k);
     std::vector<double> sq(k);
-    // Dynamic chunks: on a shared machine a preempted thread's share is taken over by the
-    // others instead of holding everyone at the barrier.
     // Leaf order: consecutive queries share most of their neighbourhoods, hence the cache,
     // and the previous query's k-th distance r bounds this one's: its k neighbours all lie
     // within r + |p − p_prev| of p (triangle inequality), so the bound never loses a point.
-    const std::vector<int>& order = tree_->leaf_order();
+    // Dynamic chunks: on a shared machine a preempted thread's share is taken over by the
+    // others instead of holding everyone at the barrier.
     const double inf = std::numeric_limits<double>::infinity();
     int prev = -1;
     double prev_kth = inf;
 #pragma omp for schedule(dynamic, 256)
-    for (int p = 0; p < n; ++p) {
-      const int i = order[static_cast<size_t>(p)];
+    for (int i = 0; i < n; ++i) {
       double bound = inf;
       if (prev >= 0) {
-        const double r = std::sqrt(prev_kth) + (points_[i] - points_[prev]).norm();
+        const double r = std::sqrt(prev_kth) + (pts[i] - pts[prev]).norm();
         bound = r * r * (1.0 + 1e-9) + 1e-12;  // margin for rounding in the sums above
       }
-      int found = tree_->KNearest(points_[i], k, bound, idx.data(), sq.data());
-      if (found < k) found = tree_->KNearest(points_[i], k, inf, idx.data(), sq.data());
+      int found = tree_->KNearest(pts[i], k, bound, idx.data(), sq.data());
+      if (found < k) found = tree_->KNearest(pts[i], k, inf, idx.data(), sq.data());
       prev = i;
       prev_kth = sq[static_cast<size_t>(found - 1)];
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (int j = 0; j < found; ++j) mean += points_[idx[j]];
+      for (int j = 0; j < found; ++j) mean += pts[idx[j]];
       mean /= found;
       Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
       for (int j = 0; j < found; ++j) {
-        const Eigen::Vector3d d = points_[idx[j]] - mean;
+        const Eigen::Vector3d d = pts[idx[j]] - mean;
         cov += d * d.transpose();
       }
       cov /= found;
@@ -80,6 +79,10 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
     }
   }
 }
+
+size_t GicpCloud::size() const { return tree_->size(); }
+const std::vector<Eigen::Vector3d>& GicpCloud::points() const { return tree_->points(); }
+const std::vector<int>& GicpCloud::input_index() const { return tree_->leaf_order(); }
 
 GicpCloud::~GicpCloud() = default;
 GicpCloud::GicpCloud(GicpCloud&&) noexcept = default;

@@ -16,8 +16,6 @@ KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
   points_ = points;
   if (!order.empty()) Build(&order, 0, static_cast<int>(order.size()), leaf_size);
   for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
-  leaf_position_.resize(order.size());
-  for (size_t i = 0; i < order.size(); ++i) leaf_position_[order[i]] = static_cast<int>(i);
   original_index_ = std::move(order);
 }
 
@@ -54,17 +52,16 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
   double best_sq = max_sq_dist;
   int best = -1;
   if (hint >= 0 && static_cast<size_t>(hint) < points_.size()) {
-    const int pos = leaf_position_[hint];
-    const double d = (points_[pos] - query).squaredNorm();
+    const double d = (points_[hint] - query).squaredNorm();
     if (d < best_sq) {
       best_sq = d;
-      best = pos;
+      best = hint;
     }
   }
   Eigen::Vector3d off = Eigen::Vector3d::Zero();
   SearchNearest(0, query, 0.0, &off, &best_sq, &best);
   if (best < 0) return false;
-  *index = original_index_[best];
+  *index = best;
   *sq_dist = best_sq;
   return true;
 }
@@ -103,7 +100,6 @@ int KdTree3d::KNearest(const Eigen::Vector3d& query, int k, double max_sq_dist, 
   int count = 0;
   Eigen::Vector3d off = Eigen::Vector3d::Zero();
   SearchK(0, query, 0.0, &off, k, max_sq_dist, &count, indices, sq_dists);
-  for (int i = 0; i < count; ++i) indices[i] = original_index_[indices[i]];
   return count;
 }
 

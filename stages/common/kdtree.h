@@ -16,13 +16,15 @@ class KdTree3d {
   KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size);
 
   size_t size() const { return points_.size(); }
-  // The caller's indices in leaf order: neighbouring entries are neighbours in space, so
-  // queries issued in this order reuse the cache.
+  // The points in leaf order: neighbouring entries are neighbours in space, so work done in
+  // this order reuses the cache. Every index the tree takes or returns is a position in this
+  // array; leaf_order()[i] is the caller's index of points()[i].
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
   const std::vector<int>& leaf_order() const { return original_index_; }
 
   // The nearest point whose squared distance to `query` is below `max_sq_dist` [m²]. Returns
-  // false (and leaves the outputs alone) when there is none that close. `hint` (an index, or
-  // −1) is a likely answer, e.g. last iteration's partner: its distance bounds the search from
+  // false (and leaves the outputs alone) when there is none that close. `hint` (a position,
+  // or −1) is a likely answer, e.g. last iteration's partner: its distance bounds the search from
   // the start, which prunes nearly the whole tree once the pose settles. The answer is still
   // the exact nearest point.
   bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
@@ -56,7 +58,6 @@ class KdTree3d {
   std::vector<Node> nodes_;
   std::vector<Eigen::Vector3d> points_;  // in leaf order
   std::vector<int> original_index_;      // leaf order → caller's index
-  std::vector<int> leaf_position_;       // caller's index → leaf order
 };
 
 }  // namespace hm

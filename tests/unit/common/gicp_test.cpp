@@ -88,10 +88,15 @@ TEST(KdTree3d, MatchesBruteForce) {
   for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), 0.1 * u(rng));
   pts.push_back(pts[10]);  // duplicates must not break the split
   const KdTree3d tree(pts, 8);
+  ASSERT_EQ(tree.size(), pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    ASSERT_EQ(tree.points()[i], pts[static_cast<size_t>(tree.leaf_order()[i])]);
+  }
   for (int trial = 0; trial < 200; ++trial) {
     const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    // Indices are positions in the tree's leaf-ordered copy of the points.
     std::vector<double> d(pts.size());
-    for (size_t i = 0; i < pts.size(); ++i) d[i] = (pts[i] - q).squaredNorm();
+    for (size_t i = 0; i < pts.size(); ++i) d[i] = (tree.points()[i] - q).squaredNorm();
     std::vector<double> sorted = d;
     std::sort(sorted.begin(), sorted.end());
     int idx = -1;
