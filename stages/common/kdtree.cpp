@@ -1,6 +1,7 @@
 #include "stages/common/kdtree.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace hm {
@@ -14,15 +15,27 @@ KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
   // Build partitions `order` (indices into the caller's array) in place; the points are then
   // copied in that order so that each leaf is one contiguous run.
   points_ = points;
-  if (!order.empty()) Build(&order, 0, static_cast<int>(order.size()), leaf_size);
+  leaf_of_.resize(points.size());
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!order.empty()) {
+    Build(&order, 0, static_cast<int>(order.size()), leaf_size, Eigen::Vector3d::Constant(-inf),
+          Eigen::Vector3d::Constant(inf));
+  }
   for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
   original_index_ = std::move(order);
 }
 
-int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size) {
+int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size,
+                    const Eigen::Vector3d& cell_lo, const Eigen::Vector3d& cell_hi) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.push_back(Node{0.0, -1, begin, end});
-  if (end - begin <= leaf_size) return id;
+  auto make_leaf = [&] {
+    const int leaf = static_cast<int>(leaves_.size());
+    leaves_.push_back(Leaf{cell_lo, cell_hi, begin, end});
+    for (int i = begin; i < end; ++i) leaf_of_[static_cast<size_t>(i)] = leaf;
+    return id;
+  };
+  if (end - begin <= leaf_size) return make_leaf();
 
   // Split the widest axis of the bounding box at the median: balanced depth, and cells that
   // stay roughly cubic so that the ball-overlap test prunes well.
@@ -33,15 +46,18 @@ int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size) 
   }
   int axis = 0;
   (hi - lo).maxCoeff(&axis);
-  if (hi[axis] == lo[axis]) return id;  // all points coincide: keep them in one leaf
+  if (hi[axis] == lo[axis]) return make_leaf();  // all points coincide
 
   const int mid = begin + (end - begin) / 2;
   auto first = order->begin();
   std::nth_element(first + begin, first + mid, first + end,
                    [&](int a, int b) { return points_[a][axis] < points_[b][axis]; });
   const double split = points_[(*order)[mid]][axis];
-  const int left = Build(order, begin, mid, leaf_size);
-  const int right = Build(order, mid, end, leaf_size);
+  Eigen::Vector3d left_hi = cell_hi, right_lo = cell_lo;
+  left_hi[axis] = split;
+  right_lo[axis] = split;
+  const int left = Build(order, begin, mid, leaf_size, cell_lo, left_hi);
+  const int right = Build(order, mid, end, leaf_size, right_lo, cell_hi);
   nodes_[id] = Node{split, axis, left, right};
   return id;
 }
@@ -56,6 +72,26 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
     if (d < best_sq) {
       best_sq = d;
       best = hint;
+      // When the ball through the hint lies inside the hint's leaf cell, no point outside
+      // that leaf can be closer: scan the leaf alone and skip the descent from the root.
+      const Leaf& leaf = leaves_[static_cast<size_t>(leaf_of_[static_cast<size_t>(hint)])];
+      bool inside = true;
+      for (int a = 0; a < 3 && inside; ++a) {
+        const double below = query[a] - leaf.lo[a], above = leaf.hi[a] - query[a];
+        inside = below >= 0.0 && above >= 0.0 && below * below >= d && above * above >= d;
+      }
+      if (inside) {
+        for (int i = leaf.begin; i < leaf.end; ++i) {
+          const double di = (points_[i] - query).squaredNorm();
+          if (di < best_sq) {
+            best_sq = di;
+            best = i;
+          }
+        }
+        *index = best;
+        *sq_dist = best_sq;
+        return true;
+      }
     }
   }
   Eigen::Vector3d off = Eigen::Vector3d::Zero();

@@ -37,8 +37,8 @@ class KdTree3d {
                double* sq_dists) const;
 
  private:
-  // Inner nodes split on `axis` at `split` (points with coordinate < split go left); leaves
-  // (axis < 0) own points [left, right) of the reordered array.
+  // Inner nodes split on `axis` at `split` (the left child holds coordinates ≤ split, the right
+  // ≥ split); leaves (axis < 0) own points [left, right) of the reordered array.
   struct Node {
     double split;
     int axis;
@@ -46,7 +46,14 @@ class KdTree3d {
     int right;  // child index (inner) or one past the last point (leaf)
   };
 
-  int Build(std::vector<int>* order, int begin, int end, int leaf_size);
+  // A leaf's cell: the box cut out by the splits above it (unbounded on the outside).
+  struct Leaf {
+    Eigen::Vector3d lo, hi;
+    int begin, end;
+  };
+
+  int Build(std::vector<int>* order, int begin, int end, int leaf_size,
+            const Eigen::Vector3d& cell_lo, const Eigen::Vector3d& cell_hi);
   // `rd` is the squared distance from q to the node's cell, accumulated from the per-axis
   // offsets in `off` (Arya & Mount's incremental distance): a tighter prune than the distance
   // to the last splitting plane alone.
@@ -56,6 +63,8 @@ class KdTree3d {
                double bound, int* count, int* idx, double* dist) const;
 
   std::vector<Node> nodes_;
+  std::vector<Leaf> leaves_;
+  std::vector<int> leaf_of_;             // position → its leaf
   std::vector<Eigen::Vector3d> points_;  // in leaf order
   std::vector<int> original_index_;      // leaf order → caller's index
 };

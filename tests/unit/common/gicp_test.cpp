@@ -93,7 +93,10 @@ TEST(KdTree3d, MatchesBruteForce) {
     ASSERT_EQ(tree.points()[i], pts[static_cast<size_t>(tree.leaf_order()[i])]);
   }
   for (int trial = 0; trial < 200; ++trial) {
-    const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    // Every other query sits just off a cloud point, where the leaf shortcut applies.
+    const Eigen::Vector3d q = trial % 2 == 0 ? Eigen::Vector3d(u(rng), u(rng), u(rng))
+                                             : pts[static_cast<size_t>(trial)] +
+                                                   0.01 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     // Indices are positions in the tree's leaf-ordered copy of the points.
     std::vector<double> d(pts.size());
     for (size_t i = 0; i < pts.size(); ++i) d[i] = (tree.points()[i] - q).squaredNorm();
@@ -109,6 +112,10 @@ TEST(KdTree3d, MatchesBruteForce) {
     ASSERT_TRUE(tree.Nearest(q, 1e9, hint, &idx, &sq));
     EXPECT_DOUBLE_EQ(d[static_cast<size_t>(idx)], sorted[0]);
     EXPECT_FALSE(tree.Nearest(q, sorted[0] * 0.999, hint, &idx, &sq));
+    // Nor a close one (the runner-up), which takes the leaf-only shortcut when it can.
+    const int second = static_cast<int>(std::find(d.begin(), d.end(), sorted[1]) - d.begin());
+    ASSERT_TRUE(tree.Nearest(q, 1e9, second, &idx, &sq));
+    EXPECT_DOUBLE_EQ(sq, sorted[0]);
     int k_idx[15];
     double k_sq[15];
     ASSERT_EQ(tree.KNearest(q, 15, 1e9, k_idx, k_sq), 15);
