@@ -5,6 +5,19 @@
 #include <stdexcept>
 
 namespace hm {
+namespace {
+
+// Whether the ball of squared radius r2 about q lies inside the box [lo, hi].
+template <typename Cell>
+bool BallInCell(const Cell& c, const Eigen::Vector3d& q, double r2) {
+  for (int a = 0; a < 3; ++a) {
+    const double below = q[a] - c.lo[a], above = c.hi[a] - q[a];
+    if (below < 0.0 || above < 0.0 || below * below < r2 || above * above < r2) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
   if (leaf_size < 1) throw std::invalid_argument("KdTree3d: leaf_size must be >= 1");
@@ -16,23 +29,25 @@ KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
   // copied in that order so that each leaf is one contiguous run.
   points_ = points;
   leaf_of_.resize(points.size());
+  parent_.reserve(nodes_.capacity());
+  cells_.reserve(nodes_.capacity());
   const double inf = std::numeric_limits<double>::infinity();
   if (!order.empty()) {
-    Build(&order, 0, static_cast<int>(order.size()), leaf_size, Eigen::Vector3d::Constant(-inf),
+    Build(&order, 0, static_cast<int>(order.size()), leaf_size, -1, Eigen::Vector3d::Constant(-inf),
           Eigen::Vector3d::Constant(inf));
   }
   for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
   original_index_ = std::move(order);
 }
 
-int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size,
+int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size, int parent,
                     const Eigen::Vector3d& cell_lo, const Eigen::Vector3d& cell_hi) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.push_back(Node{0.0, -1, begin, end});
+  cells_.push_back(Cell{cell_lo, cell_hi});
+  parent_.push_back(parent);
   auto make_leaf = [&] {
-    const int leaf = static_cast<int>(leaves_.size());
-    leaves_.push_back(Leaf{cell_lo, cell_hi, begin, end});
-    for (int i = begin; i < end; ++i) leaf_of_[static_cast<size_t>(i)] = leaf;
+    for (int i = begin; i < end; ++i) leaf_of_[static_cast<size_t>(i)] = id;
     return id;
   };
   if (end - begin <= leaf_size) return make_leaf();
@@ -56,8 +71,8 @@ int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size,
   Eigen::Vector3d left_hi = cell_hi, right_lo = cell_lo;
   left_hi[axis] = split;
   right_lo[axis] = split;
-  const int left = Build(order, begin, mid, leaf_size, cell_lo, left_hi);
-  const int right = Build(order, mid, end, leaf_size, right_lo, cell_hi);
+  const int left = Build(order, begin, mid, leaf_size, id, cell_lo, left_hi);
+  const int right = Build(order, mid, end, leaf_size, id, right_lo, cell_hi);
   nodes_[id] = Node{split, axis, left, right};
   return id;
 }
@@ -67,35 +82,24 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
   if (nodes_.empty()) return false;
   double best_sq = max_sq_dist;
   int best = -1;
+  int start = 0;
   if (hint >= 0 && static_cast<size_t>(hint) < points_.size()) {
     const double d = (points_[hint] - query).squaredNorm();
     if (d < best_sq) {
       best_sq = d;
       best = hint;
-      // When the ball through the hint lies inside the hint's leaf cell, no point outside
-      // that leaf can be closer: scan the leaf alone and skip the descent from the root.
-      const Leaf& leaf = leaves_[static_cast<size_t>(leaf_of_[static_cast<size_t>(hint)])];
-      bool inside = true;
-      for (int a = 0; a < 3 && inside; ++a) {
-        const double below = query[a] - leaf.lo[a], above = leaf.hi[a] - query[a];
-        inside = below >= 0.0 && above >= 0.0 && below * below >= d && above * above >= d;
-      }
-      if (inside) {
-        for (int i = leaf.begin; i < leaf.end; ++i) {
-          const double di = (points_[i] - query).squaredNorm();
-          if (di < best_sq) {
-            best_sq = di;
-            best = i;
-          }
-        }
-        *index = best;
-        *sq_dist = best_sq;
-        return true;
+      // Any closer point lies in the ball through the hint. Climb from the hint's leaf to the
+      // first cell that holds that whole ball and search only below it: once the pose
+      // settles, that is the leaf or a node just above it instead of the root.
+      start = leaf_of_[static_cast<size_t>(hint)];
+      while (start != 0 && !BallInCell(cells_[static_cast<size_t>(start)], query, d)) {
+        start = parent_[static_cast<size_t>(start)];
       }
     }
   }
+  // The query lies inside the start cell (the root's is all of space): distance 0 to it.
   Eigen::Vector3d off = Eigen::Vector3d::Zero();
-  SearchNearest(0, query, 0.0, &off, &best_sq, &best);
+  SearchNearest(start, query, 0.0, &off, &best_sq, &best);
   if (best < 0) return false;
   *index = best;
   *sq_dist = best_sq;

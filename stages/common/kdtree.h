@@ -25,8 +25,8 @@ class KdTree3d {
   // The nearest point whose squared distance to `query` is below `max_sq_dist` [m²]. Returns
   // false (and leaves the outputs alone) when there is none that close. `hint` (a position,
   // or −1) is a likely answer, e.g. last iteration's partner: its distance bounds the search from
-  // the start, which prunes nearly the whole tree once the pose settles. The answer is still
-  // the exact nearest point.
+  // the start and lets the search begin low in the tree once the pose settles. The answer is
+  // still the exact nearest point.
   bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
                double* sq_dist) const;
 
@@ -46,13 +46,13 @@ class KdTree3d {
     int right;  // child index (inner) or one past the last point (leaf)
   };
 
-  // A leaf's cell: the box cut out by the splits above it (unbounded on the outside).
-  struct Leaf {
+  // A node's cell: the box cut out by the splits above it (unbounded on the outside). Every
+  // point of the node's subtree lies in it, and every point in its interior is in the subtree.
+  struct Cell {
     Eigen::Vector3d lo, hi;
-    int begin, end;
   };
 
-  int Build(std::vector<int>* order, int begin, int end, int leaf_size,
+  int Build(std::vector<int>* order, int begin, int end, int leaf_size, int parent,
             const Eigen::Vector3d& cell_lo, const Eigen::Vector3d& cell_hi);
   // `rd` is the squared distance from q to the node's cell, accumulated from the per-axis
   // offsets in `off` (Arya & Mount's incremental distance): a tighter prune than the distance
@@ -63,8 +63,9 @@ class KdTree3d {
                double bound, int* count, int* idx, double* dist) const;
 
   std::vector<Node> nodes_;
-  std::vector<Leaf> leaves_;
-  std::vector<int> leaf_of_;             // position → its leaf
+  std::vector<Cell> cells_;              // per node
+  std::vector<int> parent_;              // per node; −1 for the root
+  std::vector<int> leaf_of_;             // position → its leaf node
   std::vector<Eigen::Vector3d> points_;  // in leaf order
   std::vector<int> original_index_;      // leaf order → caller's index
 };
