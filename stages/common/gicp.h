@@ -56,7 +56,8 @@ struct GicpOptions {
 class GicpCloud {
  public:
   // Uses num_neighbors, covariance_epsilon and num_threads of `options` (which must pass
-  // Check). Throws std::invalid_argument when the cloud has fewer than num_neighbors points.
+  // Check). Throws std::invalid_argument when the cloud has fewer than num_neighbors points
+  // or a point that is not finite.
   GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& options);
   ~GicpCloud();
   GicpCloud(GicpCloud&&) noexcept;

@@ -27,6 +27,11 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
     throw std::invalid_argument("GicpCloud: " + std::to_string(points.size()) +
                                 " points, fewer than num_neighbors = " + std::to_string(k));
   }
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) {
+      throw std::invalid_argument("GicpCloud: point " + std::to_string(i) + " is not finite");
+    }
+  }
   tree_ = std::make_unique<KdTree3d>(points, kLeafSize);
   points = {};  // the tree holds them now, in leaf order
   const std::vector<Eigen::Vector3d>& pts = tree_->points();

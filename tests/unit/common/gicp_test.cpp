@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -74,11 +76,36 @@ TEST(GicpOptions, TestOptionsPassAndZeroedStructFails) {
   EXPECT_THROW(GicpCloud({{0, 0, 0}}, o), std::invalid_argument);
 }
 
-TEST(GicpCloud, TooFewPointsThrows) {
+TEST(GicpCloud, TooFewOrNonFinitePointsThrow) {
   const GicpOptions o = GicpTestOptions();
-  std::vector<Eigen::Vector3d> few(static_cast<size_t>(o.num_neighbors - 1),
+  std::vector<Eigen::Vector3d> pts(static_cast<size_t>(o.num_neighbors - 1),
                                    Eigen::Vector3d::Zero());
-  EXPECT_THROW(GicpCloud(few, o), std::invalid_argument);
+  EXPECT_THROW(GicpCloud(pts, o), std::invalid_argument);
+  for (size_t i = 0; i < 100; ++i) pts.emplace_back(0.1 * i, 0.01 * i * i, 0.0);
+  EXPECT_NO_THROW(GicpCloud(pts, o));
+  pts[50].y() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    GicpCloud c(pts, o);
+    ADD_FAILURE() << "a NaN point was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("point 50"), std::string::npos) << e.what();
+  }
+}
+
+TEST(GicpCloud, InputIndexMapsBack) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::vector<Eigen::Vector3d> pts(700);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  const GicpCloud c(pts, GicpTestOptions());
+  ASSERT_EQ(c.size(), pts.size());
+  std::vector<int> seen(pts.size(), 0);
+  for (size_t i = 0; i < c.size(); ++i) {
+    const int src = c.input_index()[i];
+    EXPECT_EQ(c.points()[i], pts[static_cast<size_t>(src)]);
+    ++seen[static_cast<size_t>(src)];
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(pts.size()));
 }
 
 TEST(KdTree3d, MatchesBruteForce) {
