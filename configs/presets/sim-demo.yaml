@@ -1,0 +1,14 @@
+# simulate --preset demo: a corridor with 3 rooms each side, a ≥ 100 m run with turns through
+# rooms and corridor, 3 stations in the ROI, full-size ring images.
+simulate:
+  scene:
+    rooms_per_side: 3
+  robot:
+    path_length_m: 100
+  camera:
+    period_s: 10
+  station:
+    count: 3
+    state_s: 2.0
+  tls:
+    step_deg: 0.2

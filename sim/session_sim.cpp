@@ -1,0 +1,392 @@
+#include "sim/session_sim.h"
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+
+#include "formats/atomic_file.h"
+#include "formats/calibration.h"
+#include "formats/pcd.h"
+#include "formats/ply.h"
+#include "formats/session.h"
+#include "formats/tum.h"
+#include "formats/yaml_util.h"
+#include "sim/camera.h"
+#include "sim/imu.h"
+#include "sim/lidar.h"
+#include "sim/ray_caster.h"
+#include "sim/rng.h"
+#include "sim/stations.h"
+#include "sim/tls.h"
+#include "stages/common/geometry.h"
+
+namespace hm::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+using Pose = Eigen::Isometry3d;
+using PoseFn = std::function<Pose(double)>;
+
+Pose Translation(const std::vector<double>& t) {
+  if (t.size() != 3) throw std::invalid_argument("expected a 3-vector translation");
+  Pose T = Pose::Identity();
+  T.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+  return T;
+}
+
+std::string Name(const char* fmt, int i) {
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, i);
+  return b;
+}
+
+// Uniform in ±[½, 1]·m: always a sizeable error, in either direction.
+double Signed(std::mt19937_64& rng, double m) {
+  std::uniform_real_distribution<double> u(0.5, 1.0);
+  std::bernoulli_distribution s(0.5);
+  return (s(rng) ? 1 : -1) * m * u(rng);
+}
+
+// Pulses k0 … k1−1 in chunks of `chunk`, in parallel; each chunk has its own noise stream.
+std::vector<LidarPoint> Pulses(const Scene& scene, const RayCaster& caster, const LidarOptions& lo,
+                               const PoseFn& pose, long long k0, long long k1, double t0,
+                               uint64_t seed, const std::string& tag) {
+  const long long chunk = 20000;
+  const long long n = (k1 - k0 + chunk - 1) / chunk;
+  std::vector<std::vector<LidarPoint>> parts(size_t(std::max(0LL, n)));
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long long c = 0; c < n; ++c) {
+    const long long a = k0 + c * chunk, b = std::min(k1, a + chunk);
+    parts[size_t(c)] = SimulateLidar(scene, caster, lo, pose, a, b, t0, StreamSeed(seed, tag, uint64_t(a)));
+  }
+  std::vector<LidarPoint> out;
+  for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+  return out;
+}
+
+void WriteCloud(const std::string& path, const std::vector<LidarPoint>& pts, double stamp) {
+  formats::PointCloud cloud;
+  cloud.xyz.reserve(pts.size());
+  for (const auto& p : pts) cloud.xyz.push_back(p.xyz);
+  auto& in = cloud.AddField("intensity", formats::ScalarType::kFloat32);
+  auto& t = cloud.AddField("t", formats::ScalarType::kFloat32);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    in.values[i] = pts[i].intensity;
+    t.values[i] = float(pts[i].t - stamp);  // float32 seconds since the stamp (FRAMES.md)
+  }
+  formats::WritePcd(path, cloud);
+}
+
+}  // namespace
+
+YAML::Node SimSummary::ToYaml() const {
+  YAML::Node n;
+  n["run_s"] = run_s;
+  n["path_m"] = path_m;
+  n["max_speed_m_s"] = max_speed_m_s;
+  n["frames"] = frames;
+  n["mobile_images"] = mobile_images;
+  n["imu_samples"] = imu_samples;
+  n["stations"] = stations;
+  n["scans"] = scans;
+  n["station_images"] = station_images;
+  n["mobile_points"] = mobile_points;
+  n["station_points"] = station_points;
+  n["mixed_points"] = mixed_points;
+  n["tls_points"] = tls_points;
+  n["mesh_faces"] = mesh_faces;
+  return n;
+}
+
+SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* viewpoints,
+                           const YAML::Node& resolved, const std::string& dir,
+                           const std::function<void(const std::string&)>& progress) {
+  SimSummary sum;
+  // Scene and run in the building frame, then everything moves to the map frame (= base at
+  // the start of the run).
+  Scene scene = BuildScene(o.scene);
+  const Trajectory traj(PlanPath(scene, o.robot), o.robot);
+  std::vector<Viewpoint> vps;
+  {
+    const RayCaster building_caster(scene);
+    if (!viewpoints) vps = AutoViewpoints(scene, building_caster, o.station.count);
+  }
+  const Pose map_from_building = traj.map_from_building();
+  if (!viewpoints) {
+    const double yaw0 = std::atan2(map_from_building.linear()(1, 0), map_from_building.linear()(0, 0));
+    for (auto& v : vps) {
+      const Eigen::Vector3d p = map_from_building * Eigen::Vector3d(v.x, v.y, v.z);
+      v.x = p.x(), v.y = p.y(), v.z = p.z();
+      v.yaw_deg += yaw0 / kDeg;
+    }
+  } else {
+    vps = *viewpoints;
+  }
+  std::vector<Eigen::Vector2d> roi = RoiPolygon(scene);
+  for (auto& p : roi) p = (map_from_building * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
+  scene.Transform(map_from_building);
+  const RayCaster caster(scene);
+  sum.mesh_faces = scene.faces.size();
+  for (const auto& v : vps) {
+    const double c = Clearance(caster, Eigen::Vector3d(v.x, v.y, v.z));
+    if (c < 0.4) {
+      throw std::invalid_argument("station " + v.id + " at (" + std::to_string(v.x) + ", " +
+                                  std::to_string(v.y) + ") has " + std::to_string(c) +
+                                  " m free space (needs 0.4 m; 0 = outside the building)");
+    }
+  }
+  sum.run_s = traj.duration();
+  sum.path_m = traj.length();
+  sum.max_speed_m_s = traj.max_speed();
+  progress("scene: " + std::to_string(scene.faces.size()) + " faces; run " +
+           std::to_string(traj.length()) + " m in " + std::to_string(traj.duration()) + " s");
+
+  // Rig: gimbal, lidar_from_imu, calibration guess (nominal) and truth (perturbed).
+  const Pose base_from_yaw = Translation(o.gimbal.base_from_yaw_t_m);
+  const Pose yaw_from_pitch = Translation(o.gimbal.yaw_from_pitch_t_m);
+  const Pose pitch_from_lidar = Translation(o.gimbal.pitch_from_lidar_t_m);
+  const Pose base_from_lidar0 = BaseFromLidar(base_from_yaw, yaw_from_pitch, pitch_from_lidar, 0, 0);
+  const Pose lidar_from_imu = Translation(o.imu.lidar_from_imu_t_m);
+  const formats::Calibration guess = NominalCalibration(o.camera);
+  formats::Calibration truth = guess;
+  {
+    std::mt19937_64 rng = Stream(o.seed, "calibration");
+    const Eigen::Vector3d dr(Signed(rng, o.perturb.rot_deg), Signed(rng, o.perturb.rot_deg),
+                             Signed(rng, o.perturb.rot_deg));
+    const Eigen::Vector3d dt(Signed(rng, o.perturb.trans_m), Signed(rng, o.perturb.trans_m),
+                             Signed(rng, o.perturb.trans_m));
+    Pose delta = Pose::Identity();
+    delta.linear() = formats::RotationFromRxRyRz(dr.x() * kDeg, dr.y() * kDeg, dr.z() * kDeg);
+    delta.translation() = dt;
+    truth.camera_from_lidar = delta * guess.camera_from_lidar;
+    truth.intrinsics.u0 += Signed(rng, o.perturb.centre_px);
+    truth.intrinsics.v0 += Signed(rng, o.perturb.centre_px);
+    std::uniform_real_distribution<double> u(-o.perturb.affine, o.perturb.affine);
+    truth.intrinsics.c += u(rng);
+    truth.intrinsics.d += u(rng);
+    truth.intrinsics.e += u(rng);
+  }
+  const Pose lidar_from_camera = truth.camera_from_lidar.inverse();
+  const double clock0 = o.clock_start_s;
+  const PoseFn map_from_lidar = [&](double t) { return traj.MapFromBase(t - clock0) * base_from_lidar0; };
+
+  formats::MakeDirs(dir + "/lidar/frames");
+  formats::MakeDirs(dir + "/camera");
+  formats::MakeDirs(dir + "/truth");
+
+  // Mobile run: frames of 1/frame_rate s, pulses numbered from the session start.
+  const long long per_frame = (long long)std::llround(o.lidar.points_per_s / o.lidar.frame_rate_hz);
+  const int frames = int(std::floor(traj.duration() * o.lidar.frame_rate_hz));
+  std::vector<formats::FrameRow> rows(static_cast<size_t>(frames));
+  for (int i = 0; i < frames; ++i) {
+    const long long k0 = i * per_frame;
+    const auto pts = Pulses(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame, clock0, o.seed, "frame");
+    const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
+    rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
+    WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
+    sum.mobile_points += (long long)pts.size();
+    for (const auto& p : pts) sum.mixed_points += p.mixed;
+    if (i % 50 == 0) progress("mobile frames: " + std::to_string(i) + "/" + std::to_string(frames));
+  }
+  formats::WriteFramesCsv(dir + "/lidar/frames.csv", rows);
+  sum.frames = frames;
+
+  const PoseFn map_from_imu = [&](double t) { return map_from_lidar(t) * lidar_from_imu; };
+  const auto imu = SimulateImu(map_from_imu, clock0, clock0 + traj.duration(), o.imu, StreamSeed(o.seed, "imu"));
+  formats::WriteImuCsv(dir + "/imu.csv", imu);
+  sum.imu_samples = int(imu.size());
+
+  std::vector<formats::ImageRow> images;
+  for (double t = o.robot.hold_s; t < traj.duration() - 1e-9; t += o.camera.period_s) {
+    const int j = int(images.size());
+    const Radiance rad = RenderRadiance(scene, caster, truth, map_from_lidar(clock0 + t) * lidar_from_camera, o.camera);
+    const std::string file = Name("mobile_%04d.png", j);
+    WritePng(dir + "/camera/" + file, rad.rows, rad.cols, Expose(rad, o.camera.exposure_us, o.camera, StreamSeed(o.seed, "mobile_image", j)));
+    images.push_back(formats::ImageRow{clock0 + t, file, o.camera.exposure_us, 0});
+  }
+  formats::WriteImagesCsv(dir + "/camera/images.csv", images);
+  sum.mobile_images = int(images.size());
+  progress("mobile run: " + std::to_string(frames) + " frames, " + std::to_string(imu.size()) +
+           " IMU samples, " + std::to_string(images.size()) + " images");
+
+  std::vector<formats::StampedPose> tum;
+  for (double t = 0; t <= traj.duration() + 1e-9; t += 0.01) tum.push_back({clock0 + t, traj.MapFromBase(t)});
+  formats::WriteTum(dir + "/truth/trajectory.tum", tum);
+
+  // Stations: after the run, each after an unrecorded transit; K gimbal states each.
+  const auto& st = o.station;
+  if (st.pitch_deg.size() != st.yaw_deg.size() || st.pitch_deg.empty()) {
+    throw std::invalid_argument("station.pitch_deg and station.yaw_deg need the same, non-zero length");
+  }
+  std::mt19937_64 enc = Stream(o.seed, "encoders");
+  std::normal_distribution<double> enc_err(0.0, o.gimbal.encoder_sigma_deg);
+  YAML::Node truth_stations(YAML::NodeType::Sequence);
+  double t_cursor = clock0 + traj.duration();
+  const long long pulses_state = (long long)std::llround(st.state_s * o.lidar.points_per_s);
+  for (size_t s = 0; s < vps.size(); ++s) {
+    const Viewpoint& vp = vps[s];
+    const Pose map_from_base = PoseOf(vp);
+    const std::string sdir = dir + "/stations/" + vp.id;
+    formats::MakeDirs(sdir + "/scans");
+    formats::MakeDirs(sdir + "/images");
+    formats::Station station;
+    station.id = vp.id;
+    station.map_from_base = map_from_base;
+    formats::WriteStationYaml(sdir + "/station.yaml", station);
+    t_cursor += st.transit_s;
+    std::vector<formats::ScanRow> scans;
+    std::vector<formats::StationImageRow> simgs;
+    YAML::Node tstates(YAML::NodeType::Sequence);
+    for (size_t j = 0; j < st.pitch_deg.size(); ++j) {
+      t_cursor += st.settle_s;
+      const double pitch = st.pitch_deg[j] + enc_err(enc), yaw = st.yaw_deg[j] + enc_err(enc);
+      const Pose map_from_lidar_s = map_from_base * BaseFromLidar(base_from_yaw, yaw_from_pitch,
+                                                                 pitch_from_lidar, pitch * kDeg, yaw * kDeg);
+      // Pulse numbers continue the session's pattern clock, so stations see fresh lines.
+      const long long k0 = (long long)std::llround((t_cursor - clock0) * o.lidar.points_per_s);
+      const double start = clock0 + double(k0) / o.lidar.points_per_s;
+      const auto pts = Pulses(scene, caster, o.lidar, [&](double) { return map_from_lidar_s; }, k0,
+                              k0 + pulses_state, clock0, o.seed, "station");
+      formats::ScanRow row;
+      row.state = int(j);
+      row.pitch_deg = st.pitch_deg[j];  // the encoder's reading; the truth is pitch/yaw
+      row.yaw_deg = st.yaw_deg[j];
+      row.stamp_start = start;
+      row.stamp_end = start + st.state_s;
+      row.file = Name("state_%02d.pcd", int(j));
+      WriteCloud(sdir + "/scans/" + row.file, pts, start);
+      scans.push_back(row);
+      sum.station_points += (long long)pts.size();
+      for (const auto& p : pts) sum.mixed_points += p.mixed;
+      const Radiance rad = RenderRadiance(scene, caster, truth, map_from_lidar_s * lidar_from_camera, o.camera);
+      for (size_t e = 0; e < o.camera.bracket.size(); ++e) {
+        const double exp_us = o.camera.exposure_us * o.camera.bracket[e];
+        const std::string file = Name("state_%02d", int(j)) + Name("_e%d.png", int(e));
+        WritePng(sdir + "/images/" + file, rad.rows, rad.cols,
+                 Expose(rad, exp_us, o.camera, StreamSeed(o.seed, "station_image:" + vp.id, j * 16 + e)));
+        simgs.push_back(formats::StationImageRow{int(j), file, exp_us, 0});
+      }
+      YAML::Node ts;
+      ts["state"] = int(j);
+      ts["pitch_deg"] = pitch;
+      ts["yaw_deg"] = yaw;
+      ts["map_from_lidar"] = formats::RigidToYaml(map_from_lidar_s);
+      tstates.push_back(ts);
+      t_cursor += st.state_s;
+    }
+    formats::WriteScansCsv(sdir + "/scans.csv", scans);
+    formats::WriteStationImagesCsv(sdir + "/images.csv", simgs);
+    YAML::Node ts;
+    ts["id"] = vp.id;
+    ts["map_from_base"] = formats::RigidToYaml(map_from_base);
+    ts["states"] = tstates;
+    truth_stations.push_back(ts);
+    sum.scans += int(scans.size());
+    sum.station_images += int(simgs.size());
+    progress("station " + vp.id + ": " + std::to_string(scans.size()) + " states");
+  }
+  sum.stations = int(vps.size());
+
+  // TLS: tripods near the stations (offset so they do not stand where the robot stood).
+  TlsResult tls;
+  if (o.tls.count > 0) {
+    if (vps.empty()) throw std::invalid_argument("tls.count > 0 needs at least one station");
+    std::vector<Eigen::Vector3d> tripods;
+    for (int i = 0; i < o.tls.count; ++i) {
+      const Viewpoint& vp = vps[size_t(i) % vps.size()];
+      bool placed = false;
+      for (int a = 0; a < 8 && !placed; ++a) {
+        const double ang = (45.0 * a + 20.0 + 90.0 * i) * kDeg;
+        const Eigen::Vector3d p(vp.x + 0.8 * std::cos(ang), vp.y + 0.8 * std::sin(ang), vp.z);
+        if (Clearance(caster, p) >= 0.3) {
+          tripods.push_back(p + Eigen::Vector3d(0, 0, o.tls.height_m));
+          placed = true;
+        }
+      }
+      if (!placed) throw std::runtime_error("tls: no free tripod position near station " + vp.id);
+    }
+    formats::MakeDirs(dir + "/tls");
+    tls = SimulateTls(scene, caster, tripods, o.tls, o.seed, dir + "/tls");
+    formats::WriteTlsYaml(dir + "/tls/tls.yaml", tls.info);
+    formats::WriteFileAtomic(dir + "/truth/tls_from_map.txt", MatrixText(tls.tls_from_map));
+    sum.tls_points = tls.points;
+    progress("tls: " + std::to_string(tls.points) + " points");
+  }
+
+  // session.yaml: the rig as a recorder would describe it (initial guesses, not the truth).
+  formats::SessionMeta m;
+  m.session_id = "sim-" + o.preset + "-" + std::to_string(o.seed);
+  m.site = "simulated building (" + o.preset + ")";
+  m.recorded_at = o.recorded_at;
+  m.lidar.model = "livox-mid360";
+  m.lidar.fov_horizontal_deg = 360;
+  m.lidar.fov_vertical_min_deg = o.lidar.fov_min_deg;
+  m.lidar.fov_vertical_max_deg = o.lidar.fov_max_deg;
+  m.lidar.range_min_m = o.lidar.range_min_m;
+  m.lidar.range_max_m = o.lidar.range_max_10_m;
+  m.camera.model = "ring-omni";
+  m.camera.image = guess.image;
+  m.camera.intrinsics = guess.intrinsics;
+  for (int i = 0; i < 3; ++i) {
+    m.camera_from_lidar_rxyz[i] = o.camera.from_lidar_rxyz_deg[size_t(i)] * kDeg;
+    m.camera_from_lidar_txyz[i] = o.camera.from_lidar_t_m[size_t(i)];
+  }
+  m.gimbal.base_from_yaw = base_from_yaw;
+  m.gimbal.yaw_from_pitch = yaw_from_pitch;
+  m.gimbal.pitch_from_lidar = pitch_from_lidar;
+  m.gimbal.encoder_sigma_deg = o.gimbal.encoder_sigma_deg;
+  m.imu.acc_unit = "g";
+  m.imu.lidar_from_imu = lidar_from_imu;
+  m.roi.present = true;
+  m.roi.polygon = roi;
+  m.roi.z_min = -0.1;
+  m.roi.z_max = o.scene.height_m + 0.1;
+  if (!vps.empty()) {
+    m.calibration.present = true;
+    m.calibration.station = vps[0].id;
+    m.calibration.state = std::min<int>(st.calibration_state, int(st.pitch_deg.size()) - 1);
+  }
+  formats::WriteSessionYaml(dir + "/session.yaml", m);
+
+  // truth/: calibration, stations, scene mesh, every parameter.
+  YAML::Node extra;
+  extra["note"] = "simulator truth (hybridmap simulate)";
+  formats::WriteCalibration(dir + "/truth/calibration.yaml", truth, extra);
+  YAML::Node ts;
+  ts["stations"] = truth_stations;
+  formats::WriteFileAtomic(dir + "/truth/stations.yaml", formats::YamlToString(ts));
+  formats::TriangleMesh mesh;
+  mesh.vertices = scene.vertices;
+  mesh.faces = scene.faces;
+  formats::ScalarField mat{"material_id", formats::ScalarType::kUInt8, {}};
+  for (int f : scene.face_material) mat.values.push_back(f);
+  mesh.face_fields.push_back(mat);
+  formats::WritePlyMesh(dir + "/truth/scene.ply", mesh);
+  YAML::Node mats(YAML::NodeType::Sequence);
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& mt = scene.materials[i];
+    YAML::Node n;
+    n["id"] = int(i);
+    n["name"] = mt.name;
+    n["albedo_rgb"] = std::vector<double>{mt.albedo.x(), mt.albedo.y(), mt.albedo.z()};
+    n["albedo_rgb"].SetStyle(YAML::EmitterStyle::Flow);
+    n["nir"] = mt.nir;
+    n["retro"] = mt.retro;
+    n["dropout"] = mt.dropout;
+    mats.push_back(n);
+  }
+  YAML::Node simy;
+  simy["seed"] = o.seed;
+  simy["preset"] = o.preset;
+  simy["options"] = resolved;
+  simy["materials"] = mats;
+  simy["map_from_building"] = formats::RigidToYaml(map_from_building);
+  simy["summary"] = sum.ToYaml();
+  formats::WriteFileAtomic(dir + "/truth/sim.yaml", formats::YamlToString(simy));
+  return sum;
+}
+
+}  // namespace hm::sim

@@ -1,0 +1,126 @@
+#include "sim/tls.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+
+#include "formats/atomic_file.h"
+#include "formats/ply.h"
+#include "sim/rng.h"
+#include "stages/common/geometry.h"
+
+namespace hm::sim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+}
+
+}  // namespace
+
+std::string MatrixText(const Eigen::Isometry3d& T) {
+  std::ostringstream s;
+  s.precision(12);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s << (c ? " " : "") << T.matrix()(r, c);
+    s << "\n";
+  }
+  return s.str();
+}
+
+TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
+                      const std::vector<Eigen::Vector3d>& scanners, const TlsOptions& o,
+                      uint64_t seed, const std::string& tls_dir) {
+  TlsResult res;
+  std::mt19937_64 rng(StreamSeed(seed, "tls_frame"));
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  // The TLS project frame: levelled (z up, as a surveyor's scanner compensates tilt) but at
+  // an arbitrary heading and a far-away origin.
+  res.tls_from_map.linear() = ExpSO3(Eigen::Vector3d(0, 0, M_PI * uni(rng)) +
+                                     0.0002 * Eigen::Vector3d(uni(rng), uni(rng), 0));
+  res.tls_from_map.translation() =
+      Eigen::Vector3d(o.offset_m * uni(rng), o.offset_m * uni(rng), 0.1 * o.offset_m * uni(rng));
+  if (o.initial_guess) {
+    Eigen::Isometry3d err = Eigen::Isometry3d::Identity();
+    err.linear() = ExpSO3(o.guess_rot_deg * kDeg * RandomUnit(rng));
+    err.translation() = o.guess_trans_m * RandomUnit(rng);
+    res.info.has_initial_guess = true;
+    res.info.tls_from_map_initial = err * res.tls_from_map;
+  }
+  res.info.present = !scanners.empty();
+  const int cols = int(std::round(360.0 / o.step_deg));
+  const int rows = int(std::round((o.elevation_max_deg - o.elevation_min_deg) / o.step_deg)) + 1;
+  for (size_t s = 0; s < scanners.size(); ++s) {
+    std::mt19937_64 srng(StreamSeed(seed, "tls_scan", s));
+    // Each setup: its own heading, levelled to a few arc-seconds.
+    Eigen::Isometry3d map_from_scanner = Eigen::Isometry3d::Identity();
+    map_from_scanner.linear() =
+        ExpSO3(Eigen::Vector3d(2e-5 * uni(srng), 2e-5 * uni(srng), M_PI * uni(srng)));
+    map_from_scanner.translation() = scanners[s];
+    const Eigen::Isometry3d tls_from_scanner = res.tls_from_map * map_from_scanner;
+    std::vector<Eigen::Vector3d> local(size_t(rows) * cols, Eigen::Vector3d::Zero());
+    std::vector<double> refl(local.size(), 0.0);
+    std::vector<char> valid(local.size(), 0);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int c = 0; c < cols; ++c) {
+      std::mt19937_64 crng(StreamSeed(seed, "tls_col", s * 100000 + c));
+      std::normal_distribution<double> n(0.0, 1.0);
+      for (int r = 0; r < rows; ++r) {
+        const double na = n(crng), ne = n(crng), nr = n(crng);
+        const double az = c * o.step_deg * kDeg, el = (o.elevation_max_deg - r * o.step_deg) * kDeg;
+        const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const double sa = o.angle_sigma_deg * kDeg;
+        const Eigen::Vector3d d_true =
+            Eigen::Vector3d(std::cos(el + sa * ne) * std::cos(az + sa * na),
+                            std::cos(el + sa * ne) * std::sin(az + sa * na), std::sin(el + sa * ne));
+        Hit h;
+        if (!caster.Cast(map_from_scanner.translation(), map_from_scanner.linear() * d_true, &h)) continue;
+        const size_t i = size_t(c) * rows + r;  // PTX order: column after column
+        local[i] = (h.range + o.range_sigma_m * nr) * d;
+        const double cos_i = std::abs(h.normal.dot(map_from_scanner.linear() * d_true));
+        refl[i] = scene.materials[scene.face_material[h.face]].retro ? 1.0 : scene.Nir(h.face, h.point) * cos_i;
+        valid[i] = 1;
+      }
+    }
+    char base[32];
+    std::snprintf(base, sizeof base, "scan_%02d", int(s) + 1);
+    // PTX: grid size, scanner position and axes in the tls frame, the 4×4 tls_from_scanner
+    // (transposed, translation in the last line, as Leica/Cyclone write it), then one point
+    // per line "x y z intensity" in scanner coordinates; "0 0 0 0.5" marks no return.
+    std::ostringstream ptx;
+    ptx.precision(6);
+    ptx << std::fixed << cols << "\n" << rows << "\n";
+    const Eigen::Matrix3d R = tls_from_scanner.linear();
+    const Eigen::Vector3d t = tls_from_scanner.translation();
+    ptx << t.x() << " " << t.y() << " " << t.z() << "\n";
+    for (int k = 0; k < 3; ++k) ptx << R(0, k) << " " << R(1, k) << " " << R(2, k) << "\n";
+    for (int k = 0; k < 3; ++k) ptx << R(0, k) << " " << R(1, k) << " " << R(2, k) << " 0\n";
+    ptx << t.x() << " " << t.y() << " " << t.z() << " 1\n";
+    formats::PointCloud ply;
+    ply.AddField("intensity", formats::ScalarType::kFloat32);
+    std::vector<double> inten;
+    for (size_t i = 0; i < local.size(); ++i) {
+      if (!valid[i]) {
+        ptx << "0 0 0 0.500000\n";
+        continue;
+      }
+      ptx << local[i].x() << " " << local[i].y() << " " << local[i].z() << " " << refl[i] << "\n";
+      ply.xyz.push_back(tls_from_scanner * local[i]);
+      inten.push_back(refl[i]);
+    }
+    ply.fields[0].values = inten;
+    // Coordinates far from the origin need float64 to keep the scanner's millimetres.
+    ply.position_type = formats::ScalarType::kFloat64;
+    formats::WriteFileAtomic(tls_dir + "/" + base + ".ptx", ptx.str());
+    formats::WritePly(tls_dir + "/" + base + ".ply", ply);
+    res.points += ply.size();
+    res.info.scans.push_back(formats::TlsScan{std::string(base) + ".ply", "ply"});
+  }
+  return res;
+}
+
+}  // namespace hm::sim
