@@ -73,7 +73,7 @@ Radiance RenderRadiance(const Scene& scene, const RayCaster& caster,
         const double dist = to_l.norm();
         const double lambert = std::max(0.0, hit.normal.dot(to_l / dist));
         const double fall = 1.0 / (1.0 + (dist / o.light_falloff_m) * (dist / o.light_falloff_m));
-        light += (1 - o.ambient) * lambert * fall * 2.0;
+        light += (1 - o.ambient) * lambert * fall * o.light_power;
       }
       const double rho = std::hypot(u - truth.intrinsics.u0, v - truth.intrinsics.v0);
       const double x = (rho - rho_mid) / rho_half;

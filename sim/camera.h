@@ -28,8 +28,9 @@ struct CameraOptions {
   double saturation_us = 8000;     // exposure that saturates a white surface in full light [µs]
   std::vector<double> bracket = {0.25, 1, 4};  // exposure factors of a bracket (3–5)
   double period_s = 3;             // image interval during the mobile run [s]
-  double ambient = 0.35;           // share of light that is ambient (no direction) [0, 1]
+  double ambient = 0.15;           // share of light that is ambient (no direction) [0, 1]
   double light_falloff_m = 3;      // distance at which a ceiling light's power halves [m]
+  double light_power = 4;          // a ceiling light's irradiance at 0 m over the ambient's [-]
   double vignetting = 0.35;        // brightness loss at the ring's edges [0, 1]
   double read_noise_dn = 1.5;      // read noise 1σ [DN, 8-bit linear]
   double shot_noise = 0.3;         // shot-noise variance per DN of signal [DN]

@@ -187,6 +187,7 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("period_s", &c.period_s, "s", "image interval during the mobile run", 0.1, 1000);
     b.Double("ambient", &c.ambient, "", "ambient share of the lighting", 0, 1);
     b.Double("light_falloff_m", &c.light_falloff_m, "m", "distance halving a light's power", 0.1, 100);
+    b.Double("light_power", &c.light_power, "", "a light's irradiance at 0 m over the ambient's", 0, 100);
     b.Double("vignetting", &c.vignetting, "", "brightness loss at the ring's edges", 0, 1);
     b.Double("read_noise_dn", &c.read_noise_dn, "DN", "read noise 1σ", 0, 50);
     b.Double("shot_noise", &c.shot_noise, "DN", "shot-noise variance per DN of signal", 0, 10);

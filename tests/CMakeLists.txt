@@ -1,0 +1,2 @@
+# Test suites. (Minimal on branch sim; the lead owns this file.)
+add_subdirectory(unit/sim)
