@@ -1,2 +1,5 @@
-# Test suites. (Minimal on branch sim; the lead owns this file.)
-add_subdirectory(unit/sim)
+include(GoogleTest)
+add_subdirectory(support)
+add_subdirectory(unit)
+add_subdirectory(stage)
+add_subdirectory(e2e)
