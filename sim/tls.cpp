@@ -7,6 +7,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/ply.h"
+#include "formats/ptx.h"
 #include "sim/rng.h"
 #include "stages/common/geometry.h"
 
@@ -88,37 +89,37 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
     }
     char base[32];
     std::snprintf(base, sizeof base, "scan_%02d", int(s) + 1);
-    // PTX: grid size, scanner position and axes in the tls frame, the 4×4 tls_from_scanner
-    // (transposed, translation in the last line, as Leica/Cyclone write it), then one point
-    // per line "x y z intensity" in scanner coordinates; "0 0 0 0.5" marks no return.
-    std::ostringstream ptx;
-    ptx.precision(6);
-    ptx << std::fixed << cols << "\n" << rows << "\n";
-    const Eigen::Matrix3d R = tls_from_scanner.linear();
-    const Eigen::Vector3d t = tls_from_scanner.translation();
-    ptx << t.x() << " " << t.y() << " " << t.z() << "\n";
-    for (int k = 0; k < 3; ++k) ptx << R(0, k) << " " << R(1, k) << " " << R(2, k) << "\n";
-    for (int k = 0; k < 3; ++k) ptx << R(0, k) << " " << R(1, k) << " " << R(2, k) << " 0\n";
-    ptx << t.x() << " " << t.y() << " " << t.z() << " 1\n";
+    // PTX (formats/ptx.h): the grid in scanner coordinates, column after column, with the
+    // header pose tls_from_scanner; NaN marks a cell without a return.
+    formats::PtxScanGrid grid;
+    grid.header.columns = cols;
+    grid.header.rows = rows;
+    grid.header.scanner_position = tls_from_scanner.translation();
+    grid.header.scanner_axes = tls_from_scanner.linear().transpose();  // row i = axis i
+    grid.header.common_from_scan = tls_from_scanner.matrix();
+    grid.xyz.resize(local.size());
+    grid.intensity.resize(local.size());
+    for (size_t i = 0; i < local.size(); ++i) {
+      grid.xyz[i] = valid[i] ? local[i] : Eigen::Vector3d::Constant(std::nan(""));
+      grid.intensity[i] = float(refl[i]);
+    }
+    formats::WritePtx(tls_dir + "/" + base + ".ptx", {grid});
     formats::PointCloud ply;
     ply.AddField("intensity", formats::ScalarType::kFloat32);
     std::vector<double> inten;
     for (size_t i = 0; i < local.size(); ++i) {
-      if (!valid[i]) {
-        ptx << "0 0 0 0.500000\n";
-        continue;
-      }
-      ptx << local[i].x() << " " << local[i].y() << " " << local[i].z() << " " << refl[i] << "\n";
+      if (!valid[i]) continue;
       ply.xyz.push_back(tls_from_scanner * local[i]);
       inten.push_back(refl[i]);
     }
     ply.fields[0].values = inten;
     // Coordinates far from the origin need float64 to keep the scanner's millimetres.
     ply.position_type = formats::ScalarType::kFloat64;
-    formats::WriteFileAtomic(tls_dir + "/" + base + ".ptx", ptx.str());
     formats::WritePly(tls_dir + "/" + base + ".ply", ply);
     res.points += ply.size();
-    res.info.scans.push_back(formats::TlsScan{std::string(base) + ".ply", "ply"});
+    // tls.yaml lists the PTX (the scanner's own export); the PLY is the same points in the
+    // tls frame, for viewers.
+    res.info.scans.push_back(formats::TlsScan{std::string(base) + ".ptx", "ptx"});
   }
   return res;
 }
