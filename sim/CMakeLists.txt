@@ -1,8 +1,8 @@
 # sim/: the session simulator behind `hybridmap simulate` (issue 3). CGAL and OpenCV stay
 # private: only the .cpp files include them.
 add_library(hm_sim STATIC
-  camera.cpp config.cpp imu.cpp lidar.cpp ray_caster.cpp scene.cpp session_sim.cpp simulate.cpp
-  stations.cpp tls.cpp trajectory.cpp)
+  camera.cpp config.cpp imu.cpp lidar.cpp ray_caster.cpp rig.cpp scene.cpp session_sim.cpp
+  simulate.cpp stations.cpp tls.cpp trajectory.cpp)
 target_include_directories(hm_sim PUBLIC ${HM_ROOT})
 target_link_libraries(hm_sim
   PUBLIC hm_common hm_formats

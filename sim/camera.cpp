@@ -18,7 +18,8 @@ namespace hm::sim {
 
 formats::Calibration NominalCalibration(const CameraOptions& o) {
   if (o.from_lidar_rxyz_deg.size() != 3 || o.from_lidar_t_m.size() != 3 || o.a_px.size() < 2) {
-    throw std::invalid_argument("camera: from_lidar_rxyz_deg/from_lidar_t_m need 3 values, a_px ≥ 2");
+    throw std::invalid_argument(
+        "camera: from_lidar_rxyz_deg/from_lidar_t_m need 3 values, a_px ≥ 2");
   }
   formats::Calibration c;
   const double k = o.rows / 2048.0;
@@ -101,7 +102,8 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
         const double n = gauss(rng);  // drawn for masked pixels too: keeps the stream aligned
         if (r.face[i] < 0) continue;
         const double dn = 255.0 * gain * r.rgb[3 * i + c];
-        const double sigma = std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
+        const double sigma =
+            std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
         const double lin = std::clamp((dn + sigma * n) / 255.0, 0.0, 1.0);  // clipping
         out[3 * i + c] = uint8_t(std::lround(255.0 * std::pow(lin, 1.0 / o.gamma)));
       }

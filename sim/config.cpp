@@ -10,8 +10,8 @@
 namespace hm::sim {
 namespace {
 
-const char* const kSubsections[] = {"session", "scene", "robot", "lidar", "imu", "camera",
-                                    "gimbal", "station", "tls", "perturb"};
+const char* const kSubsections[] = {"session", "scene",  "robot",   "lidar", "imu",
+                                    "camera",  "gimbal", "station", "tls",   "perturb"};
 
 YAML::Node Embedded(const std::string& name) {
   const auto& files = EmbeddedConfigs();
@@ -60,7 +60,8 @@ YAML::Node ResolveSimConfig(const std::string& preset, const std::vector<std::st
     for (const auto& n : names) list += (list.empty() ? "" : "|") + n;
     throw ConfigError("--preset: unknown preset '" + preset + "' (one of " + list + ")");
   }
-  Overlay(cfg, Embedded("presets/sim-" + preset + ".yaml")["simulate"], "configs/presets/sim-" + preset + ".yaml");
+  Overlay(cfg, Embedded("presets/sim-" + preset + ".yaml")["simulate"],
+          "configs/presets/sim-" + preset + ".yaml");
   for (const auto& path : config_files) {
     YAML::Node file;
     try {
@@ -79,7 +80,8 @@ YAML::Node ResolveSimConfig(const std::string& preset, const std::vector<std::st
     if (key.rfind("simulate.", 0) == 0) key = key.substr(9);
     const size_t dot = key.find('.');
     if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= key.size()) {
-      throw ConfigError("--set '" + kv + "': expected sub.key=value, e.g. lidar.angle_sigma_deg=0.05");
+      throw ConfigError("--set '" + kv +
+                        "': expected sub.key=value, e.g. lidar.angle_sigma_deg=0.05");
     }
     YAML::Node value;
     try {
@@ -116,12 +118,14 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     }
   };
   bind("session", [&](OptionBinder& b) {
-    b.Double("clock_start_s", &o.clock_start_s, "s", "session clock at the run's start (Unix time)", 0, 1e11);
+    b.Double("clock_start_s", &o.clock_start_s, "s", "session clock at the run's start (Unix time)",
+             0, 1e11);
     b.String("recorded_at", &o.recorded_at, "ISO 8601 UTC time of clock_start_s");
   });
   bind("scene", [&](OptionBinder& b) {
     auto& s = o.scene;
-    b.Int("rooms_per_side", &s.rooms_per_side, "", "rooms each side of the corridor; 0 = one room", 0, 50);
+    b.Int("rooms_per_side", &s.rooms_per_side, "", "rooms each side of the corridor; 0 = one room",
+          0, 50);
     b.Double("room_width_m", &s.room_width_m, "m", "room size along the corridor", 4, 100);
     b.Double("room_depth_m", &s.room_depth_m, "m", "room size across the corridor", 4, 100);
     b.Double("corridor_width_m", &s.corridor_width_m, "m", "corridor width", 1.5, 20);
@@ -135,8 +139,10 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     auto& r = o.robot;
     b.Double("speed_m_s", &r.speed_m_s, "m/s", "cruise speed", 0.05, 5);
     b.Double("accel_m_s2", &r.accel_m_s2, "m/s²", "longitudinal acceleration limit", 0.05, 10);
-    b.Double("lateral_accel_m_s2", &r.lateral_accel_m_s2, "m/s²", "lateral acceleration limit", 0.05, 10);
-    b.Double("path_length_m", &r.path_length_m, "m", "minimum control-polygon length of the run", 1, 10000);
+    b.Double("lateral_accel_m_s2", &r.lateral_accel_m_s2, "m/s²", "lateral acceleration limit",
+             0.05, 10);
+    b.Double("path_length_m", &r.path_length_m, "m", "minimum control-polygon length of the run", 1,
+             10000);
     b.Double("loop_inset_m", &r.loop_inset_m, "m", "in-room loop distance from the walls", 1.0, 10);
     b.Double("spacing_m", &r.spacing_m, "m", "control-polygon subdivision", 0.2, 10);
     b.Double("hold_s", &r.hold_s, "s", "static time at the start and the end", 0, 60);
@@ -147,17 +153,24 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("frame_rate_hz", &l.frame_rate_hz, "Hz", "mobile-run frame rate", 1, 100);
     b.Int("channels", &l.channels, "", "lasers sweeping in parallel", 1, 64);
     b.Double("revolutions_hz", &l.revolutions_hz, "Hz", "azimuth turns per second", 0.1, 100);
-    b.Double("sweeps_per_rev", &l.sweeps_per_rev, "", "elevation sweeps per turn (irrational)", 0.1, 1000);
+    b.Double("sweeps_per_rev", &l.sweeps_per_rev, "", "elevation sweeps per turn (irrational)", 0.1,
+             1000);
     b.Double("fov_min_deg", &l.fov_min_deg, "deg", "lowest elevation", -90, 90);
     b.Double("fov_max_deg", &l.fov_max_deg, "deg", "highest elevation", -90, 90);
     b.Double("range_min_m", &l.range_min_m, "m", "blind zone", 0, 10);
-    b.Double("range_max_10_m", &l.range_max_10_m, "m", "detection range at 10 % reflectivity", 1, 1000);
-    b.Double("range_max_80_m", &l.range_max_80_m, "m", "detection range at 80 % reflectivity", 1, 1000);
+    b.Double("range_max_10_m", &l.range_max_10_m, "m", "detection range at 10 % reflectivity", 1,
+             1000);
+    b.Double("range_max_80_m", &l.range_max_80_m, "m", "detection range at 80 % reflectivity", 1,
+             1000);
     b.Double("range_sigma_0_m", &l.range_sigma_0_m, "m", "range noise 1σ at 0 m", 0, 1);
-    b.Double("range_sigma_per_m", &l.range_sigma_per_m, "m/m", "range noise growth per metre", 0, 0.1);
-    b.Double("angle_sigma_deg", &l.angle_sigma_deg, "deg", "beam direction noise 1σ per axis", 0, 5);
-    b.Double("divergence_deg", &l.divergence_deg, "deg", "footprint probed for mixed returns", 0, 5);
-    b.Double("mixed_gap_m", &l.mixed_gap_m, "m", "depth step above which a footprint may mix", 0, 10);
+    b.Double("range_sigma_per_m", &l.range_sigma_per_m, "m/m", "range noise growth per metre", 0,
+             0.1);
+    b.Double("angle_sigma_deg", &l.angle_sigma_deg, "deg", "beam direction noise 1σ per axis", 0,
+             5);
+    b.Double("divergence_deg", &l.divergence_deg, "deg", "footprint probed for mixed returns", 0,
+             5);
+    b.Double("mixed_gap_m", &l.mixed_gap_m, "m", "depth step above which a footprint may mix", 0,
+             10);
     b.Double("mixed_prob", &l.mixed_prob, "", "probability that such a footprint mixes", 0, 1);
     b.Double("intensity_sigma", &l.intensity_sigma, "0-255", "reflectivity noise 1σ", 0, 50);
   });
@@ -170,24 +183,32 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("acc_bias_rw", &m.acc_bias_rw, "m/s³/√Hz", "accelerometer bias random walk", 0, 1);
     b.Double("gyro_bias0", &m.gyro_bias0, "rad/s", "initial gyro bias 1σ", 0, 1);
     b.Double("acc_bias0", &m.acc_bias0, "m/s²", "initial accelerometer bias 1σ", 0, 5);
-    b.Doubles("lidar_from_imu_t_m", &m.lidar_from_imu_t_m, "m", "IMU origin in the lidar frame", 3, 3, -1, 1);
+    b.Doubles("lidar_from_imu_t_m", &m.lidar_from_imu_t_m, "m", "IMU origin in the lidar frame", 3,
+              3, -1, 1);
   });
   bind("camera", [&](OptionBinder& b) {
     auto& c = o.camera;
     b.Int("rows", &c.rows, "px", "image rows (u)", 32, 8192);
     b.Int("cols", &c.cols, "px", "image columns (v)", 32, 8192);
-    b.Doubles("a_px", &c.a_px, "px, px/rad, ...", "r(θ) coefficients at 2048 rows", 2, 6, -1e5, 1e5);
-    b.Double("theta_min_deg", &c.theta_min_deg, "deg", "inner ring edge from the optical axis", 1, 179);
+    b.Doubles("a_px", &c.a_px, "px, px/rad, ...", "r(θ) coefficients at 2048 rows", 2, 6, -1e5,
+              1e5);
+    b.Double("theta_min_deg", &c.theta_min_deg, "deg", "inner ring edge from the optical axis", 1,
+             179);
     b.Double("theta_max_deg", &c.theta_max_deg, "deg", "outer ring edge", 1, 179);
-    b.Doubles("from_lidar_rxyz_deg", &c.from_lidar_rxyz_deg, "deg", "camera_from_lidar design rotation (Rz·Ry·Rx)", 3, 3, -360, 360);
-    b.Doubles("from_lidar_t_m", &c.from_lidar_t_m, "m", "camera_from_lidar design translation", 3, 3, -2, 2);
+    b.Doubles("from_lidar_rxyz_deg", &c.from_lidar_rxyz_deg, "deg",
+              "camera_from_lidar design rotation (Rz·Ry·Rx)", 3, 3, -360, 360);
+    b.Doubles("from_lidar_t_m", &c.from_lidar_t_m, "m", "camera_from_lidar design translation", 3,
+              3, -2, 2);
     b.Double("exposure_us", &c.exposure_us, "µs", "exposure of the middle bracket", 1, 1e6);
-    b.Double("saturation_us", &c.saturation_us, "µs", "exposure saturating white in full light", 1, 1e6);
+    b.Double("saturation_us", &c.saturation_us, "µs", "exposure saturating white in full light", 1,
+             1e6);
     b.Doubles("bracket", &c.bracket, "", "exposure factors of a bracket", 3, 5, 1e-3, 1e3);
     b.Double("period_s", &c.period_s, "s", "image interval during the mobile run", 0.1, 1000);
     b.Double("ambient", &c.ambient, "", "ambient share of the lighting", 0, 1);
-    b.Double("light_falloff_m", &c.light_falloff_m, "m", "distance halving a light's power", 0.1, 100);
-    b.Double("light_power", &c.light_power, "", "a light's irradiance at 0 m over the ambient's", 0, 100);
+    b.Double("light_falloff_m", &c.light_falloff_m, "m", "distance halving a light's power", 0.1,
+             100);
+    b.Double("light_power", &c.light_power, "", "a light's irradiance at 0 m over the ambient's", 0,
+             100);
     b.Double("vignetting", &c.vignetting, "", "brightness loss at the ring's edges", 0, 1);
     b.Double("read_noise_dn", &c.read_noise_dn, "DN", "read noise 1σ", 0, 50);
     b.Double("shot_noise", &c.shot_noise, "DN", "shot-noise variance per DN of signal", 0, 10);
@@ -195,9 +216,12 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
   });
   bind("gimbal", [&](OptionBinder& b) {
     auto& g = o.gimbal;
-    b.Doubles("base_from_yaw_t_m", &g.base_from_yaw_t_m, "m", "yaw axis origin in base", 3, 3, -3, 3);
-    b.Doubles("yaw_from_pitch_t_m", &g.yaw_from_pitch_t_m, "m", "pitch axis origin in yaw", 3, 3, -3, 3);
-    b.Doubles("pitch_from_lidar_t_m", &g.pitch_from_lidar_t_m, "m", "lidar origin in pitch", 3, 3, -3, 3);
+    b.Doubles("base_from_yaw_t_m", &g.base_from_yaw_t_m, "m", "yaw axis origin in base", 3, 3, -3,
+              3);
+    b.Doubles("yaw_from_pitch_t_m", &g.yaw_from_pitch_t_m, "m", "pitch axis origin in yaw", 3, 3,
+              -3, 3);
+    b.Doubles("pitch_from_lidar_t_m", &g.pitch_from_lidar_t_m, "m", "lidar origin in pitch", 3, 3,
+              -3, 3);
     b.Double("encoder_sigma_deg", &g.encoder_sigma_deg, "deg", "encoder error 1σ", 0, 10);
   });
   bind("station", [&](OptionBinder& b) {
@@ -208,7 +232,8 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("state_s", &s.state_s, "s", "integration time per state (T)", 0.01, 600);
     b.Double("settle_s", &s.settle_s, "s", "gimbal move and settle time", 0, 600);
     b.Double("transit_s", &s.transit_s, "s", "unrecorded drive between stations", 0, 3600);
-    b.Int("calibration_state", &s.calibration_state, "", "gimbal state of the calibration capture", 0, 63);
+    b.Int("calibration_state", &s.calibration_state, "", "gimbal state of the calibration capture",
+          0, 63);
   });
   bind("tls", [&](OptionBinder& b) {
     auto& t = o.tls;
@@ -233,21 +258,27 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
   });
   // Relations between keys.
   auto fail = [](const std::string& why) { throw ConfigError("simulate: " + why); };
-  if (o.lidar.fov_min_deg >= o.lidar.fov_max_deg) fail("lidar.fov_min_deg must be < lidar.fov_max_deg");
-  if (o.lidar.range_max_80_m < o.lidar.range_max_10_m) fail("lidar.range_max_80_m must be ≥ range_max_10_m");
-  if (o.camera.theta_min_deg >= o.camera.theta_max_deg) fail("camera.theta_min_deg must be < theta_max_deg");
+  if (o.lidar.fov_min_deg >= o.lidar.fov_max_deg)
+    fail("lidar.fov_min_deg must be < lidar.fov_max_deg");
+  if (o.lidar.range_max_80_m < o.lidar.range_max_10_m)
+    fail("lidar.range_max_80_m must be ≥ range_max_10_m");
+  if (o.camera.theta_min_deg >= o.camera.theta_max_deg)
+    fail("camera.theta_min_deg must be < theta_max_deg");
   if (o.station.pitch_deg.size() != o.station.yaw_deg.size()) {
     fail("station.pitch_deg and station.yaw_deg need the same length (one pair per state)");
   }
   if (o.station.calibration_state >= int(o.station.pitch_deg.size())) {
     fail("station.calibration_state must index a state of station.pitch_deg");
   }
-  if (o.tls.elevation_min_deg >= o.tls.elevation_max_deg) fail("tls.elevation_min_deg must be < elevation_max_deg");
-  if (o.scene.door_height_m >= o.scene.height_m) fail("scene.door_height_m must be < scene.height_m");
+  if (o.tls.elevation_min_deg >= o.tls.elevation_max_deg)
+    fail("tls.elevation_min_deg must be < elevation_max_deg");
+  if (o.scene.door_height_m >= o.scene.height_m)
+    fail("scene.door_height_m must be < scene.height_m");
   return o;
 }
 
-SimOptions PresetOptions(const std::string& preset, uint64_t seed, const std::vector<std::string>& sets) {
+SimOptions PresetOptions(const std::string& preset, uint64_t seed,
+                         const std::vector<std::string>& sets) {
   YAML::Node resolved;
   SimOptions o = BindSimOptions(ResolveSimConfig(preset, {}, sets), &resolved);
   o.preset = preset;

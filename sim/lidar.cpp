@@ -12,7 +12,8 @@ constexpr double kDeg = M_PI / 180.0;
 
 // Two unit vectors completing d to an orthonormal basis.
 void Basis(const Eigen::Vector3d& d, Eigen::Vector3d* e1, Eigen::Vector3d* e2) {
-  const Eigen::Vector3d a = std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d a =
+      std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   *e1 = d.cross(a).normalized();
   *e2 = d.cross(*e1);
 }
@@ -33,11 +34,10 @@ Eigen::Vector3d PatternDirection(const LidarOptions& o, long long k) {
   return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
-std::vector<LidarPoint> SimulateLidar(const Scene& scene, const RayCaster& caster,
-                                      const LidarOptions& o,
-                                      const std::function<Eigen::Isometry3d(double)>& map_from_lidar,
-                                      long long k0, long long k1, double t_pattern0,
-                                      uint64_t rng_seed) {
+std::vector<LidarPoint> SimulateLidar(
+    const Scene& scene, const RayCaster& caster, const LidarOptions& o,
+    const std::function<Eigen::Isometry3d(double)>& map_from_lidar, long long k0, long long k1,
+    double t_pattern0, uint64_t rng_seed) {
   std::mt19937_64 rng(rng_seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -93,9 +93,11 @@ std::vector<LidarPoint> SimulateLidar(const Scene& scene, const RayCaster& caste
     p.xyz = range * d_nom;
     // Reflectivity: 0–150 diffuse (Lambertian), 151–255 retro-reflective (Livox convention).
     if (m.retro) {
-      p.intensity = std::clamp(std::round(200.0 + 50.0 * cos_i + o.intensity_sigma * n_i), 151.0, 255.0);
+      p.intensity =
+          std::clamp(std::round(200.0 + 50.0 * cos_i + o.intensity_sigma * n_i), 151.0, 255.0);
     } else {
-      p.intensity = std::clamp(std::round(150.0 * nir * cos_i + o.intensity_sigma * n_i), 0.0, 150.0);
+      p.intensity =
+          std::clamp(std::round(150.0 * nir * cos_i + o.intensity_sigma * n_i), 0.0, 150.0);
     }
     out.push_back(p);
   }

@@ -15,24 +15,24 @@
 namespace hm::sim {
 
 struct LidarOptions {
-  double points_per_s = 200000;   // emitted pulses per second [1/s]
-  double frame_rate_hz = 10;      // mobile-run frames per second [Hz]
-  int channels = 4;               // lasers sweeping in parallel, offset in azimuth
-  double revolutions_hz = 10;     // azimuth turns per second of the pattern [Hz]
+  double points_per_s = 200000;       // emitted pulses per second [1/s]
+  double frame_rate_hz = 10;          // mobile-run frames per second [Hz]
+  int channels = 4;                   // lasers sweeping in parallel, offset in azimuth
+  double revolutions_hz = 10;         // azimuth turns per second of the pattern [Hz]
   double sweeps_per_rev = 17.618034;  // elevation sweeps (triangle wave) per turn; irrational
                                       // so that the pattern never repeats
-  double fov_min_deg = -7;        // lowest elevation [deg]
-  double fov_max_deg = 52;        // highest elevation [deg]
-  double range_min_m = 0.1;       // blind zone [m]
-  double range_max_10_m = 40;     // detection range at 10 % reflectivity [m]
-  double range_max_80_m = 70;     // detection range at 80 % reflectivity [m]
-  double range_sigma_0_m = 0.01;  // range noise 1σ at 0 m [m]
-  double range_sigma_per_m = 0.001;  // growth of the range noise 1σ per metre [m/m]
-  double angle_sigma_deg = 0.1;   // beam direction noise 1σ per axis [deg]
-  double divergence_deg = 0.25;   // beam footprint (full angle) probed for mixed returns [deg]
-  double mixed_gap_m = 0.1;       // a footprint spanning a larger depth step may mix [m]
-  double mixed_prob = 0.5;        // probability that such a footprint gives a mixed range [0, 1]
-  double intensity_sigma = 2.0;   // reflectivity noise 1σ [0–255 units]
+  double fov_min_deg = -7;            // lowest elevation [deg]
+  double fov_max_deg = 52;            // highest elevation [deg]
+  double range_min_m = 0.1;           // blind zone [m]
+  double range_max_10_m = 40;         // detection range at 10 % reflectivity [m]
+  double range_max_80_m = 70;         // detection range at 80 % reflectivity [m]
+  double range_sigma_0_m = 0.01;      // range noise 1σ at 0 m [m]
+  double range_sigma_per_m = 0.001;   // growth of the range noise 1σ per metre [m/m]
+  double angle_sigma_deg = 0.1;       // beam direction noise 1σ per axis [deg]
+  double divergence_deg = 0.25;       // beam footprint (full angle) probed for mixed returns [deg]
+  double mixed_gap_m = 0.1;           // a footprint spanning a larger depth step may mix [m]
+  double mixed_prob = 0.5;       // probability that such a footprint gives a mixed range [0, 1]
+  double intensity_sigma = 2.0;  // reflectivity noise 1σ [0–255 units]
 };
 
 // Unit direction (lidar frame) of pulse k; pulse k fires at k / points_per_s after the
@@ -40,9 +40,9 @@ struct LidarOptions {
 Eigen::Vector3d PatternDirection(const LidarOptions& o, long long k);
 
 struct LidarPoint {
-  Eigen::Vector3d xyz;  // lidar frame at the pulse's time [m]
-  double t = 0;         // session time of the pulse [s]
-  double intensity = 0; // reflectivity 0–255
+  Eigen::Vector3d xyz;   // lidar frame at the pulse's time [m]
+  double t = 0;          // session time of the pulse [s]
+  double intensity = 0;  // reflectivity 0–255
   // Truth kept for tests and statistics (not written to the session).
   double true_range = 0;  // range the pulse really travelled to the first surface [m]
   int face = -1;          // face it hit
@@ -52,11 +52,10 @@ struct LidarPoint {
 // Simulates pulses k0 … k1−1. map_from_lidar(t) gives the sensor pose at session time t
 // (pulse time k/rate + t_pattern0). rng_seed makes the span's noise reproducible on its own,
 // so spans can run on any thread in any order.
-std::vector<LidarPoint> SimulateLidar(const Scene& scene, const RayCaster& caster,
-                                      const LidarOptions& o,
-                                      const std::function<Eigen::Isometry3d(double)>& map_from_lidar,
-                                      long long k0, long long k1, double t_pattern0,
-                                      uint64_t rng_seed);
+std::vector<LidarPoint> SimulateLidar(
+    const Scene& scene, const RayCaster& caster, const LidarOptions& o,
+    const std::function<Eigen::Isometry3d(double)>& map_from_lidar, long long k0, long long k1,
+    double t_pattern0, uint64_t rng_seed);
 
 // 1σ range noise at range r [m].
 inline double RangeSigma(const LidarOptions& o, double r) {

@@ -10,10 +10,10 @@
 namespace hm::sim {
 
 struct Hit {
-  double range = 0;       // distance along the unit ray [m]
-  int face = -1;          // index into Scene::faces
-  Eigen::Vector3d point;  // [m]
-  Eigen::Vector3d normal; // unit, facing the ray's origin
+  double range = 0;        // distance along the unit ray [m]
+  int face = -1;           // index into Scene::faces
+  Eigen::Vector3d point;   // [m]
+  Eigen::Vector3d normal;  // unit, facing the ray's origin
 };
 
 class RayCaster {

@@ -128,7 +128,7 @@ class Builder {
   void Furnish(const Room& r, const SceneOptions& o) {
     const double xm = 0.5 * (r.x0 + r.x1), ym = 0.5 * (r.y0 + r.y1);
     const double far = r.inward > 0 ? r.y1 : r.y0;  // wall opposite the door
-    const double s = r.inward > 0 ? -1 : 1;           // from the far wall into the room
+    const double s = r.inward > 0 ? -1 : 1;         // from the far wall into the room
     auto span = [](double a, double b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
     auto [cy0, cy1] = span(far, far + s * 0.45);
     Box({r.x0 + 0.3, cy0, 0}, {r.x0 + 1.3, cy1, 1.8}, Mat("wood"));  // cabinet
@@ -179,8 +179,11 @@ double TextureFactor(const Material& m, const Eigen::Vector3d& q, Eigen::Vector3
       return ((i + j) & 1) ? 1.0 : 0.45;
     }
     case 2: {  // poster: coloured blocks along the wall and up
-      static const double kPalette[5][3] = {
-          {0.9, 0.2, 0.15}, {0.15, 0.3, 0.85}, {0.95, 0.85, 0.2}, {0.1, 0.1, 0.1}, {0.95, 0.95, 0.95}};
+      static const double kPalette[5][3] = {{0.9, 0.2, 0.15},
+                                            {0.15, 0.3, 0.85},
+                                            {0.95, 0.85, 0.2},
+                                            {0.1, 0.1, 0.1},
+                                            {0.95, 0.95, 0.95}};
       const long long i = std::floor((q.x() + q.y()) / s), j = std::floor(q.z() / (1.7 * s));
       const int k = int(Mix(uint64_t(i * 31 + j)) % 5);
       *tint = Eigen::Vector3d(kPalette[k][0], kPalette[k][1], kPalette[k][2]) / 0.7;

@@ -15,32 +15,32 @@ namespace hm::sim {
 struct Material {
   std::string name;
   Eigen::Vector3d albedo = Eigen::Vector3d::Constant(0.5);  // visible RGB reflectance [0, 1]
-  double nir = 0.5;       // diffuse reflectance at 905 nm [0, 1] (Lambertian)
-  bool retro = false;     // retro-reflective: returns > 150 at any incidence
-  double dropout = 0.0;   // probability that a return is lost (specular surfaces) [0, 1]
-  int texture = 0;        // 0 none, 1 checker tiles, 2 poster stripes, 3 speckle paint
-  double texture_m = 0.5; // texture period [m]
+  double nir = 0.5;           // diffuse reflectance at 905 nm [0, 1] (Lambertian)
+  bool retro = false;         // retro-reflective: returns > 150 at any incidence
+  double dropout = 0.0;       // probability that a return is lost (specular surfaces) [0, 1]
+  int texture = 0;            // 0 none, 1 checker tiles, 2 poster stripes, 3 speckle paint
+  double texture_m = 0.5;     // texture period [m]
   double nir_contrast = 0.0;  // how much of the visible texture the NIR sees [0, 1]
 };
 
 // An axis-aligned room (building frame) with one door in its wall towards the corridor.
 struct Room {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // interior footprint [m]
-  double door_x = 0;                       // door centre along x [m]
-  double door_wall_y = 0;                  // y of the wall holding the door [m]
-  int inward = 1;                          // +1: room interior is at y > door_wall_y
+  double door_x = 0;                      // door centre along x [m]
+  double door_wall_y = 0;                 // y of the wall holding the door [m]
+  int inward = 1;                         // +1: room interior is at y > door_wall_y
 };
 
 struct SceneOptions {
-  int rooms_per_side = 0;       // rooms on each side of the corridor; 0 = one room only
-  double room_width_m = 6;      // room size along the corridor (x) [m]
-  double room_depth_m = 8;      // room size across the corridor (y) [m]
-  double corridor_width_m = 2.4;  // [m]
-  double height_m = 3;          // floor to ceiling [m]
+  int rooms_per_side = 0;          // rooms on each side of the corridor; 0 = one room only
+  double room_width_m = 6;         // room size along the corridor (x) [m]
+  double room_depth_m = 8;         // room size across the corridor (y) [m]
+  double corridor_width_m = 2.4;   // [m]
+  double height_m = 3;             // floor to ceiling [m]
   double wall_thickness_m = 0.15;  // [m]
-  double door_width_m = 1.0;    // [m]
-  double door_height_m = 2.1;   // [m]
-  bool furniture = true;        // boxes, a column and a ramp in each room
+  double door_width_m = 1.0;       // [m]
+  double door_height_m = 2.1;      // [m]
+  bool furniture = true;           // boxes, a column and a ramp in each room
 };
 
 struct Scene {
@@ -48,7 +48,7 @@ struct Scene {
   std::vector<Eigen::Vector3i> faces;     // vertex indices, counter-clockwise seen from outside
   std::vector<int> face_material;         // index into materials, one per face
   std::vector<Material> materials;
-  std::vector<Eigen::Vector3d> lights;    // point lights at the ceiling [m]
+  std::vector<Eigen::Vector3d> lights;  // point lights at the ceiling [m]
   std::vector<Room> rooms;
   double corridor_x0 = 0, corridor_x1 = 0;  // corridor extent along x [m] (empty when equal)
   double corridor_y0 = 0, corridor_y1 = 0;  // corridor extent along y [m]

@@ -18,6 +18,7 @@
 #include "sim/imu.h"
 #include "sim/lidar.h"
 #include "sim/ray_caster.h"
+#include "sim/rig.h"
 #include "sim/rng.h"
 #include "sim/stations.h"
 #include "sim/tls.h"
@@ -30,24 +31,10 @@ constexpr double kDeg = M_PI / 180.0;
 using Pose = Eigen::Isometry3d;
 using PoseFn = std::function<Pose(double)>;
 
-Pose Translation(const std::vector<double>& t) {
-  if (t.size() != 3) throw std::invalid_argument("expected a 3-vector translation");
-  Pose T = Pose::Identity();
-  T.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-  return T;
-}
-
 std::string Name(const char* fmt, int i) {
   char b[64];
   std::snprintf(b, sizeof b, fmt, i);
   return b;
-}
-
-// Uniform in ±[½, 1]·m: always a sizeable error, in either direction.
-double Signed(std::mt19937_64& rng, double m) {
-  std::uniform_real_distribution<double> u(0.5, 1.0);
-  std::bernoulli_distribution s(0.5);
-  return (s(rng) ? 1 : -1) * m * u(rng);
 }
 
 // Pulses k0 … k1−1 in chunks of `chunk`, in parallel; each chunk has its own noise stream.
@@ -60,7 +47,8 @@ std::vector<LidarPoint> Pulses(const Scene& scene, const RayCaster& caster, cons
 #pragma omp parallel for schedule(dynamic, 1)
   for (long long c = 0; c < n; ++c) {
     const long long a = k0 + c * chunk, b = std::min(k1, a + chunk);
-    parts[size_t(c)] = SimulateLidar(scene, caster, lo, pose, a, b, t0, StreamSeed(seed, tag, uint64_t(a)));
+    parts[size_t(c)] =
+        SimulateLidar(scene, caster, lo, pose, a, b, t0, StreamSeed(seed, tag, uint64_t(a)));
   }
   std::vector<LidarPoint> out;
   for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
@@ -116,7 +104,8 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   }
   const Pose map_from_building = traj.map_from_building();
   if (!viewpoints) {
-    const double yaw0 = std::atan2(map_from_building.linear()(1, 0), map_from_building.linear()(0, 0));
+    const double yaw0 =
+        std::atan2(map_from_building.linear()(1, 0), map_from_building.linear()(0, 0));
     for (auto& v : vps) {
       const Eigen::Vector3d p = map_from_building * Eigen::Vector3d(v.x, v.y, v.z);
       v.x = p.x(), v.y = p.y(), v.z = p.z();
@@ -144,34 +133,16 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   progress("scene: " + std::to_string(scene.faces.size()) + " faces; run " +
            std::to_string(traj.length()) + " m in " + std::to_string(traj.duration()) + " s");
 
-  // Rig: gimbal, lidar_from_imu, calibration guess (nominal) and truth (perturbed).
-  const Pose base_from_yaw = Translation(o.gimbal.base_from_yaw_t_m);
-  const Pose yaw_from_pitch = Translation(o.gimbal.yaw_from_pitch_t_m);
-  const Pose pitch_from_lidar = Translation(o.gimbal.pitch_from_lidar_t_m);
-  const Pose base_from_lidar0 = BaseFromLidar(base_from_yaw, yaw_from_pitch, pitch_from_lidar, 0, 0);
-  const Pose lidar_from_imu = Translation(o.imu.lidar_from_imu_t_m);
-  const formats::Calibration guess = NominalCalibration(o.camera);
-  formats::Calibration truth = guess;
-  {
-    std::mt19937_64 rng = Stream(o.seed, "calibration");
-    const Eigen::Vector3d dr(Signed(rng, o.perturb.rot_deg), Signed(rng, o.perturb.rot_deg),
-                             Signed(rng, o.perturb.rot_deg));
-    const Eigen::Vector3d dt(Signed(rng, o.perturb.trans_m), Signed(rng, o.perturb.trans_m),
-                             Signed(rng, o.perturb.trans_m));
-    Pose delta = Pose::Identity();
-    delta.linear() = formats::RotationFromRxRyRz(dr.x() * kDeg, dr.y() * kDeg, dr.z() * kDeg);
-    delta.translation() = dt;
-    truth.camera_from_lidar = delta * guess.camera_from_lidar;
-    truth.intrinsics.u0 += Signed(rng, o.perturb.centre_px);
-    truth.intrinsics.v0 += Signed(rng, o.perturb.centre_px);
-    std::uniform_real_distribution<double> u(-o.perturb.affine, o.perturb.affine);
-    truth.intrinsics.c += u(rng);
-    truth.intrinsics.d += u(rng);
-    truth.intrinsics.e += u(rng);
-  }
+  const Rig rig = MakeRig(o);
+  const Pose &base_from_yaw = rig.base_from_yaw, &yaw_from_pitch = rig.yaw_from_pitch;
+  const Pose &pitch_from_lidar = rig.pitch_from_lidar, &base_from_lidar0 = rig.base_from_lidar0;
+  const Pose& lidar_from_imu = rig.lidar_from_imu;
+  const formats::Calibration& truth = rig.truth;
   const Pose lidar_from_camera = truth.camera_from_lidar.inverse();
   const double clock0 = o.clock_start_s;
-  const PoseFn map_from_lidar = [&](double t) { return traj.MapFromBase(t - clock0) * base_from_lidar0; };
+  const PoseFn map_from_lidar = [&](double t) {
+    return traj.MapFromBase(t - clock0) * base_from_lidar0;
+  };
 
   formats::MakeDirs(dir + "/lidar/frames");
   formats::MakeDirs(dir + "/camera");
@@ -183,7 +154,8 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   std::vector<formats::FrameRow> rows(static_cast<size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     const long long k0 = i * per_frame;
-    const auto pts = Pulses(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame, clock0, o.seed, "frame");
+    const auto pts =
+        Pulses(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame, clock0, o.seed, "frame");
     const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
     rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
     WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
@@ -195,16 +167,19 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   sum.frames = frames;
 
   const PoseFn map_from_imu = [&](double t) { return map_from_lidar(t) * lidar_from_imu; };
-  const auto imu = SimulateImu(map_from_imu, clock0, clock0 + traj.duration(), o.imu, StreamSeed(o.seed, "imu"));
+  const auto imu =
+      SimulateImu(map_from_imu, clock0, clock0 + traj.duration(), o.imu, StreamSeed(o.seed, "imu"));
   formats::WriteImuCsv(dir + "/imu.csv", imu);
   sum.imu_samples = int(imu.size());
 
   std::vector<formats::ImageRow> images;
   for (double t = o.robot.hold_s; t < traj.duration() - 1e-9; t += o.camera.period_s) {
     const int j = int(images.size());
-    const Radiance rad = RenderRadiance(scene, caster, truth, map_from_lidar(clock0 + t) * lidar_from_camera, o.camera);
+    const Radiance rad = RenderRadiance(scene, caster, truth,
+                                        map_from_lidar(clock0 + t) * lidar_from_camera, o.camera);
     const std::string file = Name("mobile_%04d.png", j);
-    WritePng(dir + "/camera/" + file, rad.rows, rad.cols, Expose(rad, o.camera.exposure_us, o.camera, StreamSeed(o.seed, "mobile_image", j)));
+    WritePng(dir + "/camera/" + file, rad.rows, rad.cols,
+             Expose(rad, o.camera.exposure_us, o.camera, StreamSeed(o.seed, "mobile_image", j)));
     images.push_back(formats::ImageRow{clock0 + t, file, o.camera.exposure_us, 0});
   }
   formats::WriteImagesCsv(dir + "/camera/images.csv", images);
@@ -213,13 +188,15 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
            " IMU samples, " + std::to_string(images.size()) + " images");
 
   std::vector<formats::StampedPose> tum;
-  for (double t = 0; t <= traj.duration() + 1e-9; t += 0.01) tum.push_back({clock0 + t, traj.MapFromBase(t)});
+  for (double t = 0; t <= traj.duration() + 1e-9; t += 0.01)
+    tum.push_back({clock0 + t, traj.MapFromBase(t)});
   formats::WriteTum(dir + "/truth/trajectory.tum", tum);
 
   // Stations: after the run, each after an unrecorded transit; K gimbal states each.
   const auto& st = o.station;
   if (st.pitch_deg.size() != st.yaw_deg.size() || st.pitch_deg.empty()) {
-    throw std::invalid_argument("station.pitch_deg and station.yaw_deg need the same, non-zero length");
+    throw std::invalid_argument(
+        "station.pitch_deg and station.yaw_deg need the same, non-zero length");
   }
   std::mt19937_64 enc = Stream(o.seed, "encoders");
   std::normal_distribution<double> enc_err(0.0, o.gimbal.encoder_sigma_deg);
@@ -243,13 +220,15 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
     for (size_t j = 0; j < st.pitch_deg.size(); ++j) {
       t_cursor += st.settle_s;
       const double pitch = st.pitch_deg[j] + enc_err(enc), yaw = st.yaw_deg[j] + enc_err(enc);
-      const Pose map_from_lidar_s = map_from_base * BaseFromLidar(base_from_yaw, yaw_from_pitch,
-                                                                 pitch_from_lidar, pitch * kDeg, yaw * kDeg);
+      const Pose map_from_lidar_s =
+          map_from_base *
+          BaseFromLidar(base_from_yaw, yaw_from_pitch, pitch_from_lidar, pitch * kDeg, yaw * kDeg);
       // Pulse numbers continue the session's pattern clock, so stations see fresh lines.
       const long long k0 = (long long)std::llround((t_cursor - clock0) * o.lidar.points_per_s);
       const double start = clock0 + double(k0) / o.lidar.points_per_s;
-      const auto pts = Pulses(scene, caster, o.lidar, [&](double) { return map_from_lidar_s; }, k0,
-                              k0 + pulses_state, clock0, o.seed, "station");
+      const auto pts = Pulses(
+          scene, caster, o.lidar, [&](double) { return map_from_lidar_s; }, k0, k0 + pulses_state,
+          clock0, o.seed, "station");
       formats::ScanRow row;
       row.state = int(j);
       row.pitch_deg = st.pitch_deg[j];  // the encoder's reading; the truth is pitch/yaw
@@ -261,12 +240,14 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
       scans.push_back(row);
       sum.station_points += (long long)pts.size();
       for (const auto& p : pts) sum.mixed_points += p.mixed;
-      const Radiance rad = RenderRadiance(scene, caster, truth, map_from_lidar_s * lidar_from_camera, o.camera);
+      const Radiance rad =
+          RenderRadiance(scene, caster, truth, map_from_lidar_s * lidar_from_camera, o.camera);
       for (size_t e = 0; e < o.camera.bracket.size(); ++e) {
         const double exp_us = o.camera.exposure_us * o.camera.bracket[e];
         const std::string file = Name("state_%02d", int(j)) + Name("_e%d.png", int(e));
         WritePng(sdir + "/images/" + file, rad.rows, rad.cols,
-                 Expose(rad, exp_us, o.camera, StreamSeed(o.seed, "station_image:" + vp.id, j * 16 + e)));
+                 Expose(rad, exp_us, o.camera,
+                        StreamSeed(o.seed, "station_image:" + vp.id, j * 16 + e)));
         simgs.push_back(formats::StationImageRow{int(j), file, exp_us, 0});
       }
       YAML::Node ts;
@@ -316,39 +297,7 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
     progress("tls: " + std::to_string(tls.points) + " points");
   }
 
-  // session.yaml: the rig as a recorder would describe it (initial guesses, not the truth).
-  formats::SessionMeta m;
-  m.session_id = "sim-" + o.preset + "-" + std::to_string(o.seed);
-  m.site = "simulated building (" + o.preset + ")";
-  m.recorded_at = o.recorded_at;
-  m.lidar.model = "livox-mid360";
-  m.lidar.fov_horizontal_deg = 360;
-  m.lidar.fov_vertical_min_deg = o.lidar.fov_min_deg;
-  m.lidar.fov_vertical_max_deg = o.lidar.fov_max_deg;
-  m.lidar.range_min_m = o.lidar.range_min_m;
-  m.lidar.range_max_m = o.lidar.range_max_10_m;
-  m.camera.model = "ring-omni";
-  m.camera.image = guess.image;
-  m.camera.intrinsics = guess.intrinsics;
-  for (int i = 0; i < 3; ++i) {
-    m.camera_from_lidar_rxyz[i] = o.camera.from_lidar_rxyz_deg[size_t(i)] * kDeg;
-    m.camera_from_lidar_txyz[i] = o.camera.from_lidar_t_m[size_t(i)];
-  }
-  m.gimbal.base_from_yaw = base_from_yaw;
-  m.gimbal.yaw_from_pitch = yaw_from_pitch;
-  m.gimbal.pitch_from_lidar = pitch_from_lidar;
-  m.gimbal.encoder_sigma_deg = o.gimbal.encoder_sigma_deg;
-  m.imu.acc_unit = "g";
-  m.imu.lidar_from_imu = lidar_from_imu;
-  m.roi.present = true;
-  m.roi.polygon = roi;
-  m.roi.z_min = -0.1;
-  m.roi.z_max = o.scene.height_m + 0.1;
-  if (!vps.empty()) {
-    m.calibration.present = true;
-    m.calibration.station = vps[0].id;
-    m.calibration.state = std::min<int>(st.calibration_state, int(st.pitch_deg.size()) - 1);
-  }
+  const formats::SessionMeta m = MakeSessionMeta(o, rig, roi, vps);
   formats::WriteSessionYaml(dir + "/session.yaml", m);
 
   // truth/: calibration, stations, scene mesh, every parameter.
@@ -365,24 +314,11 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   for (int f : scene.face_material) mat.values.push_back(f);
   mesh.face_fields.push_back(mat);
   formats::WritePlyMesh(dir + "/truth/scene.ply", mesh);
-  YAML::Node mats(YAML::NodeType::Sequence);
-  for (size_t i = 0; i < scene.materials.size(); ++i) {
-    const Material& mt = scene.materials[i];
-    YAML::Node n;
-    n["id"] = int(i);
-    n["name"] = mt.name;
-    n["albedo_rgb"] = std::vector<double>{mt.albedo.x(), mt.albedo.y(), mt.albedo.z()};
-    n["albedo_rgb"].SetStyle(YAML::EmitterStyle::Flow);
-    n["nir"] = mt.nir;
-    n["retro"] = mt.retro;
-    n["dropout"] = mt.dropout;
-    mats.push_back(n);
-  }
   YAML::Node simy;
   simy["seed"] = o.seed;
   simy["preset"] = o.preset;
   simy["options"] = resolved;
-  simy["materials"] = mats;
+  simy["materials"] = MaterialsYaml(scene);
   simy["map_from_building"] = formats::RigidToYaml(map_from_building);
   simy["summary"] = sum.ToYaml();
   formats::WriteFileAtomic(dir + "/truth/sim.yaml", formats::YamlToString(simy));

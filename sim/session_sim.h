@@ -13,9 +13,9 @@
 namespace hm::sim {
 
 struct SimSummary {
-  double run_s = 0;            // mobile-run duration [s]
-  double path_m = 0;           // driven length [m]
-  double max_speed_m_s = 0;    // [m/s]
+  double run_s = 0;          // mobile-run duration [s]
+  double path_m = 0;         // driven length [m]
+  double max_speed_m_s = 0;  // [m/s]
   int frames = 0, mobile_images = 0, imu_samples = 0;
   int stations = 0, scans = 0, station_images = 0;
   long long mobile_points = 0, station_points = 0, mixed_points = 0;

@@ -33,12 +33,13 @@ std::string KeysHelp() {
     YAML::Emitter e;
     e << YAML::Flow << base[sp.key.substr(0, dot)][sp.key.substr(dot + 1)];
     s << "  " << sp.key << "  (" << sp.type << (sp.unit.empty() ? "" : ", " + sp.unit) << ") "
-      << sp.doc << " [default: " << e.c_str() << "]" << (sp.range_text.empty() ? "" : " " + sp.range_text)
-      << "\n";
+      << sp.doc << " [default: " << e.c_str() << "]"
+      << (sp.range_text.empty() ? "" : " " + sp.range_text) << "\n";
   }
   s << "\nPresets override (configs/presets/sim-<name>.yaml):\n";
   for (const auto& name : PresetNames()) {
-    const YAML::Node p = YAML::Load(EmbeddedConfigs().at("presets/sim-" + name + ".yaml"))["simulate"];
+    const YAML::Node p =
+        YAML::Load(EmbeddedConfigs().at("presets/sim-" + name + ".yaml"))["simulate"];
     s << "  " << name << ":";
     for (auto it = p.begin(); it != p.end(); ++it) {
       for (auto kv = it->second.begin(); kv != it->second.end(); ++kv) {
@@ -60,22 +61,27 @@ bool EmptyOrAbsent(const fs::path& p) {
 }  // namespace
 
 int RunSimulate(int argc, char** argv) {
-  CLI::App app{"Simulate a complete raw session (mobile run, stations, TLS) with ground truth in "
-               "<out>/truth/. Deterministic for a seed.",
-               "simulate"};
+  CLI::App app{
+      "Simulate a complete raw session (mobile run, stations, TLS) with ground truth in "
+      "<out>/truth/. Deterministic for a seed.",
+      "simulate"};
   std::string preset = "tiny", out, stations_file;
   unsigned long long seed = 1;
   int threads = 0;
   std::vector<std::string> sets, configs;
-  app.add_option("--preset", preset, "scene size and sensor set-up: tiny | demo | full")->capture_default_str();
-  app.add_option("--seed", seed, "master random seed (same seed, same files)")->capture_default_str();
+  app.add_option("--preset", preset, "scene size and sensor set-up: tiny | demo | full")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "master random seed (same seed, same files)")
+      ->capture_default_str();
   app.add_option("--out", out, "session folder to create; must not exist or be empty")->required();
   app.add_option("--set", sets, "override one config key, sub.key=value (repeatable)");
   app.add_option("--config", configs, "YAML file with a 'simulate:' section (repeatable)");
-  app.add_option("--stations", stations_file,
-                 "viewpoint list (map frame): viewpoints: [{id?, x [m], y [m], z [m], yaw_deg [deg]}]; "
-                 "default: station.count stations placed in the ROI");
-  app.add_option("--threads", threads, "OpenMP threads; 0 = all cores (results do not depend on it)")
+  app.add_option(
+      "--stations", stations_file,
+      "viewpoint list (map frame): viewpoints: [{id?, x [m], y [m], z [m], yaw_deg [deg]}]; "
+      "default: station.count stations placed in the ROI");
+  app.add_option("--threads", threads,
+                 "OpenMP threads; 0 = all cores (results do not depend on it)")
       ->capture_default_str();
   try {
     app.footer(KeysHelp());
@@ -106,25 +112,30 @@ int RunSimulate(int argc, char** argv) {
   }
   const fs::path dest(out);
   if (!EmptyOrAbsent(dest)) {
-    spdlog::error("simulate: --out {}: exists and is not an empty folder; refusing to overwrite", out);
+    spdlog::error("simulate: --out {}: exists and is not an empty folder; refusing to overwrite",
+                  out);
     return 2;
   }
   if (threads > 0) omp_set_num_threads(threads);
   // Everything goes to a sibling temp folder, renamed into place at the end: a failed or
   // interrupted run leaves no session that looks complete.
-  const fs::path tmp = dest.parent_path() / (dest.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  const fs::path tmp =
+      dest.parent_path() / (dest.filename().string() + ".tmp-" + std::to_string(::getpid()));
   const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   try {
     fs::remove_all(tmp);
     fs::create_directories(tmp);
     spdlog::info("simulate: preset {} seed {} -> {}", preset, seed, out);
-    const SimSummary sum = SimulateSession(o, stations_file.empty() ? nullptr : &vps, resolved, tmp.string(),
-                                           [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); });
+    const SimSummary sum = SimulateSession(
+        o, stations_file.empty() ? nullptr : &vps, resolved, tmp.string(),
+        [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); });
     if (fs::exists(dest)) fs::remove(dest);  // an empty folder
     fs::rename(tmp, dest);
-    spdlog::info("simulate: done in {:.1f} s: {} frames, {} stations, {} TLS points -> {}", elapsed(),
-                 sum.frames, sum.stations, sum.tls_points, out);
+    spdlog::info("simulate: done in {:.1f} s: {} frames, {} stations, {} TLS points -> {}",
+                 elapsed(), sum.frames, sum.stations, sum.tls_points, out);
   } catch (const std::exception& e) {
     std::error_code ec;
     fs::remove_all(tmp, ec);

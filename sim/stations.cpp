@@ -37,7 +37,8 @@ std::vector<Viewpoint> AutoViewpoints(const Scene& s, const RayCaster& caster, i
   // Candidates in order of usefulness: both halves of the room (either side of its central
   // column), the corridor in front of the door, then the room's sides.
   std::vector<Eigen::Vector2d> cand = {{xm, ym - qy}, {xm, ym + qy}};
-  if (s.corridor_x1 > s.corridor_x0) cand.emplace_back(r.door_x, 0.5 * (s.corridor_y0 + s.corridor_y1));
+  if (s.corridor_x1 > s.corridor_x0)
+    cand.emplace_back(r.door_x, 0.5 * (s.corridor_y0 + s.corridor_y1));
   cand.emplace_back(xm - qx, ym);
   cand.emplace_back(xm + qx, ym);
   std::vector<Viewpoint> out;
@@ -54,8 +55,9 @@ std::vector<Viewpoint> AutoViewpoints(const Scene& s, const RayCaster& caster, i
     out.push_back(v);
   }
   if (int(out.size()) < count) {
-    throw std::invalid_argument("stations: the ROI has room for only " + std::to_string(out.size()) +
-                                " auto-placed stations (station.count = " + std::to_string(count) + ")");
+    throw std::invalid_argument(
+        "stations: the ROI has room for only " + std::to_string(out.size()) +
+        " auto-placed stations (station.count = " + std::to_string(count) + ")");
   }
   return out;
 }
@@ -64,7 +66,8 @@ std::vector<Viewpoint> ReadViewpoints(const std::string& path) {
   const YAML::Node root = formats::LoadYamlFile(path);
   const YAML::Node list = root["viewpoints"];
   if (!list.IsSequence() || list.size() == 0) {
-    throw formats::FormatError(path, formats::YamlLine(root), "viewpoints: expected a non-empty list");
+    throw formats::FormatError(path, formats::YamlLine(root),
+                               "viewpoints: expected a non-empty list");
   }
   std::vector<Viewpoint> out;
   for (size_t i = 0; i < list.size(); ++i) {
@@ -79,7 +82,9 @@ std::vector<Viewpoint> ReadViewpoints(const std::string& path) {
     v.z = e["z"] ? formats::YamlDouble(e["z"], path, key + ".z") : 0.0;
     v.yaw_deg = formats::YamlDouble(e["yaw_deg"], path, key + ".yaw_deg");
     for (const auto& w : out) {
-      if (w.id == v.id) throw formats::FormatError(path, formats::YamlLine(e), key + ".id: duplicate '" + v.id + "'");
+      if (w.id == v.id)
+        throw formats::FormatError(path, formats::YamlLine(e),
+                                   key + ".id: duplicate '" + v.id + "'");
     }
     out.push_back(v);
   }
@@ -88,7 +93,8 @@ std::vector<Viewpoint> ReadViewpoints(const std::string& path) {
 
 Eigen::Isometry3d PoseOf(const Viewpoint& v) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(v.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.linear() =
+      Eigen::AngleAxisd(v.yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T.translation() = Eigen::Vector3d(v.x, v.y, v.z);
   return T;
 }

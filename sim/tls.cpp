@@ -73,17 +73,21 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
       for (int r = 0; r < rows; ++r) {
         const double na = n(crng), ne = n(crng), nr = n(crng);
         const double az = c * o.step_deg * kDeg, el = (o.elevation_max_deg - r * o.step_deg) * kDeg;
-        const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                std::sin(el));
         const double sa = o.angle_sigma_deg * kDeg;
-        const Eigen::Vector3d d_true =
-            Eigen::Vector3d(std::cos(el + sa * ne) * std::cos(az + sa * na),
-                            std::cos(el + sa * ne) * std::sin(az + sa * na), std::sin(el + sa * ne));
+        const Eigen::Vector3d d_true = Eigen::Vector3d(
+            std::cos(el + sa * ne) * std::cos(az + sa * na),
+            std::cos(el + sa * ne) * std::sin(az + sa * na), std::sin(el + sa * ne));
         Hit h;
-        if (!caster.Cast(map_from_scanner.translation(), map_from_scanner.linear() * d_true, &h)) continue;
+        if (!caster.Cast(map_from_scanner.translation(), map_from_scanner.linear() * d_true, &h))
+          continue;
         const size_t i = size_t(c) * rows + r;  // PTX order: column after column
         local[i] = (h.range + o.range_sigma_m * nr) * d;
         const double cos_i = std::abs(h.normal.dot(map_from_scanner.linear() * d_true));
-        refl[i] = scene.materials[scene.face_material[h.face]].retro ? 1.0 : scene.Nir(h.face, h.point) * cos_i;
+        refl[i] = scene.materials[scene.face_material[h.face]].retro
+                      ? 1.0
+                      : scene.Nir(h.face, h.point) * cos_i;
         valid[i] = 1;
       }
     }

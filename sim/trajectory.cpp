@@ -37,7 +37,8 @@ std::vector<Eigen::Vector2d> PlanPath(const Scene& scene, const RobotOptions& o)
     // One room: laps of the inset loop from the middle of its first side.
     const Room& r = scene.rooms.at(0);
     const double xa = r.x0 + in, xb = r.x1 - in, ya = r.y0 + in, yb = r.y1 - in;
-    if (xb - xa < 1.0 || yb - ya < 1.0) throw std::invalid_argument("path: room too small for loop");
+    if (xb - xa < 1.0 || yb - ya < 1.0)
+      throw std::invalid_argument("path: room too small for loop");
     p.emplace_back(0.5 * (xa + xb), ya);
     const Eigen::Vector2d lap[4] = {{xb, ya}, {xb, yb}, {xa, yb}, {xa, ya}};
     for (int k = 0; PolyLength(p) < o.path_length_m; ++k) p.push_back(lap[k % 4]);
@@ -95,8 +96,8 @@ Trajectory::Trajectory(const std::vector<Eigen::Vector2d>& polygon, const RobotO
     table_u_[i] = double(i) / per_seg;
     if (i > 0) {
       const double a = table_u_[i - 1], b = table_u_[i];
-      table_s_[i] = table_s_[i - 1] +
-                    (b - a) / 6 * (speed_u(a) + 4 * speed_u(0.5 * (a + b)) + speed_u(b));
+      table_s_[i] =
+          table_s_[i - 1] + (b - a) / 6 * (speed_u(a) + 4 * speed_u(0.5 * (a + b)) + speed_u(b));
     }
   }
   length_ = table_s_.back();
@@ -116,13 +117,16 @@ Trajectory::Trajectory(const std::vector<Eigen::Vector2d>& polygon, const RobotO
   prof_v_[0] = prof_v_[M] = 0;
   const double step = length_ / M;
   for (int i = 1; i <= M; ++i) {
-    prof_v_[i] = std::min(prof_v_[i], std::sqrt(prof_v_[i - 1] * prof_v_[i - 1] + 2 * o.accel_m_s2 * step));
+    prof_v_[i] =
+        std::min(prof_v_[i], std::sqrt(prof_v_[i - 1] * prof_v_[i - 1] + 2 * o.accel_m_s2 * step));
   }
   for (int i = M - 1; i >= 0; --i) {
-    prof_v_[i] = std::min(prof_v_[i], std::sqrt(prof_v_[i + 1] * prof_v_[i + 1] + 2 * o.accel_m_s2 * step));
+    prof_v_[i] =
+        std::min(prof_v_[i], std::sqrt(prof_v_[i + 1] * prof_v_[i + 1] + 2 * o.accel_m_s2 * step));
   }
   prof_t_.assign(M + 1, 0.0);
-  for (int i = 1; i <= M; ++i) prof_t_[i] = prof_t_[i - 1] + 2 * step / (prof_v_[i - 1] + prof_v_[i]);
+  for (int i = 1; i <= M; ++i)
+    prof_t_[i] = prof_t_[i - 1] + 2 * step / (prof_v_[i - 1] + prof_v_[i]);
   max_speed_ = *std::max_element(prof_v_.begin(), prof_v_.end());
   hold_ = o.hold_s;
   drive_ = prof_t_.back();
@@ -130,13 +134,16 @@ Trajectory::Trajectory(const std::vector<Eigen::Vector2d>& polygon, const RobotO
   map_from_building_ = BuildingFromBase(0).inverse();
 }
 
-void Trajectory::Eval(double U, Eigen::Vector2d* p, Eigen::Vector2d* d1, Eigen::Vector2d* d2) const {
+void Trajectory::Eval(double U, Eigen::Vector2d* p, Eigen::Vector2d* d1,
+                      Eigen::Vector2d* d2) const {
   const int segments = int(q_.size()) - 3;
   int i = std::clamp(int(std::floor(U)), 0, segments - 1);
   const double u = U - i, u2 = u * u, u3 = u2 * u;
   const Eigen::Vector2d &a = q_[i], &b = q_[i + 1], &c = q_[i + 2], &d = q_[i + 3];
   // Uniform cubic B-spline basis and its derivatives.
-  *p = ((1 - u) * (1 - u) * (1 - u) * a + (3 * u3 - 6 * u2 + 4) * b + (-3 * u3 + 3 * u2 + 3 * u + 1) * c + u3 * d) / 6;
+  *p = ((1 - u) * (1 - u) * (1 - u) * a + (3 * u3 - 6 * u2 + 4) * b +
+        (-3 * u3 + 3 * u2 + 3 * u + 1) * c + u3 * d) /
+       6;
   *d1 = (-(1 - u) * (1 - u) * a + (3 * u2 - 4 * u) * b + (-3 * u2 + 2 * u + 1) * c + u2 * d) / 2;
   *d2 = (1 - u) * a + (3 * u - 2) * b + (-3 * u + 1) * c + u * d;
 }
@@ -170,7 +177,8 @@ Eigen::Isometry3d Trajectory::BuildingFromBase(double t) const {
   Eigen::Vector2d p, d1, d2;
   Eval(UFromS(s), &p, &d1, &d2);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(std::atan2(d1.y(), d1.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.linear() =
+      Eigen::AngleAxisd(std::atan2(d1.y(), d1.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   T.translation() = Eigen::Vector3d(p.x(), p.y(), 0.0);
   return T;
 }

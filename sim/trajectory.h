@@ -12,14 +12,14 @@
 namespace hm::sim {
 
 struct RobotOptions {
-  double speed_m_s = 0.8;          // cruise speed [m/s]
-  double accel_m_s2 = 0.5;         // longitudinal acceleration limit [m/s²]
-  double lateral_accel_m_s2 = 0.6; // lateral acceleration limit in turns [m/s²]
-  double path_length_m = 22;       // the run goes on (room after room, lap after lap) until
-                                   // the control polygon is at least this long [m]
-  double loop_inset_m = 1.3;       // distance of the in-room loop from the walls [m]
-  double spacing_m = 1.0;          // control-polygon subdivision: smaller = tighter corners [m]
-  double hold_s = 2.0;             // static time at the start and at the end [s]
+  double speed_m_s = 0.8;           // cruise speed [m/s]
+  double accel_m_s2 = 0.5;          // longitudinal acceleration limit [m/s²]
+  double lateral_accel_m_s2 = 0.6;  // lateral acceleration limit in turns [m/s²]
+  double path_length_m = 22;        // the run goes on (room after room, lap after lap) until
+                                    // the control polygon is at least this long [m]
+  double loop_inset_m = 1.3;        // distance of the in-room loop from the walls [m]
+  double spacing_m = 1.0;           // control-polygon subdivision: smaller = tighter corners [m]
+  double hold_s = 2.0;              // static time at the start and at the end [s]
 };
 
 // Control polygon (building frame, [m]) of the run for this scene.
@@ -44,8 +44,8 @@ class Trajectory {
   double UFromS(double s) const;
   double SFromT(double t_drive) const;
 
-  std::vector<Eigen::Vector2d> q_;          // B-spline control points (ends mirrored)
-  std::vector<double> table_u_, table_s_;   // arc length s(U)
+  std::vector<Eigen::Vector2d> q_;                // B-spline control points (ends mirrored)
+  std::vector<double> table_u_, table_s_;         // arc length s(U)
   std::vector<double> prof_t_, prof_s_, prof_v_;  // speed profile (drive time, s, v)
   double hold_ = 0, drive_ = 0, duration_ = 0, length_ = 0, max_speed_ = 0;
   Eigen::Isometry3d map_from_building_ = Eigen::Isometry3d::Identity();

@@ -1,12 +1,13 @@
 // The ring image shows what its pixels' rays hit: points found by casting rays from the
 // camera, projected with the forward model Π (RingCamera::Project, not the renderer's
 // Unproject), land on pixels of the same material whose colour is that surface's albedo.
+#include "sim/camera.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "sim/camera.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 #include "stages/common/camera_model.h"
@@ -39,7 +40,8 @@ TEST(Camera, PixelsShowTheAlbedoOfTheSurfaceTheirRayHits) {
   int tried = 0, same_material = 0, colour_checked = 0, colour_ok = 0;
   for (int i = 0; i < 4000; ++i) {
     const double z = uz(rng), a = ua(rng);  // directions within θ ∈ ~[63°, 117°]
-    const Eigen::Vector3d d_cam(std::sqrt(1 - z * z) * std::cos(a), std::sqrt(1 - z * z) * std::sin(a), z);
+    const Eigen::Vector3d d_cam(std::sqrt(1 - z * z) * std::cos(a),
+                                std::sqrt(1 - z * z) * std::sin(a), z);
     Hit h;
     if (!caster.Cast(map_from_camera.translation(), map_from_camera.linear() * d_cam, &h)) continue;
     Eigen::Vector2d uv;

@@ -1,10 +1,11 @@
 // The IMU is consistent with the trajectory: strapdown integration of noise-free samples along
 // the truth reproduces it; at rest the sensor reads +1 g on z with the configured noise.
+#include "sim/imu.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "sim/imu.h"
 #include "sim/scene.h"
 #include "sim/trajectory.h"
 #include "stages/common/geometry.h"
@@ -41,7 +42,8 @@ TEST_F(ImuTest, IntegratingNoiseFreeSamplesReproducesTheTrajectory) {
   ASSERT_LT(k1, s.size());
   Eigen::Matrix3d R = f(s[k0].stamp).linear();
   Eigen::Vector3d p = f(s[k0].stamp).translation();
-  Eigen::Vector3d v = (f(s[k0].stamp + 1e-3).translation() - f(s[k0].stamp - 1e-3).translation()) / 2e-3;
+  Eigen::Vector3d v =
+      (f(s[k0].stamp + 1e-3).translation() - f(s[k0].stamp - 1e-3).translation()) / 2e-3;
   double travelled = 0;
   for (size_t k = k0; k < k1; ++k) {
     // Trapezoidal rates, specific force rotated at the interval's midpoint.
@@ -75,7 +77,8 @@ TEST_F(ImuTest, AtRestReadsOneGWithTheConfiguredNoise) {
   double ss = 0;
   for (const auto& x : s) ss += (x.gyro - mean_gyro).squaredNorm();
   const double sigma = std::sqrt(ss / (3.0 * double(s.size() - 1)));
-  EXPECT_NEAR(sigma, o.gyro_noise * std::sqrt(o.rate_hz), 0.1 * o.gyro_noise * std::sqrt(o.rate_hz));
+  EXPECT_NEAR(sigma, o.gyro_noise * std::sqrt(o.rate_hz),
+              0.1 * o.gyro_noise * std::sqrt(o.rate_hz));
 }
 
 }  // namespace

@@ -1,13 +1,14 @@
 // Physics of the Mid-360 model: points on the mesh within the noise model, range-noise
 // statistics, coverage growth, reflectivity (retro-reflectors, NIR vs visible), dropouts and
 // motion distortion.
+#include "sim/lidar.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "sim/lidar.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 #include "sim/trajectory.h"
@@ -39,7 +40,8 @@ class LidarTest : public ::testing::Test {
   LidarTest() : scene_(BuildScene(SceneOptions())), caster_(scene_) {}
   std::vector<LidarPoint> Static(const LidarOptions& o, const Eigen::Isometry3d& pose, long long n,
                                  uint64_t seed = 3) {
-    return SimulateLidar(scene_, caster_, o, [&](double) { return pose; }, 0, n, 0.0, seed);
+    return SimulateLidar(
+        scene_, caster_, o, [&](double) { return pose; }, 0, n, 0.0, seed);
   }
   Scene scene_;
   RayCaster caster_;
@@ -193,10 +195,11 @@ TEST_F(LidarTest, MixedReturnsOnlyAtDepthEdges) {
   const auto pts = Static(o, At(3.0, 2.0, 0.7, 0), 200000);
   std::vector<double> mixed_d, clean_d;  // |range error| in units of the noise σ
   for (const auto& p : pts) {
-    (p.mixed ? mixed_d : clean_d).push_back(std::abs(p.xyz.norm() - p.true_range) / RangeSigma(o, p.true_range));
+    (p.mixed ? mixed_d : clean_d)
+        .push_back(std::abs(p.xyz.norm() - p.true_range) / RangeSigma(o, p.true_range));
   }
-  EXPECT_GT(mixed_d.size(), 50u);                 // the room has depth edges (column, furniture)
-  EXPECT_LT(mixed_d.size(), 0.05 * pts.size());   // and they are rare
+  EXPECT_GT(mixed_d.size(), 50u);                // the room has depth edges (column, furniture)
+  EXPECT_LT(mixed_d.size(), 0.05 * pts.size());  // and they are rare
   // Mixed ranges float between the two surfaces: far beyond the noise of a clean return
   // (whose median |error| is 0.67 σ).
   EXPECT_NEAR(Quantile(clean_d, 0.5), 0.674, 0.03);

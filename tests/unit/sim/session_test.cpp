@@ -2,6 +2,8 @@
 // with a different thread count), the session reads back with formats/, the truth is
 // consistent with the data (station scans and TLS points on the truth mesh), and bad
 // requests fail with the documented exit codes and leave nothing behind.
+#include "formats/session.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,7 +13,6 @@
 #include "formats/atomic_file.h"
 #include "formats/pcd.h"
 #include "formats/ply.h"
-#include "formats/session.h"
 #include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "sim/ray_caster.h"
@@ -25,10 +26,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // Small but complete: every part of the session is produced.
-const std::vector<std::string> kSmall = {
-    "--preset", "tiny", "--set", "lidar.points_per_s=20000", "--set", "camera.rows=64",
-    "--set", "camera.cols=76", "--set", "tls.step_deg=2", "--set", "station.state_s=0.5",
-    "--set", "robot.path_length_m=10"};
+const std::vector<std::string> kSmall = {"--preset", "tiny",
+                                         "--set",    "lidar.points_per_s=20000",
+                                         "--set",    "camera.rows=64",
+                                         "--set",    "camera.cols=76",
+                                         "--set",    "tls.step_deg=2",
+                                         "--set",    "station.state_s=0.5",
+                                         "--set",    "robot.path_length_m=10"};
 
 int Simulate(std::vector<std::string> args) {
   args.insert(args.begin(), "simulate");
@@ -53,6 +57,16 @@ fs::path Root() {
   return root;
 }
 
+// Removes this process's sessions when the tests end (they are ~10 MB each).
+class CleanUp : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(Root(), ec);
+  }
+};
+const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+
 // The reference session, made once.
 const fs::path& Session() {
   static const fs::path s = [] {
@@ -66,7 +80,8 @@ const fs::path& Session() {
 std::map<std::string, std::string> Files(const fs::path& root) {
   std::map<std::string, std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = formats::ReadFile(e.path().string());
+    if (e.is_regular_file())
+      out[fs::relative(e.path(), root).string()] = formats::ReadFile(e.path().string());
   }
   return out;
 }
@@ -101,8 +116,8 @@ TEST(Session, SameSeedGivesIdenticalFilesWhateverTheThreads) {
 TEST(Session, ReadsBackWithTheFormatsLibrary) {
   const fs::path s = Session();
   formats::Diagnostics diag;
-  const formats::SessionMeta m =
-      formats::SessionMetaFromYaml(formats::LoadYamlFile((s / "session.yaml").string()), "session.yaml", &diag);
+  const formats::SessionMeta m = formats::SessionMetaFromYaml(
+      formats::LoadYamlFile((s / "session.yaml").string()), "session.yaml", &diag);
   for (const auto& p : diag.problems()) ADD_FAILURE() << p.ToString();
   EXPECT_EQ(m.imu.acc_unit, "g");
   EXPECT_TRUE(m.roi.present);
@@ -117,26 +132,31 @@ TEST(Session, ReadsBackWithTheFormatsLibrary) {
     ASSERT_LT(v, 0.1);
   }
   const auto traj = formats::ReadTum((s / "truth/trajectory.tum").string());
-  EXPECT_TRUE(traj.front().pose.isApprox(Eigen::Isometry3d::Identity(), 1e-9));  // map = base at start
+  EXPECT_TRUE(
+      traj.front().pose.isApprox(Eigen::Isometry3d::Identity(), 1e-9));  // map = base at start
 }
 
 TEST(Session, StationTruthIsConsistentWithTheScansAndTheMesh) {
   const fs::path s = Session();
   formats::Diagnostics diag;
-  const formats::SessionMeta m =
-      formats::SessionMetaFromYaml(formats::LoadYamlFile((s / "session.yaml").string()), "session.yaml", &diag);
+  const formats::SessionMeta m = formats::SessionMetaFromYaml(
+      formats::LoadYamlFile((s / "session.yaml").string()), "session.yaml", &diag);
   const Scene mesh = MeshScene(s / "truth/scene.ply");
   const RayCaster caster(mesh);
   const YAML::Node st = formats::LoadYamlFile((s / "truth/stations.yaml").string())["stations"];
   ASSERT_EQ(st.size(), 2u);
   for (const auto& station : st) {
-    const Eigen::Isometry3d map_from_base = formats::YamlRigid(station["map_from_base"], "stations.yaml", "map_from_base");
+    const Eigen::Isometry3d map_from_base =
+        formats::YamlRigid(station["map_from_base"], "stations.yaml", "map_from_base");
     for (const auto& state : station["states"]) {
       const double pitch = state["pitch_deg"].as<double>(), yaw = state["yaw_deg"].as<double>();
-      const Eigen::Isometry3d mfl = formats::YamlRigid(state["map_from_lidar"], "stations.yaml", "map_from_lidar");
+      const Eigen::Isometry3d mfl =
+          formats::YamlRigid(state["map_from_lidar"], "stations.yaml", "map_from_lidar");
       // FRAMES.md kinematics with the rig of session.yaml and the true angles.
-      const Eigen::Isometry3d expect = map_from_base * BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch,
-                                                                     m.gimbal.pitch_from_lidar, pitch * M_PI / 180, yaw * M_PI / 180);
+      const Eigen::Isometry3d expect =
+          map_from_base * BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch,
+                                        m.gimbal.pitch_from_lidar, pitch * M_PI / 180,
+                                        yaw * M_PI / 180);
       EXPECT_TRUE(mfl.isApprox(expect, 1e-9));
       const std::string file = "stations/" + station["id"].as<std::string>() + "/scans/state_0" +
                                std::to_string(state["state"].as<int>()) + ".pcd";
@@ -186,7 +206,8 @@ TEST(Session, StationsFromAViewpointListAndAFailedRunLeavesNothing) {
   ASSERT_EQ(Simulate(With({"--out", out.string(), "--stations", list.string()})), 0);
   EXPECT_TRUE(fs::exists(out / "stations/A1/scans.csv"));
   const YAML::Node y = formats::LoadYamlFile((out / "stations/A1/station.yaml").string());
-  const Eigen::Isometry3d T = formats::YamlRigid(y["map_from_base"], "station.yaml", "map_from_base");
+  const Eigen::Isometry3d T =
+      formats::YamlRigid(y["map_from_base"], "station.yaml", "map_from_base");
   EXPECT_NEAR(T.translation().x(), 0.5, 1e-12);
   EXPECT_NEAR(T.translation().y(), 1.5, 1e-12);
   // A viewpoint outside the building: runtime error, no session, no temp folder left.
