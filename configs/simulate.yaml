@@ -84,6 +84,8 @@ simulate:
     settle_s: 1.0                  # gimbal move and settle time between states [s]
     transit_s: 20                  # unrecorded drive between stations [s]
     calibration_state: 0           # gimbal state of the calibration capture [-]
+    guess_sigma_m: 0.05            # station.yaml (approximate pose) error 1σ per axis in x, y [m]
+    guess_sigma_deg: 1.0           # station.yaml heading error 1σ [deg]
   tls:
     count: 1                       # tripod scans (0 = none) [-]
     step_deg: 0.5                  # angular step in azimuth and elevation [deg]

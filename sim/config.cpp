@@ -232,6 +232,8 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("state_s", &s.state_s, "s", "integration time per state (T)", 0.01, 600);
     b.Double("settle_s", &s.settle_s, "s", "gimbal move and settle time", 0, 600);
     b.Double("transit_s", &s.transit_s, "s", "unrecorded drive between stations", 0, 3600);
+    b.Double("guess_sigma_m", &s.guess_sigma_m, "m", "station.yaml position error 1σ", 0, 10);
+    b.Double("guess_sigma_deg", &s.guess_sigma_deg, "deg", "station.yaml heading error 1σ", 0, 180);
     b.Int("calibration_state", &s.calibration_state, "", "gimbal state of the calibration capture",
           0, 63);
   });

@@ -211,7 +211,16 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
     formats::MakeDirs(sdir + "/images");
     formats::Station station;
     station.id = vp.id;
-    station.map_from_base = map_from_base;
+    // station.yaml is what the robot believed (odometry), not the truth.
+    {
+      std::mt19937_64 g = Stream(o.seed, "station_guess", s);
+      std::normal_distribution<double> n(0.0, 1.0);
+      Viewpoint believed = vp;
+      believed.x += st.guess_sigma_m * n(g);
+      believed.y += st.guess_sigma_m * n(g);
+      believed.yaw_deg += st.guess_sigma_deg * n(g);
+      station.map_from_base = PoseOf(believed);
+    }
     formats::WriteStationYaml(sdir + "/station.yaml", station);
     t_cursor += st.transit_s;
     std::vector<formats::ScanRow> scans;

@@ -29,6 +29,8 @@ struct StationOptions {
   double settle_s = 1.0;      // gimbal move + settle time between states [s]
   double transit_s = 20;      // unrecorded drive from one station to the next [s]
   int calibration_state = 0;  // gimbal state of the calibration capture [-]
+  double guess_sigma_m = 0.05;   // station.yaml position error 1σ per axis in x, y [m]
+  double guess_sigma_deg = 1.0;  // station.yaml heading error 1σ [deg]
 };
 
 struct TlsOptions {

@@ -12,6 +12,7 @@
 
 #include "formats/error.h"
 #include "sim/config.h"
+#include "sim/lidar.h"
 #include "sim/session_sim.h"
 #include "sim/stations.h"
 
@@ -73,7 +74,11 @@ int RunSimulate(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "master random seed (same seed, same files)")
       ->capture_default_str();
-  app.add_option("--out", out, "session folder to create; must not exist or be empty")->required();
+  bool coverage = false;
+  app.add_option("--out", out, "session folder to create; must not exist or be empty (required)");
+  app.add_flag("--coverage", coverage,
+               "print the scan pattern's FoV coverage vs integration time as CSV (for the "
+               "lidar.* options as resolved) and exit; sim/plot_coverage.py draws it");
   app.add_option("--set", sets, "override one config key, sub.key=value (repeatable)");
   app.add_option("--config", configs, "YAML file with a 'simulate:' section (repeatable)");
   app.add_option(
@@ -108,6 +113,20 @@ int RunSimulate(int argc, char** argv) {
     return 2;
   } catch (const formats::FormatError& e) {
     spdlog::error("simulate: --stations: {}", e.what());
+    return 2;
+  }
+  if (coverage) {
+    // Cells of 1°, 0.5° and 0.25° (azimuth × elevation) over 0.1–5 s.
+    std::cout << "seconds,cells_1deg,cells_0.5deg,cells_0.25deg\n";
+    for (double t : {0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0}) {
+      std::cout << t << "," << PatternCoverage(o.lidar, t, 1.0) << ","
+                << PatternCoverage(o.lidar, t, 0.5) << "," << PatternCoverage(o.lidar, t, 0.25)
+                << "\n";
+    }
+    return 0;
+  }
+  if (out.empty()) {
+    spdlog::error("simulate: --out is required (see --help)");
     return 2;
   }
   const fs::path dest(out);

@@ -195,6 +195,8 @@ TEST(Session, RefusesANonEmptyOutAndBadConfigWithExitCode2) {
   EXPECT_EQ(Simulate(With({"--out", bad.string(), "--set", "lidar.mixed_prob=2"})), 2);
   EXPECT_EQ(Simulate({"--preset", "huge", "--out", bad.string()}), 2);
   EXPECT_EQ(Simulate({"--preset", "tiny"}), 2);  // --out is required
+  EXPECT_EQ(Simulate({"--preset", "tiny", "--out", bad.string(), "--stations", "/no/such.yaml"}),
+            2);
   EXPECT_FALSE(fs::exists(bad));
 }
 
@@ -205,11 +207,21 @@ TEST(Session, StationsFromAViewpointListAndAFailedRunLeavesNothing) {
   const fs::path out = Root() / "listed";
   ASSERT_EQ(Simulate(With({"--out", out.string(), "--stations", list.string()})), 0);
   EXPECT_TRUE(fs::exists(out / "stations/A1/scans.csv"));
-  const YAML::Node y = formats::LoadYamlFile((out / "stations/A1/station.yaml").string());
+  // truth/stations.yaml holds the viewpoint exactly; station.yaml what the robot believed
+  // (off by the configured 5 cm 1σ per axis, 1° in heading).
+  const YAML::Node truth = formats::LoadYamlFile((out / "truth/stations.yaml").string());
   const Eigen::Isometry3d T =
-      formats::YamlRigid(y["map_from_base"], "station.yaml", "map_from_base");
+      formats::YamlRigid(truth["stations"][0]["map_from_base"], "stations.yaml", "map_from_base");
+  EXPECT_EQ(truth["stations"][0]["id"].as<std::string>(), "A1");
   EXPECT_NEAR(T.translation().x(), 0.5, 1e-12);
   EXPECT_NEAR(T.translation().y(), 1.5, 1e-12);
+  const YAML::Node y = formats::LoadYamlFile((out / "stations/A1/station.yaml").string());
+  const Eigen::Isometry3d G =
+      formats::YamlRigid(y["map_from_base"], "station.yaml", "map_from_base");
+  const double off = (G.translation() - T.translation()).norm();
+  EXPECT_GT(off, 1e-6);
+  EXPECT_LT(off, 0.3);
+  EXPECT_LT(RotationAngle(G, T) * 180 / M_PI, 5.0);
   // A viewpoint outside the building: runtime error, no session, no temp folder left.
   std::ofstream(list) << "viewpoints:\n  - {x: 50, y: 50, z: 0, yaw_deg: 0}\n";
   const fs::path fail = Root() / "outside";
