@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <random>
 #include <stdexcept>
 
@@ -152,16 +153,36 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   const long long per_frame = (long long)std::llround(o.lidar.points_per_s / o.lidar.frame_rate_hz);
   const int frames = int(std::floor(traj.duration() * o.lidar.frame_rate_hz));
   std::vector<formats::FrameRow> rows(static_cast<size_t>(frames));
+  // Frames in parallel (one noise stream per frame, so the files do not depend on the thread
+  // count), in batches so that progress can be reported. An exception must not escape an
+  // OpenMP region: the first one is kept and rethrown.
+  std::vector<long long> n_points(size_t(frames), 0), n_mixed(size_t(frames), 0);
+  const int batch = 64;
+  for (int b0 = 0; b0 < frames; b0 += batch) {
+    const int b1 = std::min(frames, b0 + batch);
+    std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int i = b0; i < b1; ++i) {
+      try {
+        const long long k0 = i * per_frame;
+        const auto pts = SimulateLidar(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame,
+                                       clock0, StreamSeed(o.seed, "frame", uint64_t(k0)));
+        const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
+        rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
+        WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
+        n_points[size_t(i)] = (long long)pts.size();
+        for (const auto& p : pts) n_mixed[size_t(i)] += p.mixed;
+      } catch (...) {
+#pragma omp critical(sim_frame_error)
+        if (!error) error = std::current_exception();
+      }
+    }
+    if (error) std::rethrow_exception(error);
+    progress("mobile frames: " + std::to_string(b1) + "/" + std::to_string(frames));
+  }
   for (int i = 0; i < frames; ++i) {
-    const long long k0 = i * per_frame;
-    const auto pts =
-        Pulses(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame, clock0, o.seed, "frame");
-    const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
-    rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
-    WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
-    sum.mobile_points += (long long)pts.size();
-    for (const auto& p : pts) sum.mixed_points += p.mixed;
-    if (i % 50 == 0) progress("mobile frames: " + std::to_string(i) + "/" + std::to_string(frames));
+    sum.mobile_points += n_points[size_t(i)];
+    sum.mixed_points += n_mixed[size_t(i)];
   }
   formats::WriteFramesCsv(dir + "/lidar/frames.csv", rows);
   sum.frames = frames;
