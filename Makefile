@@ -64,8 +64,8 @@ demo: deps
 	rm -rf $(DEMO_DIR)/session
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed 1 --out $(DEMO_DIR)/session
 	$(MAKE) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
-	@echo "demo: outputs under $(abspath $(DEMO_DIR))/work (ingest: $(abspath $(DEMO_DIR))/work/ingest/manifest.json)"
-DEMO_PRESET ?= demo
+	@echo "demo: work dir $(abspath $(DEMO_DIR))/work; report: $(abspath $(DEMO_DIR))/work/report/index.html"
+DEMO_PRESET ?= tiny
 
 clean:
 	rm -rf $(BUILD)
