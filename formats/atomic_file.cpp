@@ -66,12 +66,15 @@ void MakeDirs(const std::string& path) {
 }
 
 std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FormatError(path, 0, "cannot open file for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw FormatError(path, 0, "read error");
-  return ss.str();
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw FormatError(path, 0, "cannot determine file size");
+  std::string data(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  in.read(data.data(), size);
+  if (in.gcount() != size) throw FormatError(path, 0, "read error");
+  return data;
 }
 
 }  // namespace hm::formats

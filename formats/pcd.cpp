@@ -118,6 +118,32 @@ PcdHeader ParseHeader(const std::string& bytes, const std::string& path) {
   return h;
 }
 
+// Copies one scalar column out of packed records into doubles: the hot loop of PCD reading,
+// specialized per type so there is no per-value dispatch.
+template <typename T>
+void ExtractColumnT(const uint8_t* src, size_t src_stride, size_t n, double* dst,
+                    size_t dst_stride) {
+  for (size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, src + i * src_stride, sizeof(T));
+    dst[i * dst_stride] = static_cast<double>(v);
+  }
+}
+
+void ExtractColumn(ScalarType t, const uint8_t* src, size_t src_stride, size_t n, double* dst,
+                   size_t dst_stride) {
+  switch (t) {
+    case ScalarType::kInt8: return ExtractColumnT<int8_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt8: return ExtractColumnT<uint8_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kInt16: return ExtractColumnT<int16_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt16: return ExtractColumnT<uint16_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kInt32: return ExtractColumnT<int32_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt32: return ExtractColumnT<uint32_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kFloat32: return ExtractColumnT<float>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kFloat64: return ExtractColumnT<double>(src, src_stride, n, dst, dst_stride);
+  }
+}
+
 }  // namespace
 
 std::string LzfCompress(const std::string& in) {
@@ -225,6 +251,17 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
     else
       cloud.fields[field_slot[f]].values[pt] = v;
   };
+  // Where field f's values go: a coordinate of xyz (stride 3) or a scalar field (stride 1).
+  auto column = [&](size_t f) -> double* {
+    if (int(f) == ix) return cloud.xyz.empty() ? nullptr : &cloud.xyz[0].x();
+    if (int(f) == iy) return cloud.xyz.empty() ? nullptr : &cloud.xyz[0].y();
+    if (int(f) == iz) return cloud.xyz.empty() ? nullptr : &cloud.xyz[0].z();
+    return cloud.fields[field_slot[f]].values.data();
+  };
+  auto column_stride = [&](size_t f) -> size_t {
+    return int(f) == ix || int(f) == iy || int(f) == iz ? 3 : 1;
+  };
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "xyz must be packed doubles");
   size_t point_size = 0;
   std::vector<size_t> offsets(nf);
   for (size_t f = 0; f < nf; ++f) {
@@ -267,10 +304,8 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
                             std::to_string(bytes.size() - body));
     }
     const uint8_t* p = reinterpret_cast<const uint8_t*>(bytes.data()) + body;
-    for (size_t pt = 0; pt < h.points; ++pt) {
-      for (size_t f = 0; f < nf; ++f)
-        set_value(pt, f, internal::LoadScalar(p + offsets[f], h.types[f]));
-      p += point_size;
+    for (size_t f = 0; f < nf; ++f) {
+      ExtractColumn(h.types[f], p + offsets[f], point_size, h.points, column(f), column_stride(f));
     }
   } else {
     if (bytes.size() < body + 8) throw FormatError(path, 0, "truncated compressed header");
@@ -291,11 +326,9 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
     const uint8_t* base = reinterpret_cast<const uint8_t*>(raw.data());
     size_t field_start = 0;
     for (size_t f = 0; f < nf; ++f) {
-      int sz = ScalarSize(h.types[f]);
-      for (size_t pt = 0; pt < h.points; ++pt) {
-        set_value(pt, f, internal::LoadScalar(base + field_start + pt * sz, h.types[f]));
-      }
-      field_start += size_t(sz) * h.points;
+      const size_t sz = size_t(ScalarSize(h.types[f]));
+      ExtractColumn(h.types[f], base + field_start, sz, h.points, column(f), column_stride(f));
+      field_start += sz * h.points;
     }
   }
   return cloud;
