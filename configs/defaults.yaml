@@ -22,3 +22,75 @@ ingest:
   max_problems_per_file: 20
   # Read every image header to check size and bit depth [true|false].
   check_images: true
+
+coarse:
+  # lio: tightly coupled LiDAR-inertial IESKF (FAST-LIO2 style); lidar_only: the same code
+  # without IMU (constant-velocity prediction, KISS-ICP style baseline); external: no odometry,
+  # the map is built with external_trajectory [lio|lidar_only|external].
+  mode: lio
+  # TUM file (map_from_base) used by mode external, relative to the working directory [path].
+  external_trajectory: ""
+  # Static window at the start of the IMU for gravity and gyro bias [s].
+  init_duration_s: 1.0
+  # Fewest IMU samples in the static window; fewer is an error naming imu.csv [samples].
+  init_min_samples: 50
+  # Largest per-axis gyro spread in the static window; more means the robot moved [rad/s].
+  init_max_gyro_std_radps: 0.1
+  # Largest per-axis accelerometer spread in the static window [m/s^2].
+  init_max_acc_std_mps2: 0.6
+  # Gyro white noise of one sample (density × sqrt(rate)) [rad/s].
+  gyro_noise_radps: 0.03
+  # Accelerometer white noise of one sample [m/s^2].
+  acc_noise_mps2: 0.2
+  # Gyro bias random walk [rad/s/sqrt(s)].
+  gyro_bias_walk: 1.0e-4
+  # Accelerometer bias random walk [m/s^2/sqrt(s)].
+  acc_bias_walk: 1.0e-3
+  # Prior sigma of the gyro bias after the static initialization [rad/s].
+  init_gyro_bias_sigma: 0.005
+  # Prior sigma of the accelerometer bias [m/s^2].
+  init_acc_bias_sigma: 0.05
+  # Prior sigma of each gravity component (map frame) [m/s^2].
+  init_gravity_sigma: 0.01
+  # Points nearer to the LiDAR are dropped (robot body) [m].
+  min_range_m: 0.5
+  # Points farther from the LiDAR are dropped [m].
+  max_range_m: 60
+  # Voxel size of the per-frame downsampling before the update [m].
+  scan_voxel_m: 0.3
+  # Voxel edge of the odometry's hash map [m].
+  map_voxel_m: 0.5
+  # Points kept per map voxel at most [points].
+  map_max_points_per_voxel: 20
+  # A map point closer than this to one already in its voxel is not added [m].
+  map_min_spacing_m: 0.1
+  # Map voxels farther than this from the sensor are dropped (bounded memory) [m].
+  map_max_distance_m: 80
+  # Neighbours of the point-to-plane fit [points].
+  knn: 5
+  # Farthest neighbour of a plane fit; at most map_voxel_m [m].
+  max_neighbor_dist_m: 0.5
+  # A neighbour farther than this from the fitted plane rejects the plane [m].
+  plane_max_residual_m: 0.1
+  # Sigma of one point-to-plane residual in the update [m].
+  lidar_sigma_m: 0.03
+  # Residuals larger than this are not used [m].
+  outlier_residual_m: 0.5
+  # Iterations of the iterated Kalman update at most [-].
+  max_iterations: 5
+  # Iterating stops when the rotation step is below this [rad] ...
+  converge_rot_rad: 1.0e-4
+  # ... and the translation step is below this [m].
+  converge_trans_m: 1.0e-3
+  # A frame with fewer matched points is not updated (keeps the prediction) [points].
+  min_matched_points: 30
+  # lidar_only: prior sigma of the constant-velocity rotation prediction [rad].
+  cv_sigma_rot_rad: 0.1
+  # lidar_only: prior sigma of the constant-velocity position prediction [m].
+  cv_sigma_pos_m: 0.5
+  # Voxel size of the written coarse map W/coarse/map.ply [m].
+  output_voxel_m: 0.05
+  # Cell size of the top-view picture W/coarse/topview.svg [m].
+  svg_cell_m: 0.1
+  # Travelled distance of the relative pose error in the metrics [m].
+  rpe_distance_m: 10

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -73,7 +74,8 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage()};
+  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
+                                                          &coarse::CoarseStage()};
   return kStages;
 }
 

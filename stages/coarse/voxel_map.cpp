@@ -1,0 +1,111 @@
+#include "stages/coarse/voxel_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace hm::coarse {
+
+VoxelKey KeyOf(const Eigen::Vector3d& p, double voxel) {
+  return VoxelKey{static_cast<int32_t>(std::floor(p.x() / voxel)),
+                  static_cast<int32_t>(std::floor(p.y() / voxel)),
+                  static_cast<int32_t>(std::floor(p.z() / voxel))};
+}
+
+VoxelMap::VoxelMap(double voxel, int max_points, double min_spacing)
+    : voxel_(voxel),
+      max_points_(static_cast<size_t>(std::max(1, max_points))),
+      min_spacing2_(min_spacing * min_spacing) {}
+
+size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points) {
+  size_t kept = 0;
+  for (const auto& p : points) {
+    auto& cell = map_[KeyOf(p, voxel_)];
+    if (cell.size() >= max_points_) continue;
+    bool close = false;
+    for (const auto& q : cell) {
+      if ((q - p).squaredNorm() < min_spacing2_) {
+        close = true;
+        break;
+      }
+    }
+    if (close) continue;
+    if (cell.empty()) cell.reserve(max_points_);
+    cell.push_back(p);
+    ++kept;
+  }
+  points_ += kept;
+  return kept;
+}
+
+void VoxelMap::RemoveFar(const Eigen::Vector3d& center, double max_distance) {
+  const double d2 = max_distance * max_distance;
+  for (auto it = map_.begin(); it != map_.end();) {
+    const Eigen::Vector3d c((it->first.x + 0.5) * voxel_, (it->first.y + 0.5) * voxel_,
+                            (it->first.z + 0.5) * voxel_);
+    if ((c - center).squaredNorm() > d2) {
+      points_ -= it->second.size();
+      it = map_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
+                      std::vector<Eigen::Vector3d>* out) const {
+  out->clear();
+  if (k <= 0) return 0;
+  // (squared distance, point) kept sorted; k is small (≈5), so insertion is cheapest.
+  std::vector<std::pair<double, Eigen::Vector3d>> best;
+  best.reserve(static_cast<size_t>(k) + 1);
+  const double max2 = max_dist * max_dist;
+  const VoxelKey c = KeyOf(q, voxel_);
+  // The 27 voxels around q hold every point within one voxel edge (Check() keeps
+  // max_neighbor_dist_m ≤ map_voxel_m).
+  const int span = 1;
+  auto less = [](const std::pair<double, Eigen::Vector3d>& a,
+                 const std::pair<double, Eigen::Vector3d>& b) {
+    if (a.first != b.first) return a.first < b.first;
+    if (a.second.x() != b.second.x()) return a.second.x() < b.second.x();
+    if (a.second.y() != b.second.y()) return a.second.y() < b.second.y();
+    return a.second.z() < b.second.z();
+  };
+  for (int dx = -span; dx <= span; ++dx) {
+    for (int dy = -span; dy <= span; ++dy) {
+      for (int dz = -span; dz <= span; ++dz) {
+        auto it = map_.find(VoxelKey{c.x + dx, c.y + dy, c.z + dz});
+        if (it == map_.end()) continue;
+        for (const auto& p : it->second) {
+          const double d2 = (p - q).squaredNorm();
+          if (d2 > max2) continue;
+          std::pair<double, Eigen::Vector3d> cand(d2, p);
+          if (best.size() == static_cast<size_t>(k) && !less(cand, best.back())) continue;
+          best.insert(std::upper_bound(best.begin(), best.end(), cand, less), cand);
+          if (best.size() > static_cast<size_t>(k)) best.pop_back();
+        }
+      }
+    }
+  }
+  for (const auto& b : best) out->push_back(b.second);
+  return static_cast<int>(out->size());
+}
+
+std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, double voxel) {
+  std::unordered_map<VoxelKey, std::pair<size_t, double>, VoxelKeyHash> cells;
+  cells.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const VoxelKey k = KeyOf(points[i], voxel);
+    const Eigen::Vector3d c((k.x + 0.5) * voxel, (k.y + 0.5) * voxel, (k.z + 0.5) * voxel);
+    const double d2 = (points[i] - c).squaredNorm();
+    auto [it, inserted] = cells.try_emplace(k, i, d2);
+    if (!inserted && d2 < it->second.second) it->second = {i, d2};
+  }
+  std::vector<size_t> kept;
+  kept.reserve(cells.size());
+  for (const auto& kv : cells) kept.push_back(kv.second.first);
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+}  // namespace hm::coarse

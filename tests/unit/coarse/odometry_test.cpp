@@ -1,0 +1,156 @@
+// Odometry accuracy on the synthetic run, the LiDAR-only baseline, external trajectory mode
+// and undistortion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "stages/coarse/coarse.h"
+#include "stages/coarse/evaluation.h"
+#include "stages/coarse/odometry.h"
+#include "stages/common/geometry.h"
+#include "tests/unit/coarse/synthetic.h"
+
+namespace hm::coarse {
+namespace {
+
+struct RunOut {
+  std::vector<formats::StampedPose> traj;
+  std::vector<FrameResult> results;
+};
+
+RunOut RunOdometry(const test::SyntheticRun& run, const CoarseOptions& o) {
+  Odometry odo(o, run.base_from_lidar, run.lidar_from_imu, run.imu);
+  RunOut out;
+  for (const auto& f : run.frames) {
+    FrameResult r = odo.Process(f);
+    out.traj.push_back({r.stamp, r.map_from_base});
+    r.map_points.clear();
+    out.results.push_back(std::move(r));
+  }
+  return out;
+}
+
+TEST(Undistort, RecoversPointsSeenFromAMovingSensor) {
+  // Constant body rate and velocity: the motion samples are exact for this motion.
+  MotionSample s;
+  s.t = 0;
+  s.w = Eigen::Vector3d(0.1, -0.2, 0.8);
+  s.v = Eigen::Vector3d(1.5, 0.3, 0);
+  const std::vector<MotionSample> motion = {s};
+  const Eigen::Isometry3d imu_from_lidar =
+      MakeIsometry(Eigen::Vector3d(0.01, 0, 0.02), Eigen::Vector3d(-0.01, 0.02, 0.04));
+  const Eigen::Isometry3d end = PoseAt(motion, 0.1);
+  std::vector<Eigen::Vector3d> world, pts;
+  std::vector<double> times;
+  for (int i = 0; i < 50; ++i) {
+    const double tau = 0.002 * i;
+    const Eigen::Vector3d X(5 + 0.1 * i, -3 + 0.2 * i, 1.0 + 0.01 * i);
+    world.push_back(X);
+    times.push_back(tau);
+    pts.push_back((PoseAt(motion, tau) * imu_from_lidar).inverse() * X);
+  }
+  const auto body = Undistort(pts, times, motion, imu_from_lidar, end);
+  double distorted_err = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_LT((end * body[i] - world[i]).norm(), 1e-9) << i;
+    distorted_err = std::max(distorted_err, ((end * imu_from_lidar) * pts[i] - world[i]).norm());
+  }
+  EXPECT_GT(distorted_err, 0.1) << "the test motion must distort the points";
+}
+
+TEST(Odometry, LioIsAccurateOnTheSyntheticRoom) {
+  const test::SyntheticRun run = test::MakeSyntheticRun({});
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  const RunOut out = RunOdometry(run, o);
+  const TrajectoryErrors e = EvaluateTrajectory(out.traj, run.truth, 10.0);
+  EXPECT_GT(e.path_length_m, 25.0);
+  EXPECT_LT(e.ate_rmse_m, 0.03);
+  EXPECT_LT(e.rpe_trans_pct, 0.5);
+  int converged = 0;
+  for (const auto& r : out.results) converged += r.converged ? 1 : 0;
+  EXPECT_GT(converged, static_cast<int>(out.results.size()) * 9 / 10);
+  // The map frame is gravity-aligned: the base's tilt matches the truth's.
+  for (size_t i = 0; i < out.traj.size(); i += 20) {
+    const Eigen::Vector3d z_est = out.traj[i].pose.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d z_true =
+        InterpolateTrajectory(run.truth, out.traj[i].stamp).linear().transpose() *
+        Eigen::Vector3d::UnitZ();
+    EXPECT_LT(std::acos(std::min(1.0, z_est.dot(z_true))), 0.005) << "frame " << i;
+  }
+}
+
+TEST(Odometry, DeterministicRegardlessOfRepetition) {
+  test::SyntheticRunOptions so;
+  so.duration_s = 6;
+  const test::SyntheticRun run = test::MakeSyntheticRun(so);
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  const RunOut a = RunOdometry(run, o), b = RunOdometry(run, o);
+  ASSERT_EQ(a.traj.size(), b.traj.size());
+  for (size_t i = 0; i < a.traj.size(); ++i) {
+    EXPECT_TRUE(a.traj[i].pose.matrix() == b.traj[i].pose.matrix()) << i;
+  }
+}
+
+TEST(Odometry, UndistortionMatters) {
+  // A faster run: without motion compensation (t forced to the frame end) LIO gets worse.
+  test::SyntheticRunOptions so;
+  so.speed_scale = 1.5;
+  so.duration_s = 14;
+  test::SyntheticRun run = test::MakeSyntheticRun(so);
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  const double good = EvaluateTrajectory(RunOdometry(run, o).traj, run.truth, 10).ate_rmse_m;
+  for (auto& f : run.frames) {
+    for (auto& t : f.t) t = 0.1f;
+  }
+  const double bad = EvaluateTrajectory(RunOdometry(run, o).traj, run.truth, 10).ate_rmse_m;
+  EXPECT_LT(good, 0.03);
+  EXPECT_GT(bad, 1.5 * good);
+}
+
+TEST(Odometry, LidarOnlyBaselineTracks) {
+  const test::SyntheticRun run = test::MakeSyntheticRun({});
+  const auto o = DefaultOptions<CoarseOptions>("coarse", {"mode=lidar_only"});
+  const RunOut out = RunOdometry(run, o);
+  const TrajectoryErrors e = EvaluateTrajectory(out.traj, run.truth, 10.0);
+  EXPECT_LT(e.ate_rmse_m, 0.10);
+  EXPECT_LT(e.rpe_trans_pct, 2.0);
+}
+
+TEST(Odometry, ExternalTrajectoryBuildsAConsistentMap) {
+  test::SyntheticRunOptions so;
+  so.duration_s = 6;
+  const test::SyntheticRun run = test::MakeSyntheticRun(so);
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  double sum = 0;
+  size_t n = 0;
+  for (const auto& f : run.frames) {
+    const FrameResult r = MapWithTrajectory(f, o, run.base_from_lidar, [&](double s) {
+      return InterpolateTrajectory(run.truth, s);
+    });
+    for (const auto& p : r.map_points) {
+      sum += std::pow(run.scene.SurfaceDistance(p), 2);
+      ++n;
+    }
+    EXPECT_NEAR(r.stamp, f.stamp + 0.1, 1e-6);
+  }
+  ASSERT_GT(n, 10000u);
+  // Range noise is 1 cm; the interpolated 200 Hz truth adds nothing visible.
+  EXPECT_LT(std::sqrt(sum / n), 0.015);
+}
+
+TEST(Odometry, ImuThatEndsEarlyIsADataError) {
+  test::SyntheticRunOptions so;
+  so.duration_s = 4;
+  test::SyntheticRun run = test::MakeSyntheticRun(so);
+  run.imu.resize(run.imu.size() / 2);
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  Odometry odo(o, run.base_from_lidar, run.lidar_from_imu, run.imu);
+  EXPECT_THROW(
+      {
+        for (const auto& f : run.frames) odo.Process(f);
+      },
+      DataError);
+}
+
+}  // namespace
+}  // namespace hm::coarse

@@ -1,0 +1,119 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "stages/coarse/coarse.h"
+#include "stages/coarse/evaluation.h"
+#include "stages/coarse/ieskf.h"
+#include "stages/coarse/voxel_map.h"
+#include "stages/common/geometry.h"
+
+namespace hm::coarse {
+namespace {
+
+TEST(VoxelMap, NearestMatchesBruteForce) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3, 3);
+  std::vector<Eigen::Vector3d> pts(3000);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  VoxelMap map(0.5, 1000, 0.0);
+  ASSERT_EQ(map.Insert(pts), pts.size());
+  std::vector<Eigen::Vector3d> out;
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    std::vector<double> d2;
+    for (const auto& p : pts) {
+      if ((p - x).norm() <= 0.5) d2.push_back((p - x).squaredNorm());
+    }
+    std::sort(d2.begin(), d2.end());
+    const int n = map.Nearest(x, 5, 0.5, &out);
+    ASSERT_EQ(n, static_cast<int>(std::min<size_t>(5, d2.size())));
+    for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ((out[i] - x).squaredNorm(), d2[i]);
+  }
+}
+
+TEST(VoxelMap, BoundsDensityAndMemory) {
+  VoxelMap map(1.0, 4, 0.2);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 100; ++i) pts.emplace_back(0.5 + 0.001 * i, 0.5, 0.5);  // one voxel
+  EXPECT_EQ(map.Insert(pts), 1u);  // all within 0.2 m of the first
+  EXPECT_EQ(map.Insert({{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.9}}), 3u);
+  EXPECT_EQ(map.points(), 4u);
+  map.Insert({{50.5, 0.5, 0.5}, {-50.5, 0.5, 0.5}});
+  EXPECT_EQ(map.voxels(), 3u);
+  map.RemoveFar(Eigen::Vector3d(50, 0, 0), 10);
+  EXPECT_EQ(map.voxels(), 1u);
+  EXPECT_EQ(map.points(), 1u);
+}
+
+TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
+  std::vector<Eigen::Vector3d> pts = {{0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}};
+  const auto kept = VoxelDownsample(pts, 0.5);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], 1u);  // nearest to the centre (0.25, 0.25, 0.25)
+  EXPECT_EQ(kept[1], 2u);
+}
+
+TEST(FitPlane, FitsAndRejects) {
+  std::vector<Eigen::Vector3d> pts = {{0, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 1, 2}, {0.5, 0.5, 2}};
+  Eigen::Vector3d n;
+  double d;
+  ASSERT_TRUE(FitPlane(pts, 0.01, &n, &d));
+  EXPECT_NEAR(std::abs(n.z()), 1.0, 1e-9);
+  EXPECT_NEAR(n.dot(Eigen::Vector3d(3, 4, 2)) + d, 0.0, 1e-9);
+  pts[4].z() = 2.3;
+  EXPECT_FALSE(FitPlane(pts, 0.1, &n, &d));
+}
+
+TEST(StaticInit, RecoversGyroBiasAndGravity) {
+  auto o = DefaultOptions<CoarseOptions>("coarse");
+  std::mt19937 rng(5);
+  std::normal_distribution<double> nrm(0, 1);
+  std::vector<formats::ImuSample> imu;
+  const Eigen::Vector3d bias(0.004, -0.003, 0.002);
+  const Eigen::Matrix3d R = ExpSO3(Eigen::Vector3d(0.1, -0.05, 0.3));  // tilted IMU
+  for (int i = 0; i < 400; ++i) {
+    formats::ImuSample s;
+    s.stamp = 0.005 * i;
+    s.gyro = bias + 0.02 * Eigen::Vector3d(nrm(rng), nrm(rng), nrm(rng));
+    s.acc = R.transpose() * Eigen::Vector3d(0, 0, 9.80665) +
+            0.15 * Eigen::Vector3d(nrm(rng), nrm(rng), nrm(rng));
+    imu.push_back(s);
+  }
+  const ImuInit init = StaticInit(imu, o);
+  EXPECT_GT(init.samples, 150);
+  EXPECT_LT((init.gyro_bias - bias).norm(), 0.004);
+  const Eigen::Vector3d up = R * init.mean_acc.normalized();
+  EXPECT_GT(up.z(), std::cos(0.003));
+  // Too few samples, and motion in the window, are data errors.
+  std::vector<formats::ImuSample> few(imu.begin(), imu.begin() + 10);
+  EXPECT_THROW(StaticInit(few, o), DataError);
+  for (size_t i = 0; i < imu.size(); i += 2) imu[i].gyro.z() += 0.5;
+  EXPECT_THROW(StaticInit(imu, o), DataError);
+  EXPECT_THROW(StaticInit({}, o), DataError);
+}
+
+TEST(Evaluation, AteIsZeroUnderARigidMotionAndRpeSeesScale) {
+  std::vector<formats::StampedPose> truth, est, scaled;
+  const Eigen::Isometry3d G = MakeIsometry(Eigen::Vector3d(0.1, 0.2, 1.0), Eigen::Vector3d(5, -2, 1));
+  for (int i = 0; i < 300; ++i) {
+    const double t = 0.1 * i;
+    Eigen::Isometry3d T = MakeIsometry(Eigen::Vector3d(0, 0, 0.05 * t),
+                                       Eigen::Vector3d(t, 0.5 * t, 0.1 * t));  // straight: chord = path
+    truth.push_back({t, T});
+    est.push_back({t, G * T});
+    Eigen::Isometry3d S = T;
+    S.translation() *= 1.01;
+    scaled.push_back({t, S});
+  }
+  const TrajectoryErrors e = EvaluateTrajectory(est, truth, 10);
+  EXPECT_LT(e.ate_rmse_m, 1e-9);
+  EXPECT_LT(e.rpe_trans_pct, 1e-6);
+  EXPECT_GT(e.rpe_pairs, 100);
+  const TrajectoryErrors s = EvaluateTrajectory(scaled, truth, 10);
+  EXPECT_NEAR(s.rpe_trans_pct, 1.0, 0.05);
+}
+
+}  // namespace
+}  // namespace hm::coarse
