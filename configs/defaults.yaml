@@ -68,7 +68,7 @@ coarse:
   map_max_distance_m: 80
   # Neighbours of the point-to-plane fit [points].
   knn: 5
-  # Farthest neighbour of a plane fit; at most map_voxel_m [m].
+  # Farthest neighbour of a plane fit [m].
   max_neighbor_dist_m: 0.5
   # A neighbour farther than this from the fitted plane rejects the plane [m].
   plane_max_residual_m: 0.1
@@ -78,6 +78,9 @@ coarse:
   outlier_residual_m: 0.5
   # Iterations of the iterated Kalman update at most [-].
   max_iterations: 5
+  # The first iterations search neighbours and fit planes again; later ones do so only while
+  # the step is above 10× the convergence thresholds, else they keep the planes [-].
+  research_iterations: 2
   # Iterating stops when the rotation step is below this [rad] ...
   converge_rot_rad: 1.0e-4
   # ... and the translation step is below this [m].

@@ -43,6 +43,7 @@ struct CoarseOptions : StageOptions {
   double lidar_sigma_m;           // σ of one point-to-plane residual [m]
   double outlier_residual_m;      // residuals beyond this (after the first pass) are dropped [m]
   int max_iterations;             // iterations of the iterated update [-]
+  int research_iterations;        // iterations that always search neighbours again [-]
   double converge_rot_rad;        // stop when the rotation increment is below this [rad]
   double converge_trans_m;        // ... and the translation increment is below this [m]
   int min_matched_points;         // fewer matched points: the frame is not updated [-]

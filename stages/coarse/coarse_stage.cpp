@@ -69,6 +69,9 @@ void CoarseOptions::Bind(OptionBinder& b) {
   b.Double("outlier_residual_m", &outlier_residual_m, "m", "Larger residuals are ignored", 0.001,
            10);
   b.Int("max_iterations", &max_iterations, "", "Iterations of the iterated update", 1, 100);
+  b.Int("research_iterations", &research_iterations, "",
+        "First iterations that search neighbours again (later ones only while the step is "
+        "large)", 1, 100);
   b.Double("converge_rot_rad", &converge_rot_rad, "rad", "Rotation step that ends iterating", 0,
            1);
   b.Double("converge_trans_m", &converge_trans_m, "m", "Translation step that ends iterating", 0,
@@ -93,10 +96,6 @@ bool CoarseOptions::Check(std::string* why) const {
   }
   if (max_range_m <= min_range_m) {
     *why = "max_range_m must exceed min_range_m";
-    return false;
-  }
-  if (max_neighbor_dist_m > map_voxel_m) {
-    *why = "max_neighbor_dist_m must not exceed map_voxel_m (neighbours come from 27 voxels)";
     return false;
   }
   if (map_max_points_per_voxel < knn) {

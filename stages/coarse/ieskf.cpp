@@ -1,7 +1,7 @@
 #include "stages/coarse/ieskf.h"
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 
@@ -74,20 +74,23 @@ ImuInit StaticInit(const std::vector<formats::ImuSample>& imu, const CoarseOptio
 
 bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual,
               Eigen::Vector3d* normal, double* d) {
-  const int k = static_cast<int>(pts.size());
-  if (k < 3) return false;
-  Eigen::MatrixXd A(k, 3);
-  for (int i = 0; i < k; ++i) A.row(i) = pts[static_cast<size_t>(i)].transpose();
-  const Eigen::VectorXd b = -Eigen::VectorXd::Ones(k);
-  Eigen::Vector3d n = A.colPivHouseholderQr().solve(b);
-  const double norm = n.norm();
-  if (!std::isfinite(norm) || norm < 1e-9) return false;
-  *d = 1.0 / norm;
-  n /= norm;
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) c += p;
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - c) * (p - c).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(C);
+  // Collinear neighbours do not define a plane.
+  if (es.eigenvalues()(1) < 1e-8 * std::max(1.0, es.eigenvalues()(2))) return false;
+  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  const double dd = -n.dot(c);
   for (const auto& p : pts) {
-    if (std::abs(n.dot(p) + *d) > max_residual) return false;
+    if (std::abs(n.dot(p) + dd) > max_residual) return false;
   }
   *normal = n;
+  *d = dd;
   return true;
 }
 
@@ -127,9 +130,13 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
   std::vector<PlaneMatch> matches(pts_imu.size());
   const double w_lidar = 1.0 / (o.lidar_sigma_m * o.lidar_sigma_m);
   Matrix18d A = P_inv;
+  bool converging = false;
   for (int it = 0; it < o.max_iterations; ++it) {
     const Eigen::Matrix3d R = x_.R;
     const Eigen::Vector3d t = x_.p;
+    // Neighbours and planes are searched again while the pose still moves; the last
+    // iterations keep the planes and only re-evaluate the residuals (as FAST-LIO2 does).
+    const bool search = it < o.research_iterations || !converging;
     // Correspondences: independent per point, so the result does not depend on the number of
     // threads; the sums below run serially in point order.
 #pragma omp parallel
@@ -138,11 +145,14 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
 #pragma omp for schedule(static)
       for (long i = 0; i < n; ++i) {
         PlaneMatch& m = matches[static_cast<size_t>(i)];
-        m.valid = false;
         const Eigen::Vector3d& pb = pts_imu[static_cast<size_t>(i)];
         const Eigen::Vector3d q = R * pb + t;
-        if (map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) < o.knn) continue;
-        if (!FitPlane(nb, o.plane_max_residual_m, &m.normal, &m.d)) continue;
+        if (search) {
+          m.has_plane = map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) == o.knn &&
+                        FitPlane(nb, o.plane_max_residual_m, &m.normal, &m.d);
+        }
+        m.valid = false;
+        if (!m.has_plane) continue;
         m.residual = m.normal.dot(q) + m.d;
         // FAST-LIO2's gate: far points may have larger residuals (score 1 − 0.9|r|/√range).
         const double score = 1.0 - 0.9 * std::abs(m.residual) / std::sqrt(pb.norm());
@@ -181,6 +191,8 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
     const Vector18d delta = A.ldlt().solve(b);
     x_ = BoxPlus(x_, delta);
     st.iterations = it + 1;
+    converging = delta.head<3>().norm() < 10 * o.converge_rot_rad &&
+                 delta.segment<3>(3).norm() < 10 * o.converge_trans_m;
     if (delta.head<3>().norm() < o.converge_rot_rad &&
         delta.segment<3>(3).norm() < o.converge_trans_m) {
       st.converged = true;

@@ -46,14 +46,15 @@ ImuInit StaticInit(const std::vector<formats::ImuSample>& imu, const CoarseOptio
 
 // One point-to-plane match (map frame plane n·x + d = 0, |n| = 1).
 struct PlaneMatch {
-  bool valid = false;
+  bool has_plane = false;  // a plane was fitted
+  bool valid = false;      // ... and the residual passed the gates
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double d = 0;
   double residual = 0;  // signed distance of the transformed point [m]
 };
 
-// Fits the plane through neighbours (least squares of n·x = −1, as FAST-LIO2's esti_plane);
-// false when a neighbour is farther than max_residual from it.
+// Fits the plane through neighbours (PCA: normal = least-variance direction); false when the
+// points are collinear or a neighbour is farther than max_residual from the plane.
 bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual,
               Eigen::Vector3d* normal, double* d);
 

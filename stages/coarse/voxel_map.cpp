@@ -60,10 +60,9 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
   std::vector<std::pair<double, Eigen::Vector3d>> best;
   best.reserve(static_cast<size_t>(k) + 1);
   const double max2 = max_dist * max_dist;
-  const VoxelKey c = KeyOf(q, voxel_);
-  // The 27 voxels around q hold every point within one voxel edge (Check() keeps
-  // max_neighbor_dist_m ≤ map_voxel_m).
-  const int span = 1;
+  // Only the voxels that the ball of radius max_dist around q overlaps.
+  const VoxelKey lo = KeyOf(q - Eigen::Vector3d::Constant(max_dist), voxel_);
+  const VoxelKey hi = KeyOf(q + Eigen::Vector3d::Constant(max_dist), voxel_);
   auto less = [](const std::pair<double, Eigen::Vector3d>& a,
                  const std::pair<double, Eigen::Vector3d>& b) {
     if (a.first != b.first) return a.first < b.first;
@@ -71,14 +70,15 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
     if (a.second.y() != b.second.y()) return a.second.y() < b.second.y();
     return a.second.z() < b.second.z();
   };
-  for (int dx = -span; dx <= span; ++dx) {
-    for (int dy = -span; dy <= span; ++dy) {
-      for (int dz = -span; dz <= span; ++dz) {
-        auto it = map_.find(VoxelKey{c.x + dx, c.y + dy, c.z + dz});
+  for (int32_t x = lo.x; x <= hi.x; ++x) {
+    for (int32_t y = lo.y; y <= hi.y; ++y) {
+      for (int32_t z = lo.z; z <= hi.z; ++z) {
+        auto it = map_.find(VoxelKey{x, y, z});
         if (it == map_.end()) continue;
         for (const auto& p : it->second) {
           const double d2 = (p - q).squaredNorm();
           if (d2 > max2) continue;
+          if (best.size() == static_cast<size_t>(k) && d2 > best.back().first) continue;
           std::pair<double, Eigen::Vector3d> cand(d2, p);
           if (best.size() == static_cast<size_t>(k) && !less(cand, best.back())) continue;
           best.insert(std::upper_bound(best.begin(), best.end(), cand, less), cand);

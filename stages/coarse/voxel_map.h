@@ -1,6 +1,6 @@
 // Incremental voxel-hash map for point-to-plane residuals (the role of FAST-LIO2's ikd-tree;
-// the hash layout follows KISS-ICP: a few points per voxel, neighbours from the 27 voxels
-// around a query). Memory is bounded by dropping voxels far from the sensor.
+// the hash layout follows KISS-ICP: a few points per voxel; a query visits the voxels
+// that its search ball overlaps). Memory is bounded by dropping voxels far from the sensor.
 #pragma once
 
 #include <Eigen/Core>
