@@ -5,6 +5,7 @@
 #   make demo       deps + build + simulate a session + run the chain + print the report path
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="key=value stage.key=value"]        (see pipeline/session.mk)
+#   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -24,18 +25,22 @@ APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 all: build
 
 help:
-	@sed -n '2,8p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,9p' Makefile | sed 's/^# \{0,1\}//'
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
+	command -v node >/dev/null && command -v npm >/dev/null || missing="$$missing nodejs npm"; \
 	if [ -n "$$missing" ]; then \
 	  echo "make deps: installing$$missing"; \
 	  if [ "$$(id -u)" -eq 0 ]; then SUDO=; else SUDO=sudo; fi; \
 	  $$SUDO apt-get update -q && \
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
 	else echo "make deps: all $(words $(APT_PACKAGES)) packages present"; fi
+	@# Independent readers used by the tests (npm @loaders.gl/las), pinned by the lockfile.
+	@[ tests/support/node_modules/.package-lock.json -nt tests/support/package-lock.json ] || \
+	  (cd tests/support && npm ci --no-audit --no-fund --loglevel=error)
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
@@ -67,3 +72,4 @@ clean:
 
 SHELL := /bin/bash
 include pipeline/session.mk
+include pipeline/nightly.mk
