@@ -5,6 +5,8 @@
 // Prints one table row per mode: frames, duration, wall time, real-time factor, ATE, RPE.
 #include <yaml-cpp/yaml.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -66,6 +68,13 @@ Data LoadWork(const std::string& work) {
   return d;
 }
 
+// User + system CPU time of this process [s] (load-independent, unlike wall time).
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 int Main(int argc, char** argv) {
   std::string work;
   std::vector<std::string> sets;
@@ -91,6 +100,7 @@ int Main(int argc, char** argv) {
   if (synthetic) {
     test::SyntheticRunOptions so;
     so.duration_s = 40;
+    so.points_per_frame = 20000;  // Mid-360: 200 000 points/s
     const test::SyntheticRun run = test::MakeSyntheticRun(so);
     d.frames = run.frames;
     d.imu = run.imu;
@@ -104,13 +114,14 @@ int Main(int argc, char** argv) {
   for (const auto& f : d.frames) points += f.xyz.size();
   std::printf("data: %s, %zu frames, %.0f points/frame\n", synthetic ? "synthetic" : work.c_str(),
               d.frames.size(), double(points) / d.frames.size());
-  std::printf("| mode | frames | duration s | wall s | x real time | ATE m | RPE %%/10m | RPE "
-              "deg/10m |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mode | frames | duration s | wall s | CPU s | x real time (wall) | ATE m | "
+              "RPE %%/10m | RPE deg/10m |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string mode : {"lio", "lidar_only"}) {
     std::vector<std::string> s = sets;
     s.push_back("mode=" + mode);
     const auto o = DefaultOptions<CoarseOptions>("coarse", s);
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = CpuSeconds();
     Odometry odo(o, d.base_from_lidar, d.lidar_from_imu, d.imu);
     std::vector<formats::StampedPose> traj;
     for (const auto& f : d.frames) {
@@ -119,10 +130,11 @@ int Main(int argc, char** argv) {
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = CpuSeconds() - c0;
     const double dur = traj.back().stamp - traj.front().stamp;
     const TrajectoryErrors e = EvaluateTrajectory(traj, d.truth, o.rpe_distance_m);
-    std::printf("| %s | %zu | %.1f | %.2f | %.1f | %.4f | %.3f | %.3f |\n", mode.c_str(),
-                traj.size(), dur, wall, dur / wall, e.ate_rmse_m, e.rpe_trans_pct,
+    std::printf("| %s | %zu | %.1f | %.2f | %.2f | %.1f | %.4f | %.3f | %.3f |\n", mode.c_str(),
+                traj.size(), dur, wall, cpu, dur / wall, e.ate_rmse_m, e.rpe_trans_pct,
                 e.rpe_rot_deg);
   }
   return 0;

@@ -57,9 +57,9 @@ coarse:
   # Points farther from the LiDAR are dropped [m].
   max_range_m: 60
   # Voxel size of the per-frame downsampling before the update [m].
-  scan_voxel_m: 0.3
+  scan_voxel_m: 0.5
   # Voxel edge of the odometry's hash map [m].
-  map_voxel_m: 0.5
+  map_voxel_m: 1.0
   # Points kept per map voxel at most [points].
   map_max_points_per_voxel: 20
   # A map point closer than this to one already in its voxel is not added [m].
@@ -71,7 +71,10 @@ coarse:
   # Farthest neighbour of a plane fit [m].
   max_neighbor_dist_m: 0.5
   # A neighbour farther than this from the fitted plane rejects the plane [m].
-  plane_max_residual_m: 0.1
+  plane_max_residual_m: 0.05
+  # Largest ratio of the smallest to the middle variance of the neighbours of a plane; larger
+  # means the neighbours straddle an edge between two surfaces [-].
+  plane_max_flatness: 0.01
   # Sigma of one point-to-plane residual in the update [m].
   lidar_sigma_m: 0.03
   # Residuals larger than this are not used [m].

@@ -40,6 +40,7 @@ struct CoarseOptions : StageOptions {
   int knn;                        // neighbours for the plane fit [-]
   double max_neighbor_dist_m;     // farthest allowed neighbour [m]
   double plane_max_residual_m;    // a neighbour farther from the fitted plane rejects it [m]
+  double plane_max_flatness;      // largest ratio smallest / middle variance of a plane [-]
   double lidar_sigma_m;           // σ of one point-to-plane residual [m]
   double outlier_residual_m;      // residuals beyond this (after the first pass) are dropped [m]
   int max_iterations;             // iterations of the iterated update [-]

@@ -65,6 +65,8 @@ void CoarseOptions::Bind(OptionBinder& b) {
            10);
   b.Double("plane_max_residual_m", &plane_max_residual_m, "m",
            "Largest neighbour distance from its fitted plane", 0.001, 1);
+  b.Double("plane_max_flatness", &plane_max_flatness, "",
+           "Largest ratio of the smallest to the middle variance of plane neighbours", 1e-6, 1);
   b.Double("lidar_sigma_m", &lidar_sigma_m, "m", "Sigma of a point-to-plane residual", 1e-4, 1);
   b.Double("outlier_residual_m", &outlier_residual_m, "m", "Larger residuals are ignored", 0.001,
            10);

@@ -72,7 +72,7 @@ ImuInit StaticInit(const std::vector<formats::ImuSample>& imu, const CoarseOptio
   return r;
 }
 
-bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual,
+bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, double max_flatness,
               Eigen::Vector3d* normal, double* d) {
   if (pts.size() < 3) return false;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -84,6 +84,9 @@ bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual,
   es.computeDirect(C);
   // Collinear neighbours do not define a plane.
   if (es.eigenvalues()(1) < 1e-8 * std::max(1.0, es.eigenvalues()(2))) return false;
+  // Neighbours from two surfaces (room edges) fit a tilted plane within max_residual; their
+  // smallest variance is large against the in-plane spread, clean patches have it ≈ noise.
+  if (es.eigenvalues()(0) > max_flatness * es.eigenvalues()(1)) return false;
   const Eigen::Vector3d n = es.eigenvectors().col(0);
   const double dd = -n.dot(c);
   for (const auto& p : pts) {
@@ -149,7 +152,7 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
         const Eigen::Vector3d q = R * pb + t;
         if (search) {
           m.has_plane = map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) == o.knn &&
-                        FitPlane(nb, o.plane_max_residual_m, &m.normal, &m.d);
+                        FitPlane(nb, o.plane_max_residual_m, o.plane_max_flatness, &m.normal, &m.d);
         }
         m.valid = false;
         if (!m.has_plane) continue;

@@ -54,8 +54,9 @@ struct PlaneMatch {
 };
 
 // Fits the plane through neighbours (PCA: normal = least-variance direction); false when the
-// points are collinear or a neighbour is farther than max_residual from the plane.
-bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual,
+// points are collinear, when the smallest variance exceeds max_flatness × the middle one, or
+// when a neighbour is farther than max_residual from the plane.
+bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, double max_flatness,
               Eigen::Vector3d* normal, double* d);
 
 struct UpdateStats {

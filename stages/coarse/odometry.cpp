@@ -215,6 +215,9 @@ FrameResult Odometry::Process(const LidarFrame& f) {
   const Eigen::Isometry3d map_from_imu = MapFromImu();
   r.map_points.resize(body.size());
   for (size_t i = 0; i < body.size(); ++i) r.map_points[i] = map_from_imu * body[i];
+  // Every registered point is offered to the map; the voxel capacity and the min spacing
+  // bound its density (FAST-LIO2 adds the downsampled scan only, which leaves the map too
+  // sparse for plane fits during the first frames of a sparse Mid-360 run).
   map_.Insert(r.map_points);
   map_.RemoveFar(map_from_imu.translation(), o_.map_max_distance_m);
   history_.emplace_back(t_end, map_from_imu);

@@ -56,20 +56,25 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
                       std::vector<Eigen::Vector3d>* out) const {
   out->clear();
   if (k <= 0) return 0;
-  // (squared distance, point) kept sorted; k is small (≈5), so insertion is cheapest.
-  std::vector<std::pair<double, Eigen::Vector3d>> best;
-  best.reserve(static_cast<size_t>(k) + 1);
-  const double max2 = max_dist * max_dist;
+  // (squared distance, point) kept sorted; k is small (≈5), so insertion is cheapest. Equal
+  // distances are ordered by coordinates so that hash order never matters.
+  struct Cand {
+    double d2;
+    const Eigen::Vector3d* p;
+  };
+  auto less = [](const Cand& a, const Cand& b) {
+    if (a.d2 != b.d2) return a.d2 < b.d2;
+    if (a.p->x() != b.p->x()) return a.p->x() < b.p->x();
+    if (a.p->y() != b.p->y()) return a.p->y() < b.p->y();
+    return a.p->z() < b.p->z();
+  };
+  const size_t kk = static_cast<size_t>(k);
+  std::vector<Cand> best;
+  best.reserve(kk + 1);
+  double worst = max_dist * max_dist;  // admission bound: max_dist until k are found
   // Only the voxels that the ball of radius max_dist around q overlaps.
   const VoxelKey lo = KeyOf(q - Eigen::Vector3d::Constant(max_dist), voxel_);
   const VoxelKey hi = KeyOf(q + Eigen::Vector3d::Constant(max_dist), voxel_);
-  auto less = [](const std::pair<double, Eigen::Vector3d>& a,
-                 const std::pair<double, Eigen::Vector3d>& b) {
-    if (a.first != b.first) return a.first < b.first;
-    if (a.second.x() != b.second.x()) return a.second.x() < b.second.x();
-    if (a.second.y() != b.second.y()) return a.second.y() < b.second.y();
-    return a.second.z() < b.second.z();
-  };
   for (int32_t x = lo.x; x <= hi.x; ++x) {
     for (int32_t y = lo.y; y <= hi.y; ++y) {
       for (int32_t z = lo.z; z <= hi.z; ++z) {
@@ -77,17 +82,17 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
         if (it == map_.end()) continue;
         for (const auto& p : it->second) {
           const double d2 = (p - q).squaredNorm();
-          if (d2 > max2) continue;
-          if (best.size() == static_cast<size_t>(k) && d2 > best.back().first) continue;
-          std::pair<double, Eigen::Vector3d> cand(d2, p);
-          if (best.size() == static_cast<size_t>(k) && !less(cand, best.back())) continue;
-          best.insert(std::upper_bound(best.begin(), best.end(), cand, less), cand);
-          if (best.size() > static_cast<size_t>(k)) best.pop_back();
+          if (d2 > worst) continue;
+          const Cand c{d2, &p};
+          if (best.size() == kk && !less(c, best.back())) continue;
+          best.insert(std::upper_bound(best.begin(), best.end(), c, less), c);
+          if (best.size() > kk) best.pop_back();
+          if (best.size() == kk) worst = best.back().d2;
         }
       }
     }
   }
-  for (const auto& b : best) out->push_back(b.second);
+  for (const auto& c : best) out->push_back(*c.p);
   return static_cast<int>(out->size());
 }
 

@@ -53,15 +53,15 @@ TEST_F(MakeChain, RunsOnceThenOnlyOnChange) {
   EXPECT_FALSE(Ran(r)) << r.output;
 
   // Changing a config key of the stage reruns it; the same value again does not.
-  r = Make("SET='max_imu_gap_s=0.06'");
+  r = Make("SET='ingest.max_imu_gap_s=0.06'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Ran(r)) << r.output;
   EXPECT_NE(test::ReadText(W() + "/ingest/config.yaml").find("max_imu_gap_s: 0.06"),
             std::string::npos);
-  r = Make("SET='max_imu_gap_s=0.06'");
+  r = Make("SET='ingest.max_imu_gap_s=0.06'");
   EXPECT_FALSE(Ran(r)) << r.output;
   // A key of another stage's section leaves ingest alone.
-  r = Make("SET='max_imu_gap_s=0.06 other.key=1'");
+  r = Make("SET='ingest.max_imu_gap_s=0.06 other.key=1'");
   EXPECT_NE(r.exit_code, 0);  // 'other' is not a section: a config error, loudly
 }
 

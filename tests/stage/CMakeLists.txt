@@ -2,3 +2,8 @@ add_executable(ingest_stage_test ingest_test.cpp broken_sessions_test.cpp)
 target_link_libraries(ingest_stage_test PRIVATE hm_stage_ingest hm_test_support GTest::gtest_main hm_warnings)
 add_dependencies(ingest_stage_test hybridmap)
 gtest_discover_tests(ingest_stage_test DISCOVERY_TIMEOUT 60)
+add_executable(coarse_stage_test coarse_test.cpp)
+target_link_libraries(coarse_stage_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(coarse_stage_test hybridmap)
+gtest_discover_tests(coarse_stage_test DISCOVERY_TIMEOUT 60)

@@ -59,11 +59,14 @@ TEST(FitPlane, FitsAndRejects) {
   std::vector<Eigen::Vector3d> pts = {{0, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 1, 2}, {0.5, 0.5, 2}};
   Eigen::Vector3d n;
   double d;
-  ASSERT_TRUE(FitPlane(pts, 0.01, &n, &d));
+  ASSERT_TRUE(FitPlane(pts, 0.01, 0.01, &n, &d));
   EXPECT_NEAR(std::abs(n.z()), 1.0, 1e-9);
   EXPECT_NEAR(n.dot(Eigen::Vector3d(3, 4, 2)) + d, 0.0, 1e-9);
   pts[4].z() = 2.3;
-  EXPECT_FALSE(FitPlane(pts, 0.1, &n, &d));
+  EXPECT_FALSE(FitPlane(pts, 0.1, 1.0, &n, &d));  // a neighbour 0.24 m off the plane
+  pts[4].z() = 2.04;  // within 0.05 m of a tilted fit, but not flat
+  EXPECT_TRUE(FitPlane(pts, 0.05, 1.0, &n, &d));
+  EXPECT_FALSE(FitPlane(pts, 0.05, 0.001, &n, &d));
 }
 
 TEST(StaticInit, RecoversGyroBiasAndGravity) {
