@@ -62,8 +62,10 @@ coarse:
   map_voxel_m: 1.0
   # Points kept per map voxel at most [points].
   map_max_points_per_voxel: 20
-  # A map point closer than this to one already in its voxel is not added [m].
-  map_min_spacing_m: 0.1
+  # A map point closer than this to one already in its voxel is not added [m]. Wide enough
+  # that a voxel is not filled by the first scan lines crossing it (their points are nearly
+  # collinear and give ill-conditioned planes); later frames' lines fill it up.
+  map_min_spacing_m: 0.2
   # Map voxels farther than this from the sensor are dropped (bounded memory) [m].
   map_max_distance_m: 80
   # Neighbours of the point-to-plane fit [points].
@@ -78,7 +80,7 @@ coarse:
   # Sigma of one point-to-plane residual in the update [m].
   lidar_sigma_m: 0.03
   # Residuals larger than this are not used [m].
-  outlier_residual_m: 0.5
+  outlier_residual_m: 0.1
   # Iterations of the iterated Kalman update at most [-].
   max_iterations: 5
   # The first iterations search neighbours and fit planes again; later ones do so only while

@@ -203,8 +203,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   int skipped = 0, degraded = 0;
   for (size_t k = 0; k < index.frames.size(); ++k) {
     const formats::IndexedFrame& f = index.frames[k];
+    // The PCDs are hashed in W/ingest/manifest.json (index.json, an input, names them).
     const LidarFrame lf = LoadFrame(f);
-    ctx.AddInput(f.path);
     FrameResult r;
     if (odo) {
       try {

@@ -132,8 +132,10 @@ void Odometry::PredictConstantVelocity(double t_end, std::vector<MotionSample>* 
     s.t = history_.back().first;
     s.R = history_.back().second.linear();
     s.p = history_.back().second.translation();
-  } else {
+  } else {  // first frame: stay at the initial pose
     s.t = t_end;
+    s.R = filter_.state().R;
+    s.p = filter_.state().p;
   }
   if (history_.size() >= 2) {
     const auto& [t0, T0] = history_[history_.size() - 2];

@@ -7,10 +7,25 @@
 
 namespace hm::coarse {
 
+OutputMap::OutputMap(double voxel) : voxel_(voxel) { index_.reserve(size_t{1} << 20); }
+
 void OutputMap::Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
                     int frame_index) {
+  const int64_t offset = int64_t{1} << 20, mask = (int64_t{1} << 21) - 1;
+  // The frame's voxels first (sorted, first point of each), then one map look-up per voxel:
+  // far cheaper than a hash look-up per point, same result.
+  std::vector<std::pair<uint64_t, uint32_t>> keys(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
-    auto [it, inserted] = index_.try_emplace(KeyOf(pts[i], voxel_), xyz_.size());
+    const VoxelKey k = KeyOf(pts[i], voxel_);
+    keys[i] = {static_cast<uint64_t>(((k.x + offset) & mask) | (((k.y + offset) & mask) << 21) |
+                                     (((k.z + offset) & mask) << 42)),
+               static_cast<uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  for (size_t j = 0; j < keys.size(); ++j) {
+    if (j > 0 && keys[j].first == keys[j - 1].first) continue;
+    const size_t i = keys[j].second;
+    auto [it, inserted] = index_.try_emplace(keys[j].first, static_cast<uint32_t>(xyz_.size()));
     if (!inserted) continue;
     xyz_.push_back(pts[i]);
     intensity_.push_back(i < intensity.size() ? intensity[i] : 0.0f);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -14,7 +15,7 @@ namespace hm::coarse {
 
 class OutputMap {
  public:
-  explicit OutputMap(double voxel) : voxel_(voxel) {}
+  explicit OutputMap(double voxel);
   // Keeps the first point that falls into each voxel (deterministic: frames in order).
   void Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
            int frame_index);
@@ -25,7 +26,8 @@ class OutputMap {
 
  private:
   double voxel_;
-  std::unordered_map<VoxelKey, size_t, VoxelKeyHash> index_;
+  // Voxel key packed into 64 bits (21 bits per axis, ±52 km at 5 cm) → point index.
+  std::unordered_map<uint64_t, uint32_t> index_;
   std::vector<Eigen::Vector3d> xyz_;
   std::vector<float> intensity_;
   std::vector<int> frame_;

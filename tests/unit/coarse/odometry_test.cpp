@@ -1,8 +1,10 @@
 // Odometry accuracy on the synthetic run, the LiDAR-only baseline, external trajectory mode
 // and undistortion.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/evaluation.h"
@@ -64,27 +66,37 @@ TEST(Odometry, LioIsAccurateOnTheSyntheticRoom) {
   const RunOut out = RunOdometry(run, o);
   const TrajectoryErrors e = EvaluateTrajectory(out.traj, run.truth, 10.0);
   EXPECT_GT(e.path_length_m, 25.0);
-  EXPECT_LT(e.ate_rmse_m, 0.03);
-  EXPECT_LT(e.rpe_trans_pct, 0.5);
+  EXPECT_LT(e.ate_rmse_m, 0.01);
+  EXPECT_LT(e.rpe_trans_pct, 0.2);
   int converged = 0;
   for (const auto& r : out.results) converged += r.converged ? 1 : 0;
   EXPECT_GT(converged, static_cast<int>(out.results.size()) * 9 / 10);
-  // The map frame is gravity-aligned: the base's tilt matches the truth's.
+  std::cout << "LIO synthetic: ATE " << e.ate_rmse_m << " m, RPE " << e.rpe_trans_pct
+            << " %/10 m over " << e.path_length_m << " m\n";
+  // The map frame is gravity-aligned: the base's tilt matches the truth's up to what a static
+  // start cannot separate from the accelerometer bias (|ba_xy| / g), plus 2 mrad.
+  const test::SyntheticRunOptions so;
+  const double tilt_bound = so.acc_bias.head<2>().norm() / 9.80665 + 0.002;
   for (size_t i = 0; i < out.traj.size(); i += 20) {
     const Eigen::Vector3d z_est = out.traj[i].pose.linear().transpose() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d z_true =
         InterpolateTrajectory(run.truth, out.traj[i].stamp).linear().transpose() *
         Eigen::Vector3d::UnitZ();
-    EXPECT_LT(std::acos(std::min(1.0, z_est.dot(z_true))), 0.005) << "frame " << i;
+    EXPECT_LT(std::acos(std::min(1.0, z_est.dot(z_true))), tilt_bound) << "frame " << i;
   }
 }
 
-TEST(Odometry, DeterministicRegardlessOfRepetition) {
+TEST(Odometry, DeterministicForAnyThreadCount) {
   test::SyntheticRunOptions so;
   so.duration_s = 6;
   const test::SyntheticRun run = test::MakeSyntheticRun(so);
   const auto o = DefaultOptions<CoarseOptions>("coarse");
-  const RunOut a = RunOdometry(run, o), b = RunOdometry(run, o);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const RunOut a = RunOdometry(run, o);
+  omp_set_num_threads(3);
+  const RunOut b = RunOdometry(run, o);
+  omp_set_num_threads(threads);
   ASSERT_EQ(a.traj.size(), b.traj.size());
   for (size_t i = 0; i < a.traj.size(); ++i) {
     EXPECT_TRUE(a.traj[i].pose.matrix() == b.traj[i].pose.matrix()) << i;
@@ -103,8 +115,9 @@ TEST(Odometry, UndistortionMatters) {
     for (auto& t : f.t) t = 0.1f;
   }
   const double bad = EvaluateTrajectory(RunOdometry(run, o).traj, run.truth, 10).ate_rmse_m;
-  EXPECT_LT(good, 0.03);
-  EXPECT_GT(bad, 1.5 * good);
+  std::cout << "ATE with motion compensation " << good << " m, without " << bad << " m\n";
+  EXPECT_LT(good, 0.01);
+  EXPECT_GT(bad, 5 * good);
 }
 
 TEST(Odometry, LidarOnlyBaselineTracks) {
@@ -112,8 +125,10 @@ TEST(Odometry, LidarOnlyBaselineTracks) {
   const auto o = DefaultOptions<CoarseOptions>("coarse", {"mode=lidar_only"});
   const RunOut out = RunOdometry(run, o);
   const TrajectoryErrors e = EvaluateTrajectory(out.traj, run.truth, 10.0);
-  EXPECT_LT(e.ate_rmse_m, 0.10);
-  EXPECT_LT(e.rpe_trans_pct, 2.0);
+  std::cout << "LiDAR-only synthetic: ATE " << e.ate_rmse_m << " m, RPE " << e.rpe_trans_pct
+            << " %/10 m\n";
+  EXPECT_LT(e.ate_rmse_m, 0.03);
+  EXPECT_LT(e.rpe_trans_pct, 0.5);
 }
 
 TEST(Odometry, ExternalTrajectoryBuildsAConsistentMap) {
