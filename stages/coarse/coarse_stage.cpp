@@ -282,6 +282,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
                   {"rpe_trans_max_pct", e.rpe_trans_max_pct},
                   {"rpe_rot_deg", e.rpe_rot_deg},
                   {"path_length_m", e.path_length_m}};
+    // Flat copies of the two headline figures (what the report's checks read).
+    m["ate_m"] = e.ate_rmse_m;
+    m["rpe_pct"] = e.rpe_trans_pct;
     ctx.log().info("vs truth: ATE {:.4f} m (max {:.4f}), RPE {:.3f} % / {:.0f} m over {:.1f} m",
                    e.ate_rmse_m, e.ate_max_m, e.rpe_trans_pct, o.rpe_distance_m, e.path_length_m);
   }
