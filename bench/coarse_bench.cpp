@@ -3,9 +3,8 @@
 //   coarse_bench --work W [--set key=value]...   W holds W/ingest/ of a simulated session
 //   coarse_bench --synthetic [--set ...]         the unit tests' synthetic room (no session)
 // Prints one table row per mode: frames, duration, wall time, real-time factor, ATE, RPE.
-#include <yaml-cpp/yaml.h>
-
 #include <sys/resource.h>
+#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cstdio>
@@ -114,8 +113,9 @@ int Main(int argc, char** argv) {
   for (const auto& f : d.frames) points += f.xyz.size();
   std::printf("data: %s, %zu frames, %.0f points/frame\n", synthetic ? "synthetic" : work.c_str(),
               d.frames.size(), double(points) / d.frames.size());
-  std::printf("| mode | frames | duration s | wall s | CPU s | x real time (wall) | ATE m | "
-              "RPE %%/10m | RPE deg/10m |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| mode | frames | duration s | wall s | CPU s | x real time (wall) | ATE m | "
+      "RPE %%/10m | RPE deg/10m |\n|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string mode : {"lio", "lidar_only"}) {
     std::vector<std::string> s = sets;
     s.push_back("mode=" + mode);

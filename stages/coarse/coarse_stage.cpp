@@ -38,10 +38,9 @@ void CoarseOptions::Bind(OptionBinder& b) {
            "Largest gyro spread in the static window", 0, 1);
   b.Double("init_max_acc_std_mps2", &init_max_acc_std_mps2, "m/s^2",
            "Largest accelerometer spread in the static window", 0, 5);
-  b.Double("gyro_noise_radps", &gyro_noise_radps, "rad/s", "Gyro white noise per sample", 1e-6,
-           1);
-  b.Double("acc_noise_mps2", &acc_noise_mps2, "m/s^2", "Accelerometer white noise per sample",
-           1e-6, 10);
+  b.Double("gyro_noise_radps", &gyro_noise_radps, "rad/s", "Gyro white noise per sample", 1e-6, 1);
+  b.Double("acc_noise_mps2", &acc_noise_mps2, "m/s^2", "Accelerometer white noise per sample", 1e-6,
+           10);
   b.Double("gyro_bias_walk", &gyro_bias_walk, "rad/s/sqrt(s)", "Gyro bias random walk", 0, 1);
   b.Double("acc_bias_walk", &acc_bias_walk, "m/s^2/sqrt(s)", "Accelerometer bias random walk", 0,
            1);
@@ -52,17 +51,14 @@ void CoarseOptions::Bind(OptionBinder& b) {
   b.Double("init_gravity_sigma", &init_gravity_sigma, "m/s^2", "Prior sigma of gravity", 1e-6, 5);
   b.Double("min_range_m", &min_range_m, "m", "Nearer points are dropped", 0, 100);
   b.Double("max_range_m", &max_range_m, "m", "Farther points are dropped", 0.1, 1000);
-  b.Double("scan_voxel_m", &scan_voxel_m, "m", "Downsampling of a frame for the update", 0.01,
-           10);
+  b.Double("scan_voxel_m", &scan_voxel_m, "m", "Downsampling of a frame for the update", 0.01, 10);
   b.Double("map_voxel_m", &map_voxel_m, "m", "Voxel edge of the odometry map", 0.05, 10);
-  b.Int("map_max_points_per_voxel", &map_max_points_per_voxel, "", "Points per map voxel", 1,
-        1000);
+  b.Int("map_max_points_per_voxel", &map_max_points_per_voxel, "", "Points per map voxel", 1, 1000);
   b.Double("map_min_spacing_m", &map_min_spacing_m, "m", "Least spacing of map points", 0, 10);
   b.Double("map_max_distance_m", &map_max_distance_m, "m",
            "Map voxels farther from the sensor are dropped", 1, 10000);
   b.Int("knn", &knn, "", "Neighbours of the plane fit", 3, 50);
-  b.Double("max_neighbor_dist_m", &max_neighbor_dist_m, "m", "Farthest plane neighbour", 0.01,
-           10);
+  b.Double("max_neighbor_dist_m", &max_neighbor_dist_m, "m", "Farthest plane neighbour", 0.01, 10);
   b.Double("plane_max_residual_m", &plane_max_residual_m, "m",
            "Largest neighbour distance from its fitted plane", 0.001, 1);
   b.Double("plane_max_flatness", &plane_max_flatness, "",
@@ -73,17 +69,19 @@ void CoarseOptions::Bind(OptionBinder& b) {
   b.Int("max_iterations", &max_iterations, "", "Iterations of the iterated update", 1, 100);
   b.Int("research_iterations", &research_iterations, "",
         "First iterations that search neighbours again (later ones only while the step is "
-        "large)", 1, 100);
-  b.Double("converge_rot_rad", &converge_rot_rad, "rad", "Rotation step that ends iterating", 0,
-           1);
+        "large)",
+        1, 100);
+  b.Double("converge_rot_rad", &converge_rot_rad, "rad", "Rotation step that ends iterating", 0, 1);
   b.Double("converge_trans_m", &converge_trans_m, "m", "Translation step that ends iterating", 0,
            1);
   b.Int("min_matched_points", &min_matched_points, "",
         "Fewer matched points: the frame keeps its prediction", 6, 1000000);
   b.Double("cv_sigma_rot_rad", &cv_sigma_rot_rad, "rad",
            "lidar_only: prior sigma of the predicted rotation", 1e-6, 10);
-  b.Double("cv_sigma_pos_m", &cv_sigma_pos_m, "m", "lidar_only: prior sigma of the predicted "
-           "position", 1e-6, 100);
+  b.Double("cv_sigma_pos_m", &cv_sigma_pos_m, "m",
+           "lidar_only: prior sigma of the predicted "
+           "position",
+           1e-6, 100);
   b.Double("output_voxel_m", &output_voxel_m, "m", "Voxel size of the written coarse map", 0.005,
            10);
   b.Double("svg_cell_m", &svg_cell_m, "m", "Cell size of the top-view picture", 0.01, 10);
@@ -188,10 +186,11 @@ void Run(const StageOptions& base, RunContext& ctx) {
       throw DataError(index.imu_csv + ": " + e.what());
     }
     if (o.mode == "lio") {
-      ctx.log().info("static init: {} IMU samples, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s, |g| "
-                     "{:.4f} m/s^2", odo->init().samples, odo->init().gyro_bias.x(),
-                     odo->init().gyro_bias.y(), odo->init().gyro_bias.z(),
-                     odo->init().mean_acc.norm());
+      ctx.log().info(
+          "static init: {} IMU samples, gyro bias [{:.5f} {:.5f} {:.5f}] rad/s, |g| "
+          "{:.4f} m/s^2",
+          odo->init().samples, odo->init().gyro_bias.x(), odo->init().gyro_bias.y(),
+          odo->init().gyro_bias.z(), odo->init().mean_acc.norm());
     }
   }
 
@@ -219,9 +218,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
         progress.Tick();
         continue;
       }
-      r = MapWithTrajectory(lf, o, base_from_lidar, [&external](double s) {
-        return InterpolateTrajectory(external, s);
-      });
+      r = MapWithTrajectory(lf, o, base_from_lidar,
+                            [&external](double s) { return InterpolateTrajectory(external, s); });
     }
     if (odo && r.iterations == 0 && k > 0) ++degraded;
     out_map.Add(r.map_points, r.intensity, static_cast<int>(traj.size()));
@@ -244,8 +242,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   formats::WriteTum(ctx.StagePath("trajectory.tum"), traj);
   formats::WritePly(ctx.StagePath("map.ply"), out_map.ToCloud());
   formats::WriteCsv(ctx.StagePath("frames.csv"),
-                    {"index", "frame_id", "stamp", "points", "points_used", "matched",
-                     "iterations", "converged", "rms_residual_m"},
+                    {"index", "frame_id", "stamp", "points", "points_used", "matched", "iterations",
+                     "converged", "rms_residual_m"},
                     rows);
   std::vector<Eigen::Vector3d> path;
   for (const auto& p : traj) path.push_back(p.pose.translation());
@@ -272,16 +270,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
     const auto truth = formats::ReadTum(truth_path);
     ctx.AddInput(truth_path);
     const TrajectoryErrors e = EvaluateTrajectory(traj, truth, o.rpe_distance_m);
-    m["truth"] = {{"matched_poses", e.matched},
-                  {"ate_rmse_m", e.ate_rmse_m},
-                  {"ate_max_m", e.ate_max_m},
-                  {"ate_unaligned_rmse_m", e.ate_unaligned_rmse_m},
-                  {"rpe_distance_m", o.rpe_distance_m},
-                  {"rpe_pairs", e.rpe_pairs},
-                  {"rpe_trans_pct", e.rpe_trans_pct},
-                  {"rpe_trans_max_pct", e.rpe_trans_max_pct},
-                  {"rpe_rot_deg", e.rpe_rot_deg},
-                  {"path_length_m", e.path_length_m}};
+    m["truth"] = {
+        {"matched_poses", e.matched},         {"ate_rmse_m", e.ate_rmse_m},
+        {"ate_max_m", e.ate_max_m},           {"ate_unaligned_rmse_m", e.ate_unaligned_rmse_m},
+        {"rpe_distance_m", o.rpe_distance_m}, {"rpe_pairs", e.rpe_pairs},
+        {"rpe_trans_pct", e.rpe_trans_pct},   {"rpe_trans_max_pct", e.rpe_trans_max_pct},
+        {"rpe_rot_deg", e.rpe_rot_deg},       {"path_length_m", e.path_length_m}};
     // Flat copies of the two headline figures (what the report's checks read).
     m["ate_m"] = e.ate_rmse_m;
     m["rpe_pct"] = e.rpe_trans_pct;

@@ -11,15 +11,15 @@
 namespace hm::coarse {
 
 struct TrajectoryErrors {
-  int matched = 0;           // estimate poses inside the truth's time span
-  double ate_rmse_m = 0;     // after alignment [m]
-  double ate_max_m = 0;      // [m]
+  int matched = 0;                  // estimate poses inside the truth's time span
+  double ate_rmse_m = 0;            // after alignment [m]
+  double ate_max_m = 0;             // [m]
   double ate_unaligned_rmse_m = 0;  // in the map frame as estimated [m]
   int rpe_pairs = 0;
-  double rpe_trans_pct = 0;     // mean translation error per distance [%]
+  double rpe_trans_pct = 0;      // mean translation error per distance [%]
   double rpe_trans_max_pct = 0;  // [%]
-  double rpe_rot_deg = 0;       // mean rotation error per distance [deg]
-  double path_length_m = 0;     // along the truth [m]
+  double rpe_rot_deg = 0;        // mean rotation error per distance [deg]
+  double path_length_m = 0;      // along the truth [m]
   Eigen::Isometry3d truth_from_estimate = Eigen::Isometry3d::Identity();
 };
 

@@ -33,8 +33,9 @@ Vector18d BoxMinus(const NavState& x, const NavState& y) {
 
 ImuInit StaticInit(const std::vector<formats::ImuSample>& imu, const CoarseOptions& o) {
   ImuInit r;
-  if (imu.empty()) throw DataError("no IMU samples (static initialization needs " +
-                                   std::to_string(o.init_min_samples) + ")");
+  if (imu.empty())
+    throw DataError("no IMU samples (static initialization needs " +
+                    std::to_string(o.init_min_samples) + ")");
   const double t_end = imu.front().stamp + o.init_duration_s;
   Eigen::Vector3d sg = Eigen::Vector3d::Zero(), sa = Eigen::Vector3d::Zero();
   size_t n = 0;

@@ -62,7 +62,7 @@ bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, doub
 struct UpdateStats {
   int iterations = 0;
   bool converged = false;
-  int matched = 0;        // points with a valid plane in the last iteration
+  int matched = 0;          // points with a valid plane in the last iteration
   double rms_residual = 0;  // [m] over matched points
 };
 

@@ -100,8 +100,7 @@ void Odometry::PropagateTo(double t_end, std::vector<MotionSample>* motion) {
   motion->clear();
   while (t_state_ < t_end) {
     while (imu_next_ < imu_.size() && imu_[imu_next_].stamp <= t_state_) ++imu_next_;
-    const double t1 =
-        imu_next_ < imu_.size() ? std::min(imu_[imu_next_].stamp, t_end) : t_end;
+    const double t1 = imu_next_ < imu_.size() ? std::min(imu_[imu_next_].stamp, t_end) : t_end;
     Eigen::Vector3d g0, a0, g1, a1;
     reading(t_state_, imu_next_, &g0, &a0);
     reading(t1, imu_next_, &g1, &a1);
@@ -165,8 +164,7 @@ FrameResult Odometry::Process(const LidarFrame& f) {
     Eigen::Isometry3d map_from_base = Eigen::Isometry3d::Identity();
     if (use_imu_) {
       // map: z against gravity, origin and heading of the base at the first frame.
-      const Eigen::Vector3d down_base =
-          base_from_imu_.linear() * (-init_.mean_acc.normalized());
+      const Eigen::Vector3d down_base = base_from_imu_.linear() * (-init_.mean_acc.normalized());
       map_from_base.linear() =
           Eigen::Quaterniond::FromTwoVectors(down_base, -Eigen::Vector3d::UnitZ())
               .toRotationMatrix();

@@ -17,19 +17,19 @@
 namespace hm::coarse {
 
 struct LidarFrame {
-  double stamp = 0;                   // session clock of the frame [s]
-  std::vector<Eigen::Vector3d> xyz;   // lidar frame [m]
-  std::vector<float> t;               // per-point time after stamp [s]
-  std::vector<float> intensity;       // reflectivity [0, 255]
+  double stamp = 0;                  // session clock of the frame [s]
+  std::vector<Eigen::Vector3d> xyz;  // lidar frame [m]
+  std::vector<float> t;              // per-point time after stamp [s]
+  std::vector<float> intensity;      // reflectivity [0, 255]
 };
 
 struct FrameResult {
   double stamp = 0;                                                 // pose time [s]
   Eigen::Isometry3d map_from_base = Eigen::Isometry3d::Identity();  // at stamp
-  int points_in = 0;      // points after the range filter
-  int points_used = 0;    // downsampled points offered to the update
-  int matched = 0;        // points with a plane in the last iteration
-  int iterations = 0;     // iterations of the update
+  int points_in = 0;                                                // points after the range filter
+  int points_used = 0;  // downsampled points offered to the update
+  int matched = 0;      // points with a plane in the last iteration
+  int iterations = 0;   // iterations of the update
   bool converged = false;
   double rms_residual_m = 0;  // point-to-plane RMS of the matched points [m]
   // The frame's undistorted points (after the range filter) in the map frame, and theirs
@@ -44,9 +44,9 @@ struct MotionSample {
   double t = 0;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // map_from_imu
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();      // map [m/s]
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();      // map acceleration incl. gravity [m/s²]
-  Eigen::Vector3d w = Eigen::Vector3d::Zero();      // body rate, bias-corrected [rad/s]
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();  // map [m/s]
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // map acceleration incl. gravity [m/s²]
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();  // body rate, bias-corrected [rad/s]
 };
 // map_from_imu at time tau from the latest sample at or before tau (or the first one).
 Eigen::Isometry3d PoseAt(const std::vector<MotionSample>& motion, double tau);

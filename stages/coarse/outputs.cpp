@@ -78,8 +78,8 @@ std::string TopViewSvg(const std::vector<Eigen::Vector3d>& map_points,
     // Darker where more map points stack up (walls) than on floors seen edge-on.
     const int shade = 200 - static_cast<int>(200.0 * std::sqrt(double(n) / max_count));
     s << "<rect x=\"" << X(key.first * cell) << "\" y=\"" << Y((key.second + 1) * cell)
-      << "\" width=\"" << cs << "\" height=\"" << cs << "\" fill=\"rgb(" << shade << ","
-      << shade << "," << shade << ")\"/>\n";
+      << "\" width=\"" << cs << "\" height=\"" << cs << "\" fill=\"rgb(" << shade << "," << shade
+      << "," << shade << ")\"/>\n";
   }
   s << "</g>\n";
   if (!trajectory.empty()) {

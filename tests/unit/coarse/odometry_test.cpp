@@ -1,5 +1,7 @@
 // Odometry accuracy on the synthetic run, the LiDAR-only baseline, external trajectory mode
 // and undistortion.
+#include "stages/coarse/odometry.h"
+
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -8,7 +10,6 @@
 
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/evaluation.h"
-#include "stages/coarse/odometry.h"
 #include "stages/common/geometry.h"
 #include "tests/unit/coarse/synthetic.h"
 
@@ -139,9 +140,8 @@ TEST(Odometry, ExternalTrajectoryBuildsAConsistentMap) {
   double sum = 0;
   size_t n = 0;
   for (const auto& f : run.frames) {
-    const FrameResult r = MapWithTrajectory(f, o, run.base_from_lidar, [&](double s) {
-      return InterpolateTrajectory(run.truth, s);
-    });
+    const FrameResult r = MapWithTrajectory(
+        f, o, run.base_from_lidar, [&](double s) { return InterpolateTrajectory(run.truth, s); });
     for (const auto& p : r.map_points) {
       sum += std::pow(run.scene.SurfaceDistance(p), 2);
       ++n;

@@ -119,7 +119,8 @@ SyntheticRun MakeSyntheticRun(const SyntheticRunOptions& o) {
   }
   const double h = 1e-3, g = 9.80665;
   for (double t = 0; t <= o.duration_s + 0.05; t += 0.005) {
-    const Eigen::Isometry3d Tm = map_from_imu(t - h), T0 = map_from_imu(t), Tp = map_from_imu(t + h);
+    const Eigen::Isometry3d Tm = map_from_imu(t - h), T0 = map_from_imu(t),
+                            Tp = map_from_imu(t + h);
     formats::ImuSample s;
     s.stamp = t;
     s.gyro = LogSO3(Tm.linear().transpose() * Tp.linear()) / (2 * h) + o.gyro_bias;

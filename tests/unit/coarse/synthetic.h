@@ -19,7 +19,7 @@ struct Box {
 };
 
 struct SyntheticScene {
-  Box room;                // we are inside it
+  Box room;                 // we are inside it
   std::vector<Box> solids;  // we are outside them
   // Distance along the unit ray to the first surface (inf when none).
   double Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const;
@@ -45,7 +45,7 @@ struct SyntheticRun {
   SyntheticScene scene;
   Eigen::Isometry3d base_from_lidar, lidar_from_imu;
   std::vector<coarse::LidarFrame> frames;
-  std::vector<formats::ImuSample> imu;   // m/s²
+  std::vector<formats::ImuSample> imu;      // m/s²
   std::vector<formats::StampedPose> truth;  // map_from_base at 200 Hz (truth world frame)
 };
 

@@ -1,3 +1,5 @@
+#include "stages/coarse/voxel_map.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,7 +8,6 @@
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/evaluation.h"
 #include "stages/coarse/ieskf.h"
-#include "stages/coarse/voxel_map.h"
 #include "stages/common/geometry.h"
 
 namespace hm::coarse {
@@ -48,7 +49,8 @@ TEST(VoxelMap, BoundsDensityAndMemory) {
 }
 
 TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
-  std::vector<Eigen::Vector3d> pts = {{0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}};
+  std::vector<Eigen::Vector3d> pts = {
+      {0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}};
   const auto kept = VoxelDownsample(pts, 0.5);
   ASSERT_EQ(kept.size(), 2u);
   EXPECT_EQ(kept[0], 1u);  // nearest to the centre (0.25, 0.25, 0.25)
@@ -64,7 +66,7 @@ TEST(FitPlane, FitsAndRejects) {
   EXPECT_NEAR(n.dot(Eigen::Vector3d(3, 4, 2)) + d, 0.0, 1e-9);
   pts[4].z() = 2.3;
   EXPECT_FALSE(FitPlane(pts, 0.1, 1.0, &n, &d));  // a neighbour 0.24 m off the plane
-  pts[4].z() = 2.04;  // within 0.05 m of a tilted fit, but not flat
+  pts[4].z() = 2.04;                              // within 0.05 m of a tilted fit, but not flat
   EXPECT_TRUE(FitPlane(pts, 0.05, 1.0, &n, &d));
   EXPECT_FALSE(FitPlane(pts, 0.05, 0.001, &n, &d));
 }
@@ -99,11 +101,13 @@ TEST(StaticInit, RecoversGyroBiasAndGravity) {
 
 TEST(Evaluation, AteIsZeroUnderARigidMotionAndRpeSeesScale) {
   std::vector<formats::StampedPose> truth, est, scaled;
-  const Eigen::Isometry3d G = MakeIsometry(Eigen::Vector3d(0.1, 0.2, 1.0), Eigen::Vector3d(5, -2, 1));
+  const Eigen::Isometry3d G =
+      MakeIsometry(Eigen::Vector3d(0.1, 0.2, 1.0), Eigen::Vector3d(5, -2, 1));
   for (int i = 0; i < 300; ++i) {
     const double t = 0.1 * i;
-    Eigen::Isometry3d T = MakeIsometry(Eigen::Vector3d(0, 0, 0.05 * t),
-                                       Eigen::Vector3d(t, 0.5 * t, 0.1 * t));  // straight: chord = path
+    Eigen::Isometry3d T =
+        MakeIsometry(Eigen::Vector3d(0, 0, 0.05 * t),
+                     Eigen::Vector3d(t, 0.5 * t, 0.1 * t));  // straight: chord = path
     truth.push_back({t, T});
     est.push_back({t, G * T});
     Eigen::Isometry3d S = T;
