@@ -92,6 +92,10 @@ coarse:
   converge_trans_m: 1.0e-3
   # A frame with fewer matched points is not updated (keeps the prediction) [points].
   min_matched_points: 30
+  # Eigenvalues of the unweighted point-to-plane information matrix sum(h h^T) (6x6 over
+  # rotation and translation) below this mark degenerate directions (e.g. along a corridor);
+  # the LiDAR's information there is dropped and the prediction carries them [-].
+  degenerate_min_eigenvalue: 10
   # lidar_only: prior sigma of the constant-velocity rotation prediction [rad].
   cv_sigma_rot_rad: 0.1
   # lidar_only: prior sigma of the constant-velocity position prediction [m].

@@ -76,6 +76,10 @@ void CoarseOptions::Bind(OptionBinder& b) {
            1);
   b.Int("min_matched_points", &min_matched_points, "",
         "Fewer matched points: the frame keeps its prediction", 6, 1000000);
+  b.Double("degenerate_min_eigenvalue", &degenerate_min_eigenvalue, "",
+           "Eigenvalues of the unweighted point-to-plane information below this are degenerate "
+           "directions, left to the prediction",
+           0, 1e9);
   b.Double("cv_sigma_rot_rad", &cv_sigma_rot_rad, "rad",
            "lidar_only: prior sigma of the predicted rotation", 1e-6, 10);
   b.Double("cv_sigma_pos_m", &cv_sigma_pos_m, "m",
@@ -228,7 +232,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
                     formats::FormatFixed(r.stamp, 6), std::to_string(r.points_in),
                     std::to_string(r.points_used), std::to_string(r.matched),
                     std::to_string(r.iterations), r.converged ? "1" : "0",
-                    formats::FormatFixed(r.rms_residual_m, 5)});
+                    formats::FormatFixed(r.rms_residual_m, 5), std::to_string(r.degenerate_dims)});
     progress.Tick();
   }
   progress.Done();

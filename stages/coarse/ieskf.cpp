@@ -186,6 +186,27 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
       st.iterations = it;
       return st;
     }
+    // Degenerate directions (a corridor's axis): the planes' noise would inject spurious
+    // information there, which the filter integrates into velocity. Keep the LiDAR's
+    // information only along eigenvectors of HᵀH above the threshold (Zhang, Kaess & Singh,
+    // "On degeneracy of optimization-based state estimation problems", ICRA 2016); the prior
+    // (IMU propagation) carries the rest.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(HtH);
+    const Eigen::Matrix<double, 6, 1> lambda = eig.eigenvalues();
+    Eigen::Matrix<double, 6, 6> keep = Eigen::Matrix<double, 6, 6>::Zero();
+    st.degenerate_dims = 0;
+    for (int k = 0; k < 6; ++k) {
+      if (lambda(k) >= o.degenerate_min_eigenvalue) {
+        keep += eig.eigenvectors().col(k) * eig.eigenvectors().col(k).transpose();
+      } else {
+        ++st.degenerate_dims;
+      }
+    }
+    if (st.degenerate_dims > 0) {
+      HtH = keep * HtH * keep;
+      Htz = keep * Htz;
+    }
+    st.min_eigenvalue = lambda(0);
     // Gauss-Newton step of the MAP cost ‖x ⊟ x̂‖²_P + Σ r²/σ² (FAST-LIO2 eq. 18).
     const Vector18d e = BoxMinus(x_, prior);
     A = P_inv;

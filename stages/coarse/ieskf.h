@@ -62,8 +62,10 @@ bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, doub
 struct UpdateStats {
   int iterations = 0;
   bool converged = false;
-  int matched = 0;          // points with a valid plane in the last iteration
-  double rms_residual = 0;  // [m] over matched points
+  int matched = 0;            // points with a valid plane in the last iteration
+  double rms_residual = 0;    // [m] over matched points
+  int degenerate_dims = 0;    // directions of the pose left to the prior in the last iteration
+  double min_eigenvalue = 0;  // smallest eigenvalue of HᵀH (unweighted) [-]
 };
 
 class Ieskf {

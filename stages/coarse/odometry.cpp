@@ -211,6 +211,8 @@ FrameResult Odometry::Process(const LidarFrame& f) {
     r.iterations = st.iterations;
     r.converged = st.converged;
     r.rms_residual_m = st.rms_residual;
+    r.degenerate_dims = st.degenerate_dims;
+    r.min_eigenvalue = st.min_eigenvalue;
   }
   const Eigen::Isometry3d map_from_imu = MapFromImu();
   r.map_points.resize(body.size());

@@ -32,6 +32,8 @@ struct FrameResult {
   int iterations = 0;   // iterations of the update
   bool converged = false;
   double rms_residual_m = 0;  // point-to-plane RMS of the matched points [m]
+  int degenerate_dims = 0;    // pose directions the LiDAR did not constrain [-]
+  double min_eigenvalue = 0;  // smallest eigenvalue of the point-to-plane information [-]
   // The frame's undistorted points (after the range filter) in the map frame, and theirs
   // intensities, for the output map.
   std::vector<Eigen::Vector3d> map_points;

@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/evaluation.h"
@@ -130,6 +132,29 @@ TEST(Odometry, LidarOnlyBaselineTracks) {
             << " %/10 m\n";
   EXPECT_LT(e.ate_rmse_m, 0.03);
   EXPECT_LT(e.rpe_trans_pct, 0.5);
+}
+
+TEST(Odometry, CorridorIsBridgedByTheImu) {
+  // Beyond 12 m range nothing ends the corridor: its axis is unobservable to the LiDAR. The
+  // speed varies, so the LiDAR-only constant-velocity prior cannot bridge it either.
+  test::SyntheticRunOptions so;
+  so.corridor = true;
+  so.duration_s = 22;
+  const test::SyntheticRun run = test::MakeSyntheticRun(so);
+  const std::vector<std::string> sets = {"max_range_m=12"};
+  auto lio = DefaultOptions<CoarseOptions>("coarse", sets);
+  auto sets_lo = sets;
+  sets_lo.push_back("mode=lidar_only");
+  auto lo = DefaultOptions<CoarseOptions>("coarse", sets_lo);
+  const TrajectoryErrors e = EvaluateTrajectory(RunOdometry(run, lio).traj, run.truth, 10.0);
+  const TrajectoryErrors b = EvaluateTrajectory(RunOdometry(run, lo).traj, run.truth, 10.0);
+  std::cout << "corridor over " << e.path_length_m << " m: LIO ATE " << e.ate_rmse_m
+            << " m, LiDAR-only ATE " << b.ate_rmse_m << " m\n";
+  EXPECT_GT(e.path_length_m, 15.0);
+  // Along the axis LIO dead-reckons on the IMU for ~18 s (measured 0.19 m); the LiDAR-only
+  // baseline has nothing but its constant-velocity guess (measured 6.1 m).
+  EXPECT_LT(e.ate_rmse_m, 0.4);
+  EXPECT_GT(b.ate_rmse_m, 5 * e.ate_rmse_m);
 }
 
 TEST(Odometry, ExternalTrajectoryBuildsAConsistentMap) {

@@ -66,6 +66,16 @@ double SyntheticScene::SurfaceDistance(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Isometry3d SyntheticMapFromBase(const SyntheticRunOptions& o, double t) {
+  if (o.corridor) {
+    // Speed 1 ± 0.4 m/s after the ramp, a gentle sway across the corridor.
+    const double w = Warp(t, o.hold_s);
+    const double x = o.speed_scale * (w + 0.4 * w * std::sin(0.5 * w) / (1 + 0.5 * w));
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() =
+        Eigen::AngleAxisd(0.05 * std::sin(0.4 * x), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(x, 0.2 * std::sin(0.3 * x), 0.3);
+    return T;
+  }
   const double u = o.speed_scale * Warp(t, o.hold_s);
   const Eigen::Vector3d p(10 + 6 * std::sin(0.3 * u), 3 * std::sin(0.6 * u),
                           0.3 + 0.05 * std::sin(u));
@@ -83,12 +93,16 @@ Eigen::Isometry3d SyntheticMapFromBase(const SyntheticRunOptions& o, double t) {
 SyntheticRun MakeSyntheticRun(const SyntheticRunOptions& o) {
   SyntheticRun run;
   run.scene.room = {Eigen::Vector3d(-2, -6, 0), Eigen::Vector3d(22, 6, 3.5)};
-  run.scene.solids = {{Eigen::Vector3d(1, 4, 0), Eigen::Vector3d(1.6, 4.6, 3.5)},
-                      {Eigen::Vector3d(19, -4.8, 0), Eigen::Vector3d(19.6, -4.2, 3.5)},
-                      {Eigen::Vector3d(9, 4.5, 0), Eigen::Vector3d(11, 5.2, 1.0)},
-                      {Eigen::Vector3d(6, -5.5, 0), Eigen::Vector3d(7.5, -4.5, 1.5)},
-                      {Eigen::Vector3d(14, 4.2, 0), Eigen::Vector3d(14.5, 4.7, 2.2)},
-                      {Eigen::Vector3d(-1, -3, 0), Eigen::Vector3d(0, -1, 0.8)}};
+  if (o.corridor) {
+    run.scene.room = {Eigen::Vector3d(-22, -1, 0), Eigen::Vector3d(62, 1, 3)};
+  } else {
+    run.scene.solids = {{Eigen::Vector3d(1, 4, 0), Eigen::Vector3d(1.6, 4.6, 3.5)},
+                        {Eigen::Vector3d(19, -4.8, 0), Eigen::Vector3d(19.6, -4.2, 3.5)},
+                        {Eigen::Vector3d(9, 4.5, 0), Eigen::Vector3d(11, 5.2, 1.0)},
+                        {Eigen::Vector3d(6, -5.5, 0), Eigen::Vector3d(7.5, -4.5, 1.5)},
+                        {Eigen::Vector3d(14, 4.2, 0), Eigen::Vector3d(14.5, 4.7, 2.2)},
+                        {Eigen::Vector3d(-1, -3, 0), Eigen::Vector3d(0, -1, 0.8)}};
+  }
   run.base_from_lidar = MakeIsometry(Eigen::Vector3d(0, 0.02, 0), Eigen::Vector3d(0.1, 0, 0.5));
   run.lidar_from_imu =
       MakeIsometry(Eigen::Vector3d(0, 0, 0.01), Eigen::Vector3d(0.011, 0.02329, -0.04412));

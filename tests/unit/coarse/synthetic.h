@@ -38,6 +38,9 @@ struct SyntheticRunOptions {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d(0.003, -0.002, 0.001);  // [rad/s]
   Eigen::Vector3d acc_bias = Eigen::Vector3d(0.02, -0.03, 0.02);      // [m/s²]
   bool distort = true;  // false: every point of a frame is measured at the frame end
+  // A 44 m × 2 m corridor without features along it, driven at a varying speed (the
+  // geometry leaves the position along the corridor unobserved beyond the LiDAR's reach).
+  bool corridor = false;
   uint64_t seed = 7;
 };
 
