@@ -247,7 +247,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   formats::WritePly(ctx.StagePath("map.ply"), out_map.ToCloud());
   formats::WriteCsv(ctx.StagePath("frames.csv"),
                     {"index", "frame_id", "stamp", "points", "points_used", "matched", "iterations",
-                     "converged", "rms_residual_m"},
+                     "converged", "rms_residual_m", "degenerate_dims"},
                     rows);
   std::vector<Eigen::Vector3d> path;
   for (const auto& p : traj) path.push_back(p.pose.translation());
