@@ -90,15 +90,15 @@ YAML::Node SimSummary::ToYaml() const {
   return n;
 }
 
-SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* viewpoints,
-                           const YAML::Node& resolved, const std::string& dir,
-                           const std::function<void(const std::string&)>& progress) {
-  SimSummary sum;
+Scenario PrepareScenario(const SimOptions& o, const std::vector<Viewpoint>* viewpoints) {
   // Scene and run in the building frame, then everything moves to the map frame (= base at
   // the start of the run).
-  Scene scene = BuildScene(o.scene);
-  const Trajectory traj(PlanPath(scene, o.robot), o.robot);
-  std::vector<Viewpoint> vps;
+  Scenario sc;
+  sc.scene = BuildScene(o.scene);
+  sc.traj = std::make_unique<Trajectory>(PlanPath(sc.scene, o.robot), o.robot);
+  Scene& scene = sc.scene;
+  const Trajectory& traj = *sc.traj;
+  std::vector<Viewpoint>& vps = sc.viewpoints;
   {
     const RayCaster building_caster(scene);
     if (!viewpoints) vps = AutoViewpoints(scene, building_caster, o.station.count);
@@ -115,11 +115,10 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   } else {
     vps = *viewpoints;
   }
-  std::vector<Eigen::Vector2d> roi = RoiPolygon(scene);
-  for (auto& p : roi) p = (map_from_building * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
+  sc.roi = RoiPolygon(scene);
+  for (auto& p : sc.roi) p = (map_from_building * Eigen::Vector3d(p.x(), p.y(), 0)).head<2>();
   scene.Transform(map_from_building);
   const RayCaster caster(scene);
-  sum.mesh_faces = scene.faces.size();
   for (const auto& v : vps) {
     const double c = Clearance(caster, Eigen::Vector3d(v.x, v.y, v.z));
     if (c < 0.4) {
@@ -128,6 +127,21 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
                                   " m free space (needs 0.4 m; 0 = outside the building)");
     }
   }
+  return sc;
+}
+
+SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* viewpoints,
+                           const YAML::Node& resolved, const std::string& dir,
+                           const std::function<void(const std::string&)>& progress) {
+  SimSummary sum;
+  Scenario sc = PrepareScenario(o, viewpoints);
+  const Scene& scene = sc.scene;
+  const Trajectory& traj = *sc.traj;
+  const std::vector<Viewpoint>& vps = sc.viewpoints;
+  const std::vector<Eigen::Vector2d>& roi = sc.roi;
+  const Pose map_from_building = traj.map_from_building();
+  const RayCaster caster(scene);
+  sum.mesh_faces = scene.faces.size();
   sum.run_s = traj.duration();
   sum.path_m = traj.length();
   sum.max_speed_m_s = traj.max_speed();

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,18 @@ struct SimSummary {
   size_t mesh_faces = 0;
   YAML::Node ToYaml() const;
 };
+
+// The geometry of a session, in the map frame: the scene, the run, the stations and the ROI.
+struct Scenario {
+  Scene scene;
+  std::unique_ptr<Trajectory> traj;
+  std::vector<Viewpoint> viewpoints;  // auto-placed or the given ones
+  std::vector<Eigen::Vector2d> roi;   // xy polygon [m]
+};
+
+// Builds it (cheap: no sensor is simulated), so that a scene, path or station that cannot
+// work is reported before any file is written. Throws std::invalid_argument saying why.
+Scenario PrepareScenario(const SimOptions& o, const std::vector<Viewpoint>* viewpoints);
 
 // Writes into `dir` (existing, empty). viewpoints: map-frame stations, or nullptr to place
 // them automatically. `resolved` (every option, as bound) goes into truth/sim.yaml.

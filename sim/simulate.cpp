@@ -108,6 +108,10 @@ int RunSimulate(int argc, char** argv) {
     o.preset = preset;
     o.seed = seed;
     if (!stations_file.empty()) vps = ReadViewpoints(stations_file);
+    PrepareScenario(o, stations_file.empty() ? nullptr : &vps);  // fails before any output
+  } catch (const std::invalid_argument& e) {
+    spdlog::error("simulate: {}", e.what());
+    return 2;
   } catch (const ConfigError& e) {
     spdlog::error("simulate: {}", e.what());
     return 2;

@@ -222,14 +222,16 @@ TEST(Session, StationsFromAViewpointListAndAFailedRunLeavesNothing) {
   EXPECT_GT(off, 1e-6);
   EXPECT_LT(off, 0.3);
   EXPECT_LT(RotationAngle(G, T) * 180 / M_PI, 5.0);
-  // A viewpoint outside the building: runtime error, no session, no temp folder left.
+  // A viewpoint outside the building: refused before anything is written.
   std::ofstream(list) << "viewpoints:\n  - {x: 50, y: 50, z: 0, yaw_deg: 0}\n";
   const fs::path fail = Root() / "outside";
-  EXPECT_EQ(Simulate(With({"--out", fail.string(), "--stations", list.string()})), 1);
+  EXPECT_EQ(Simulate(With({"--out", fail.string(), "--stations", list.string()})), 2);
   EXPECT_FALSE(fs::exists(fail));
   for (const auto& e : fs::directory_iterator(Root())) {
     EXPECT_EQ(e.path().filename().string().find("outside.tmp"), std::string::npos);
   }
+  // A runtime failure (the output cannot be created): exit 1.
+  EXPECT_EQ(Simulate(With({"--out", "/proc/hm_sim_test_no_such/session"})), 1);
   // A malformed list: usage error naming the field.
   std::ofstream(list) << "viewpoints:\n  - {x: 1, y: oops, yaw_deg: 0}\n";
   EXPECT_EQ(Simulate(With({"--out", fail.string(), "--stations", list.string()})), 2);
