@@ -9,9 +9,11 @@
 #include <cmath>
 #include <numeric>
 
+#include "sim/config.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 #include "sim/trajectory.h"
+#include "stages/common/geometry.h"
 
 namespace hm::sim {
 namespace {
@@ -233,6 +235,39 @@ TEST_F(LidarTest, MotionDistortionFollowsTheTrueTrajectory) {
   // With the per-point poses the frame is consistent; ignoring the motion it is not.
   EXPECT_LT(Quantile(per_point, 0.95), 0.05);
   EXPECT_GT(Quantile(frame_pose, 0.95), 2.0 * Quantile(per_point, 0.95));
+}
+
+}  // namespace
+}  // namespace hm::sim
+
+namespace hm::sim {
+namespace {
+
+// The configured gimbal states (configs/simulate.yaml) cover 360° × 300° with the Mid-360's
+// FoV: every direction above −60° elevation in the base frame falls in some state's FoV.
+TEST(Gimbal, DefaultStatesCover360By300) {
+  const SimOptions o = PresetOptions("tiny", 1);
+  ASSERT_EQ(o.station.pitch_deg.size(), o.station.yaw_deg.size());
+  int missed = 0, total = 0;
+  for (int i = 0; i < 360; i += 2) {
+    for (double el = -60; el <= 90; el += 2) {
+      const double a = i * M_PI / 180, e = el * M_PI / 180;
+      const Eigen::Vector3d d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+      bool seen = false;
+      for (size_t k = 0; k < o.station.pitch_deg.size() && !seen; ++k) {
+        const Eigen::Isometry3d base_from_lidar =
+            BaseFromLidar(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity(),
+                          Eigen::Isometry3d::Identity(), o.station.pitch_deg[k] * M_PI / 180,
+                          o.station.yaw_deg[k] * M_PI / 180);
+        const Eigen::Vector3d dl = base_from_lidar.linear().transpose() * d;
+        const double el_l = std::asin(std::clamp(dl.z(), -1.0, 1.0)) * 180 / M_PI;
+        seen = el_l >= o.lidar.fov_min_deg && el_l <= o.lidar.fov_max_deg;
+      }
+      missed += !seen;
+      ++total;
+    }
+  }
+  EXPECT_EQ(missed, 0) << "of " << total << " directions";
 }
 
 }  // namespace
