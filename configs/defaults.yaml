@@ -23,6 +23,68 @@ ingest:
   # Read every image header to check size and bit depth [true|false].
   check_images: true
 
+register:
+  # Map to register (PLY, PCD or LAS) []. Empty: W/fine/map.ply when present, else
+  # W/coarse/map.ply. A relative path is relative to the work dir.
+  map_path: ""
+  # Initial tls_from_map []: auto = tls.yaml's initial_guess, else its control_points (>= 3,
+  # Umeyama), else the global FPFH + RANSAC search; guess | control_points | global force one.
+  initial_alignment: auto
+  # Voxel edge for downsampling both clouds before GICP [m].
+  voxel_size_m: 0.03
+  # One GICP run per entry, each with this pair-distance limit, shrinking [m]. The first must
+  # exceed the initial error (the simulator's rough guess: 0.5 m, 2 deg).
+  gicp_max_correspondence_m: [1.0, 0.3, 0.1, 0.05]
+  # GICP iterations per run [-].
+  gicp_max_iterations: 100
+  # Neighbours for each point's covariance in GICP [-].
+  gicp_num_neighbors: 20
+  # GICP stops when its step's translation is below this [m].
+  gicp_epsilon_m: 1.0e-6
+  # Voxel edge for the global FPFH search [m].
+  global_voxel_size_m: 0.1
+  # Radius of the normals that FPFH uses [m].
+  fpfh_normal_radius_m: 0.25
+  # Radius of the FPFH descriptor [m].
+  fpfh_feature_radius_m: 0.6
+  # RANSAC hypotheses of the global search [-].
+  ransac_iterations: 50000
+  # A transformed feature point this close to its match is a RANSAC inlier [m].
+  ransac_inlier_distance_m: 0.15
+  # RANSAC accepts a pose when at least this share of the features are inliers [0..1].
+  ransac_min_inlier_fraction: 0.25
+  # A map point with a TLS point this close counts as overlapping; the residual statistics
+  # are over these points [m].
+  overlap_distance_m: 0.1
+  # The stage fails when the overlapping share of the map is below this [0..1].
+  min_overlap: 0.05
+  # Threads for features and nearest-neighbour searches [-].
+  num_threads: 2
+
+metrics:
+  # Fine map to measure (PLY, PCD or LAS) []. Empty: W/fine/map.ply when present. A relative
+  # path is relative to the work dir.
+  fine_map_path: ""
+  # Coarse map to measure []. Empty: W/coarse/map.ply when present.
+  coarse_map_path: ""
+  # Neighbourhood radius of the local planes whose thickness 4*sqrt(lambda3) is the
+  # precision [m].
+  plane_radius_m: 0.1
+  # Plane centres: one per voxel of this edge of the reference (>= plane_radius_m) [m].
+  plane_spacing_m: 0.25
+  # A cloud with fewer points in a plane's neighbourhood is not measured there [points].
+  min_plane_points: 30
+  # Planarity test on the reference: lambda3/lambda2 at most this [-].
+  max_planarity_ratio: 0.01
+  # ... and lambda2/lambda1 at least this (rejects strips along edges) [-].
+  min_spread_ratio: 0.3
+  # Reference points fitted to the local surface for the point-to-plane distance [points].
+  surface_neighbors: 10
+  # Accuracy: map points farther than this from the reference are outside the overlap [m].
+  max_distance_m: 0.1
+  # Threads [-].
+  num_threads: 2
+
 report:
   # Calibration passes when the projection error (paper eq. 10) is at most this [px].
   max_projection_error_px: 3.0

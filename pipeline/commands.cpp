@@ -10,6 +10,8 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/ingest/ingest.h"
+#include "stages/metrics/metrics.h"
+#include "stages/register/register.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
 #endif
@@ -132,8 +134,9 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                      &reports::ReportStage()};
+  static const std::vector<const StageDef*> kStages = {
+      &ingest::IngestStage(), &reg::RegisterStage(), &metrics::MetricsStage(),
+      &reports::ReportStage()};
   return kStages;
 }
 

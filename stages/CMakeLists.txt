@@ -1,2 +1,4 @@
 add_subdirectory(common)
 add_subdirectory(ingest)
+add_subdirectory(register)
+add_subdirectory(metrics)

@@ -2,3 +2,9 @@ add_executable(ingest_stage_test ingest_test.cpp broken_sessions_test.cpp)
 target_link_libraries(ingest_stage_test PRIVATE hm_stage_ingest hm_test_support GTest::gtest_main hm_warnings)
 add_dependencies(ingest_stage_test hybridmap)
 gtest_discover_tests(ingest_stage_test DISCOVERY_TIMEOUT 60)
+
+add_executable(register_stage_test register_test.cpp)
+target_link_libraries(register_stage_test PRIVATE hm_stage_register hm_test_support
+                      GTest::gtest_main hm_warnings)
+add_dependencies(register_stage_test hybridmap)
+gtest_discover_tests(register_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

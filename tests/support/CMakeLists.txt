@@ -1,4 +1,4 @@
-add_library(hm_test_support STATIC test_support.cpp png_writer.cpp)
+add_library(hm_test_support STATIC test_support.cpp png_writer.cpp map_fixture.cpp)
 target_link_libraries(hm_test_support PUBLIC hm_formats GTest::gtest PRIVATE hm_warnings)
 target_compile_definitions(hm_test_support PUBLIC
   HM_BINARY="$<TARGET_FILE:hybridmap>" HM_SOURCE_DIR="${HM_ROOT}")

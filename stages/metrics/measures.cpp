@@ -1,0 +1,179 @@
+// Precision (plane thickness) and accuracy (C2C, point-to-plane) on PCL k-d trees.
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "stages/metrics/metrics.h"
+
+namespace hm::metrics {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+// A float k-d tree over points expressed relative to `origin` (float keeps ~0.1 µm there).
+struct Tree {
+  Tree(const Points& p, const Eigen::Vector3d& o) : origin(o), cloud(new Cloud) {
+    cloud->reserve(p.size());
+    for (const auto& x : p) cloud->push_back(Key(x));
+    if (!p.empty()) tree.setInputCloud(cloud);
+  }
+  pcl::PointXYZ Key(const Eigen::Vector3d& x) const {
+    const Eigen::Vector3f q = (x - origin).cast<float>();
+    return pcl::PointXYZ(q.x(), q.y(), q.z());
+  }
+  Eigen::Vector3d origin;
+  Cloud::Ptr cloud;
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+};
+
+Eigen::Vector3d Centroid(const Points& p) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& x : p) c += x;
+  return p.empty() ? c : Eigen::Vector3d(c / double(p.size()));
+}
+
+// Eigen-decomposition of the covariance of points[idx] (in double, about their mean).
+// Eigenvalues ascending: λ3 = evals(0).
+struct Pca {
+  Eigen::Vector3d mean, evals;
+  Eigen::Matrix3d evecs;
+};
+Pca PcaOf(const Points& points, const std::vector<int>& idx) {
+  Pca r;
+  r.mean.setZero();
+  for (int i : idx) r.mean += points[size_t(i)];
+  r.mean /= double(idx.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i : idx) {
+    const Eigen::Vector3d d = points[size_t(i)] - r.mean;
+    C += d * d.transpose();
+  }
+  C /= double(idx.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  r.evals = es.eigenvalues().cwiseMax(0.0);
+  r.evecs = es.eigenvectors();
+  return r;
+}
+
+}  // namespace
+
+Stats Summarize(std::vector<double> v) {
+  Stats s;
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
+          v.end());
+  s.n = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const auto q = [&](double f) {
+    const double pos = f * double(v.size() - 1);
+    const size_t lo = size_t(pos), hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - double(lo)) * (v[hi] - v[lo]);
+  };
+  double sum = 0, sum_abs = 0, sq = 0;
+  for (double x : v) {
+    sum += x;
+    sum_abs += std::abs(x);
+    sq += x * x;
+  }
+  const double n = double(v.size());
+  s.mean = sum / n;
+  s.mean_abs = sum_abs / n;
+  s.rmse = std::sqrt(sq / n);
+  double var = 0;
+  for (double x : v) var += (x - s.mean) * (x - s.mean);
+  s.sigma = v.size() > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  s.min = v.front();
+  s.max = v.back();
+  s.q1 = q(0.25);
+  s.median = q(0.5);
+  s.q3 = q(0.75);
+  s.p90 = q(0.9);
+  s.p95 = q(0.95);
+  return s;
+}
+
+Points PlaneCentres(const Points& reference, const MetricsOptions& o) {
+  if (reference.empty()) return {};
+  const Eigen::Vector3d origin = Centroid(reference);
+  // One candidate per voxel: the first point that falls in it, in input order.
+  Eigen::Vector3d lo = reference[0];
+  for (const auto& x : reference) lo = lo.cwiseMin(x);
+  std::vector<std::pair<uint64_t, size_t>> keys(reference.size());
+  for (size_t i = 0; i < reference.size(); ++i) {
+    const Eigen::Vector3d g = ((reference[i] - lo) / o.plane_spacing_m).array().floor();
+    keys[i] = {(uint64_t(g.x()) << 42) | (uint64_t(g.y()) << 21) | uint64_t(g.z()), i};
+  }
+  std::stable_sort(keys.begin(), keys.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  Points cand;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (i == 0 || keys[i].first != keys[i - 1].first) cand.push_back(reference[keys[i].second]);
+  }
+  const Tree t(reference, origin);
+  std::vector<char> keep(cand.size(), 0);
+  const float r = float(o.plane_radius_m);
+#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 64)
+  for (long i = 0; i < long(cand.size()); ++i) {
+    std::vector<int> idx;
+    std::vector<float> sq;
+    if (t.tree.radiusSearch(t.Key(cand[size_t(i)]), r, idx, sq) < o.min_plane_points) continue;
+    const Pca p = PcaOf(reference, idx);
+    const double l3 = p.evals(0), l2 = p.evals(1), l1 = p.evals(2);
+    keep[size_t(i)] = l2 > 0 && l3 / l2 <= o.max_planarity_ratio && l2 / l1 >= o.min_spread_ratio;
+  }
+  Points out;
+  for (size_t i = 0; i < cand.size(); ++i) {
+    if (keep[i]) out.push_back(cand[i]);
+  }
+  return out;
+}
+
+std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
+                                   const MetricsOptions& o) {
+  std::vector<double> out(centres.size(), std::numeric_limits<double>::quiet_NaN());
+  if (cloud.empty()) return out;
+  const Tree t(cloud, Centroid(cloud));
+  const float r = float(o.plane_radius_m);
+#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 64)
+  for (long i = 0; i < long(centres.size()); ++i) {
+    std::vector<int> idx;
+    std::vector<float> sq;
+    if (t.tree.radiusSearch(t.Key(centres[size_t(i)]), r, idx, sq) < o.min_plane_points) continue;
+    // The paper's thickness: 4·sqrt(λ3), λ3 the variance along the plane normal.
+    out[size_t(i)] = 4.0 * std::sqrt(PcaOf(cloud, idx).evals(0));
+  }
+  return out;
+}
+
+Accuracy MeasureAccuracy(const Points& map, const Points& reference, const MetricsOptions& o) {
+  Accuracy a;
+  const size_t n = map.size();
+  a.c2c.assign(n, std::numeric_limits<double>::quiet_NaN());
+  a.c2c_axis.assign(n, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  a.point_to_plane.assign(n, std::numeric_limits<double>::quiet_NaN());
+  a.inside.assign(n, 0);
+  if (reference.size() < size_t(o.surface_neighbors)) return a;
+  const Tree t(reference, Centroid(reference));
+  const int k = o.surface_neighbors;
+#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 256)
+  for (long i = 0; i < long(n); ++i) {
+    const Eigen::Vector3d& p = map[size_t(i)];
+    std::vector<int> idx(size_t(k));
+    std::vector<float> sq(size_t(k));
+    if (t.tree.nearestKSearch(t.Key(p), k, idx, sq) < k) continue;
+    // Exact in double from the stored reference point (the tree only ranks).
+    const Eigen::Vector3d d = p - reference[size_t(idx[0])];
+    a.c2c[size_t(i)] = d.norm();
+    a.c2c_axis[size_t(i)] = d;
+    a.inside[size_t(i)] = d.norm() <= o.max_distance_m;
+    const Pca pc = PcaOf(reference, idx);
+    a.point_to_plane[size_t(i)] = pc.evecs.col(0).dot(p - pc.mean);
+  }
+  return a;
+}
+
+}  // namespace hm::metrics

@@ -1,0 +1,72 @@
+// metrics: the survey figures of the maps (docs/metrics.md).
+//   precision  plane thickness 4·sqrt(λ3) of local planes (Miao et al. 2023, Sec. V): PCA of
+//              each map's points within a radius of plane centres that the reference finds
+//              planar; the same centres for the coarse and the fine map;
+//   accuracy   distances of map points to a reference: cloud-to-cloud nearest neighbour (as
+//              CloudCompare's C2C), point-to-plane to the reference's local surface, and, in
+//              simulation, to the true mesh (CGAL AABB tree).
+// The core is pure (clouds in, numbers out); metrics_stage.cpp does the files.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "stages/common/stage.h"
+
+namespace hm::metrics {
+
+using Points = std::vector<Eigen::Vector3d>;
+
+struct MetricsOptions : StageOptions {
+  std::string fine_map_path;    // "" = W/fine/map.ply when present; relative to the work dir
+  std::string coarse_map_path;  // "" = W/coarse/map.ply when present
+  double plane_radius_m;        // neighbourhood radius of the local planes [m]
+  double plane_spacing_m;       // plane centres: one per voxel of this edge of the reference [m]
+  int min_plane_points;         // fewer points of a cloud in a neighbourhood: skipped [count]
+  double max_planarity_ratio;   // reference λ3/λ2 above this: not a plane [-]
+  double min_spread_ratio;      // reference λ2/λ1 below this: a strip, not a plane [-]
+  int surface_neighbors;        // reference points for the local surface (point-to-plane) [count]
+  double max_distance_m;        // accuracy: map points farther from the reference are outside
+                                // the overlap and excluded [m]
+  int num_threads;              // threads [count]
+
+  void Bind(OptionBinder& b) override;
+  bool Check(std::string* why) const override;
+};
+
+// Summary of a sample of (signed or absolute) values [m].
+struct Stats {
+  size_t n = 0;
+  double mean = 0, mean_abs = 0, sigma = 0, rmse = 0;
+  double min = 0, q1 = 0, median = 0, q3 = 0, p90 = 0, p95 = 0, max = 0;
+};
+Stats Summarize(std::vector<double> v);
+
+// Centres of local planes: the reference thinned to one point per plane_spacing_m voxel, kept
+// where the reference's neighbourhood passes the planarity test.
+Points PlaneCentres(const Points& reference, const MetricsOptions& o);
+
+// 4·sqrt(λ3) of `cloud` within plane_radius_m of each centre [m]; NaN where the cloud has
+// fewer than min_plane_points there.
+std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
+                                   const MetricsOptions& o);
+
+// Distances of every map point to the reference [m]; `inside` marks points within
+// max_distance_m of their nearest reference point (the overlap); statistics use those only.
+struct Accuracy {
+  std::vector<double> c2c;                 // |p − nn(p)|
+  std::vector<Eigen::Vector3d> c2c_axis;   // p − nn(p), per axis (signed)
+  std::vector<double> point_to_plane;      // n·(p − c) of the reference's local plane (signed)
+  std::vector<char> inside;
+};
+Accuracy MeasureAccuracy(const Points& map, const Points& reference, const MetricsOptions& o);
+
+// Unsigned distances of points to a triangle mesh (CGAL AABB tree) [m].
+std::vector<double> MeshDistances(const Points& vertices, const std::vector<Eigen::Vector3i>& faces,
+                                  const Points& points, int threads);
+
+// The stage definition for the command table.
+const StageDef& MetricsStage();
+
+}  // namespace hm::metrics

@@ -1,0 +1,134 @@
+// The PCL-backed parts of register: FPFH + RANSAC global alignment and GICP refinement.
+// GICP sits behind FineAlign() so that the project's own GICP (stages/common/gicp.h) can
+// replace PCL's without touching the stage.
+#include <pcl/features/fpfh_omp.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/search/kdtree.h>
+
+#include "stages/register/register.h"
+
+namespace hm::reg {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+Eigen::Vector3d Centroid(const Points& p) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& x : p) c += x;
+  return p.empty() ? c : Eigen::Vector3d(c / double(p.size()));
+}
+
+// PCL works in float: clouds are moved to their centroid first (survey coordinates can be
+// kilometres away, where float steps are millimetres).
+Cloud::Ptr ToPcl(const Points& p, const Eigen::Vector3d& origin) {
+  Cloud::Ptr c(new Cloud);
+  c->reserve(p.size());
+  for (const auto& x : p) {
+    const Eigen::Vector3f q = (x - origin).cast<float>();
+    c->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+  }
+  return c;
+}
+
+Eigen::Isometry3d Translation(const Eigen::Vector3d& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = t;
+  return T;
+}
+
+// A float 4x4 from PCL to a rigid transform, re-orthonormalized in double.
+Eigen::Isometry3d FromPcl(const Eigen::Matrix4f& m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Matrix3d R = m.block<3, 3>(0, 0).cast<double>();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  T.linear() = svd.matrixU() * svd.matrixV().transpose();
+  T.translation() = m.block<3, 1>(0, 3).cast<double>();
+  return T;
+}
+
+pcl::PointCloud<pcl::FPFHSignature33>::Ptr Features(const Cloud::Ptr& c,
+                                                     const RegisterOptions& o) {
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(o.num_threads);
+  ne.setInputCloud(c);
+  ne.setSearchMethod(tree);
+  ne.setRadiusSearch(o.fpfh_normal_radius_m);
+  ne.compute(*normals);
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr f(new pcl::PointCloud<pcl::FPFHSignature33>);
+  pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fe(o.num_threads);
+  fe.setInputCloud(c);
+  fe.setInputNormals(normals);
+  fe.setSearchMethod(tree);
+  fe.setRadiusSearch(o.fpfh_feature_radius_m);
+  fe.compute(*f);
+  return f;
+}
+
+}  // namespace
+
+GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o) {
+  const Points t = Downsample(target, o.global_voxel_size_m);
+  const Points s = Downsample(source, o.global_voxel_size_m);
+  const Eigen::Vector3d ct = Centroid(t), cs = Centroid(s);
+  Cloud::Ptr tc = ToPcl(t, ct), sc = ToPcl(s, cs);
+  auto tf = Features(tc, o), sf = Features(sc, o);
+  pcl::SampleConsensusPrerejective<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> ransac;
+  ransac.setInputSource(sc);
+  ransac.setSourceFeatures(sf);
+  ransac.setInputTarget(tc);
+  ransac.setTargetFeatures(tf);
+  ransac.setMaximumIterations(o.ransac_iterations);
+  ransac.setNumberOfSamples(3);
+  ransac.setCorrespondenceRandomness(5);
+  ransac.setSimilarityThreshold(0.9f);
+  ransac.setMaxCorrespondenceDistance(o.ransac_inlier_distance_m);
+  ransac.setInlierFraction(float(o.ransac_min_inlier_fraction));
+  Cloud aligned;
+  ransac.align(aligned);
+  GlobalResult r;
+  r.converged = ransac.hasConverged();
+  r.inliers = int(ransac.getInliers().size());
+  r.fitness = ransac.getFitnessScore(o.ransac_inlier_distance_m);
+  r.target_from_source =
+      Translation(ct) * FromPcl(ransac.getFinalTransformation()) * Translation(-cs);
+  return r;
+}
+
+FineResult FineAlign(const Points& target, const Points& source,
+                     const Eigen::Isometry3d& initial_target_from_source,
+                     const RegisterOptions& o) {
+  const Points t = Downsample(target, o.voxel_size_m);
+  const Points s = Downsample(source, o.voxel_size_m);
+  const Eigen::Vector3d ct = Centroid(t), cs = Centroid(s);
+  Cloud::Ptr tc = ToPcl(t, ct), sc = ToPcl(s, cs);
+  // In the centred frames: target' = target − ct, source' = source − cs.
+  Eigen::Isometry3d T = Translation(-ct) * initial_target_from_source * Translation(cs);
+  FineResult res;
+  pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
+  gicp.setInputTarget(tc);
+  gicp.setInputSource(sc);
+  gicp.setCorrespondenceRandomness(o.gicp_num_neighbors);
+  gicp.setMaximumIterations(o.gicp_max_iterations);
+  gicp.setTransformationEpsilon(o.gicp_epsilon_m * o.gicp_epsilon_m);
+  for (double dist : o.gicp_max_correspondence_m) {
+    gicp.setMaxCorrespondenceDistance(dist);
+    Cloud out;
+    gicp.align(out, T.matrix().cast<float>());
+    FineRun run;
+    run.max_correspondence_m = dist;
+    run.converged = gicp.hasConverged();
+    run.iterations = -1;
+    run.fitness = gicp.getFitnessScore(dist);
+    res.runs.push_back(run);
+    if (run.converged) T = FromPcl(gicp.getFinalTransformation());
+  }
+  res.converged = !res.runs.empty() && res.runs.back().converged;
+  res.target_from_source = Translation(ct) * T * Translation(-cs);
+  return res;
+}
+
+}  // namespace hm::reg

@@ -1,0 +1,92 @@
+// register: alignment of the map (fine when present, else coarse) to terrestrial reference
+// scans (TLS). The core here is pure: clouds in, tls_from_map and its figures out.
+//   initial  tls.yaml's transform, or Umeyama on >= 3 control-point pairs, or a global search
+//            (FPFH features + RANSAC, PCL) when neither is given;
+//   fine     GICP (Segal et al. 2009) over a schedule of shrinking correspondence distances;
+//   figures  fitness, overlap and nearest-neighbour residuals of the map against the TLS.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "stages/common/stage.h"
+
+namespace hm::reg {
+
+using Points = std::vector<Eigen::Vector3d>;
+
+struct RegisterOptions : StageOptions {
+  std::string map_path;           // map to register; "" = W/fine/map.ply, else W/coarse/map.ply
+  std::string initial_alignment;  // auto | guess | control_points | global
+  double voxel_size_m;            // downsampling of both clouds for GICP [m]
+  std::vector<double> gicp_max_correspondence_m;  // one GICP run per entry, shrinking [m]
+  int gicp_max_iterations;                         // per run [count]
+  int gicp_num_neighbors;                          // k for the point covariances [count]
+  double gicp_epsilon_m;            // stop when the step's translation is below this [m]
+  double global_voxel_size_m;       // downsampling for the FPFH search [m]
+  double fpfh_normal_radius_m;      // neighbourhood of the normals for FPFH [m]
+  double fpfh_feature_radius_m;     // neighbourhood of the FPFH descriptor [m]
+  int ransac_iterations;            // RANSAC hypotheses [count]
+  double ransac_inlier_distance_m;  // a transformed feature point within this is an inlier [m]
+  double ransac_min_inlier_fraction;  // accept a hypothesis above this inlier share [0..1]
+  double overlap_distance_m;  // a map point with a TLS point this close overlaps [m]
+  double min_overlap;         // fail when the overlap share is below this [0..1]
+  int num_threads;            // threads for the feature and kd-tree work [count]
+
+  void Bind(OptionBinder& b) override;
+  bool Check(std::string* why) const override;
+};
+
+// Least-squares rigid transform (Umeyama 1991, without scale) with dst ≈ T · src. Throws
+// DataError for fewer than 3 pairs or collinear points.
+Eigen::Isometry3d UmeyamaRigid(const Points& src, const Points& dst);
+
+// Global alignment without a guess: FPFH on voxel-downsampled clouds, RANSAC with prerejection
+// (PCL's SampleConsensusPrerejective). target_from_source; converged = hypothesis accepted.
+struct GlobalResult {
+  Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();
+  bool converged = false;
+  int inliers = 0;       // feature correspondences consistent with the pose [count]
+  double fitness = 0.0;  // PCL's mean squared inlier distance [m²]
+};
+GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o);
+
+// GICP from an initial pose; one entry of `runs` per correspondence distance.
+struct FineRun {
+  double max_correspondence_m = 0;  // [m]
+  bool converged = false;
+  int iterations = 0;  // [count] (PCL reports it for the last run only; -1 when unknown)
+  double fitness = 0;  // mean squared distance of the pairs [m²]
+};
+struct FineResult {
+  Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();
+  bool converged = false;  // the last run converged
+  std::vector<FineRun> runs;
+};
+FineResult FineAlign(const Points& target, const Points& source,
+                     const Eigen::Isometry3d& initial_target_from_source,
+                     const RegisterOptions& o);
+
+// Nearest-neighbour distances from every source point (already transformed) to the target.
+std::vector<double> NearestDistances(const Points& target, const Points& source, int threads);
+
+// Residual statistics over the overlapping points (distance <= overlap_distance_m).
+struct ResidualStats {
+  size_t points = 0;       // source points measured [count]
+  size_t overlapping = 0;  // of which within overlap_distance_m [count]
+  double overlap = 0;      // overlapping / points [0..1]
+  double mean_m = 0, median_m = 0, rmse_m = 0, p95_m = 0, max_m = 0;  // over overlapping [m]
+};
+ResidualStats Residuals(const std::vector<double>& distances, double overlap_distance_m);
+
+// Voxel-grid centroids (edge voxel_m > 0), deterministic order.
+Points Downsample(const Points& p, double voxel_m);
+
+// Quantile q in [0, 1] of v (linear interpolation); 0 for an empty vector.
+double Quantile(std::vector<double> v, double q);
+
+// The stage definition for the command table.
+const StageDef& RegisterStage();
+
+}  // namespace hm::reg

@@ -1,0 +1,89 @@
+#include "stages/register/tls_input.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "formats/error.h"
+#include "formats/las.h"
+#include "formats/pcd.h"
+#include "formats/ply.h"
+#include "formats/ptx.h"
+#include "formats/yaml_util.h"
+#include "stages/common/stage.h"
+
+namespace hm::reg {
+
+std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
+                                                const std::string& format) {
+  if (format == "ptx") return formats::ReadPtx(path).cloud.xyz;
+  if (format == "ply") return formats::ReadPly(path).cloud.xyz;
+  if (format == "pcd") return formats::ReadPcd(path).xyz;
+  if (format == "las") return formats::ReadLas(path).cloud.xyz;
+  if (format == "e57") {
+    throw DataError(path + ": E57 reference scans are not supported yet; export the scan as "
+                           "PTX, PLY, PCD or LAS");
+  }
+  throw DataError(path + ": unknown point-cloud format '" + format + "'");
+}
+
+TlsReference ReadTlsReference(const formats::IndexedTls& tls) {
+  if (!tls.present) throw DataError("register: the session has no tls/tls.yaml");
+  TlsReference ref;
+  const YAML::Node y = formats::LoadYamlFile(tls.yaml_path);
+  const std::string& f = tls.yaml_path;
+  if (y["initial_guess"] && y["initial_guess"]["tls_from_map"]) {
+    ref.guess_tls_from_map =
+        formats::YamlRigid(y["initial_guess"]["tls_from_map"], f, "initial_guess.tls_from_map");
+  }
+  if (y["control_points"]) {
+    const YAML::Node cps = y["control_points"];
+    for (size_t i = 0; i < cps.size(); ++i) {
+      const std::string key = "control_points[" + std::to_string(i) + "]";
+      const auto m = formats::YamlDoubles(cps[i]["map"], f, key + ".map");
+      const auto t = formats::YamlDoubles(cps[i]["tls"], f, key + ".tls");
+      if (m.size() != 3 || t.size() != 3) {
+        throw formats::FormatError(f, formats::YamlLine(cps[i]),
+                                   key + ": map and tls must be [x, y, z]");
+      }
+      ref.cp_map.emplace_back(m[0], m[1], m[2]);
+      ref.cp_tls.emplace_back(t[0], t[1], t[2]);
+    }
+  }
+  for (size_t i = 0; i < tls.scan_paths.size(); ++i) {
+    const std::string fmt = i < tls.scan_formats.size() ? tls.scan_formats[i] : "";
+    auto p = ReadCloudPositions(tls.scan_paths[i], fmt);
+    ref.scan_points.push_back(p.size());
+    ref.points.insert(ref.points.end(), p.begin(), p.end());
+  }
+  if (ref.points.empty()) throw DataError(f + ": the reference scans hold no points");
+  return ref;
+}
+
+Eigen::Isometry3d ReadMatrixText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DataError(path + ": cannot open");
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i) {
+    if (!(in >> m(i / 4, i % 4))) throw DataError(path + ": expected 16 numbers (4x4)");
+  }
+  if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9 ||
+      (m.block<3, 3>(0, 0).transpose() * m.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity())
+              .norm() > 1e-6) {
+    throw DataError(path + ": not a rigid transform");
+  }
+  Eigen::Isometry3d T;
+  T.matrix() = m;
+  return T;
+}
+
+std::string MatrixText(const Eigen::Isometry3d& T) {
+  std::ostringstream s;
+  s.precision(12);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) s << (c ? " " : "") << T.matrix()(r, c);
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace hm::reg

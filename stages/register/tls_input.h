@@ -1,0 +1,33 @@
+// Reading the TLS reference of a session: tls/tls.yaml (docs/session-format.md) and its scans
+// in the TLS frame (PTX with header matrices applied, PLY, PCD, LAS; E57 not yet).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formats/session_index.h"
+
+namespace hm::reg {
+
+struct TlsReference {
+  std::vector<Eigen::Vector3d> points;  // every scan, in the tls frame [m]
+  std::vector<size_t> scan_points;      // points per scan [count]
+  std::optional<Eigen::Isometry3d> guess_tls_from_map;  // initial_guess.tls_from_map
+  std::vector<Eigen::Vector3d> cp_map, cp_tls;          // control-point pairs [m]
+};
+
+// Throws FormatError (file, line, field) for bad YAML and DataError for an E57 or unknown
+// format, or no points.
+TlsReference ReadTlsReference(const formats::IndexedTls& tls);
+
+// Reads the point positions of any cloud file we read (ply, pcd, las, ptx by extension).
+std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
+                                                const std::string& format);
+
+// A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.
+Eigen::Isometry3d ReadMatrixText(const std::string& path);
+std::string MatrixText(const Eigen::Isometry3d& T);
+
+}  // namespace hm::reg

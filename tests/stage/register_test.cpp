@@ -1,0 +1,84 @@
+// register on a simulated tiny session (as a binary): the map fixture (station scans at their
+// true poses, tests/support/map_fixture.h) aligned to the simulated TLS scan, with and
+// without tls.yaml's rough initial guess, against truth/tls_from_map.txt.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "stages/common/geometry.h"
+#include "stages/register/tls_input.h"
+#include "tests/support/map_fixture.h"
+#include "tests/support/test_support.h"
+
+namespace hm {
+namespace {
+
+class RegisterTiny : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<test::TempDir>("register-tiny");
+    auto r = test::RunHybridmap("simulate --preset tiny --seed 11 --out " + (*dir_ / "S"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = test::RunHybridmap("ingest --session " + (*dir_ / "S") + " --work " + (*dir_ / "W"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::filesystem::create_directories(*dir_ / "fixture");
+    ASSERT_GT(test::WriteStationMapFixture(*dir_ / "S", *dir_ / "fixture/map.ply", 0.01), 10000u);
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+
+  // Runs register into a copy of W with extra --set flags; returns the work dir.
+  static std::string Register(const std::string& tag, const std::string& sets) {
+    const std::string w = *dir_ / ("W-" + tag);
+    std::filesystem::create_directories(w);
+    std::filesystem::copy(*dir_ / "W/ingest", w + "/ingest",
+                          std::filesystem::copy_options::recursive);
+    auto r = test::RunHybridmap("register --work " + w + " --set register.map_path=" +
+                                (*dir_ / "fixture/map.ply") + " " + sets);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return w;
+  }
+
+  static void ExpectNearTruth(const std::string& w) {
+    const Isometry3d truth = reg::ReadMatrixText(*dir_ / "S/truth/tls_from_map.txt");
+    const Isometry3d est = reg::ReadMatrixText(w + "/register/tls_from_map.txt");
+    // The acceptance: 5 mm and 0.05 deg.
+    EXPECT_LT(TranslationDistance(est, truth), 0.005);
+    EXPECT_LT(RotationAngle(est, truth) * 180 / M_PI, 0.05);
+    const auto m = nlohmann::json::parse(test::ReadText(w + "/register/manifest.json"));
+    EXPECT_LT(m["metrics"]["truth_translation_error_mm"].get<double>(), 5.0);
+    EXPECT_GT(m["metrics"]["overlap_percent"].get<double>(), 50.0);
+  }
+
+  static std::unique_ptr<test::TempDir> dir_;
+};
+std::unique_ptr<test::TempDir> RegisterTiny::dir_;
+
+TEST_F(RegisterTiny, WithTheRoughInitialGuess) {
+  const std::string w = Register("guess", "");
+  ExpectNearTruth(w);
+  const auto j = nlohmann::json::parse(test::ReadText(w + "/register/registration.json"));
+  EXPECT_EQ(j["initial"]["method"], "guess");
+}
+
+TEST_F(RegisterTiny, WithoutAGuessByFpfhRansac) {
+  const std::string w = Register("global", "--set register.initial_alignment=global");
+  ExpectNearTruth(w);
+  const auto j = nlohmann::json::parse(test::ReadText(w + "/register/registration.json"));
+  EXPECT_EQ(j["initial"]["method"], "global");
+}
+
+TEST_F(RegisterTiny, NoMapIsAClearError) {
+  const std::string w = *dir_ / "W-nomap";
+  std::filesystem::create_directories(w);
+  std::filesystem::copy(*dir_ / "W/ingest", w + "/ingest",
+                        std::filesystem::copy_options::recursive);
+  auto r = test::RunHybridmap("register --work " + w);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("coarse/map.ply"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(w + "/register/manifest.json"));
+}
+
+}  // namespace
+}  // namespace hm

@@ -1,0 +1,3 @@
+add_executable(register_unit_test alignment_test.cpp)
+target_link_libraries(register_unit_test PRIVATE hm_stage_register GTest::gtest_main hm_warnings)
+gtest_discover_tests(register_unit_test DISCOVERY_TIMEOUT 60)
