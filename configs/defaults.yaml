@@ -39,8 +39,17 @@ register:
   gicp_max_iterations: 100
   # Neighbours for each point's covariance in GICP [-].
   gicp_num_neighbors: 20
-  # GICP stops when its step's translation is below this [m].
-  gicp_epsilon_m: 1.0e-6
+  # GICP has converged when its step's translation is below this [m] ...
+  gicp_epsilon_m: 1.0e-5
+  # ... and its rotation below this [rad].
+  gicp_rotation_epsilon_rad: 1.0e-6
+  # GICP's plane regularization: the smallest covariance eigenvalue relative to the other
+  # two [-] (Segal et al. use 1e-3).
+  gicp_covariance_epsilon: 1.0e-3
+  # Levenberg damping added to the GICP Hessian's diagonal [-].
+  gicp_damping: 1.0e-6
+  # Fewer GICP pairs than this at any iteration: not converged [pairs].
+  gicp_min_inliers: 100
   # Voxel edge for the global FPFH search [m].
   global_voxel_size_m: 0.1
   # Radius of the normals that FPFH uses [m].

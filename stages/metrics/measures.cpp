@@ -162,8 +162,8 @@ Accuracy MeasureAccuracy(const Points& map, const Points& reference, const Metri
 #pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 256)
   for (long i = 0; i < long(n); ++i) {
     const Eigen::Vector3d& p = map[size_t(i)];
-    std::vector<int> idx(size_t(k));
-    std::vector<float> sq(size_t(k));
+    std::vector<int> idx(static_cast<size_t>(k));
+    std::vector<float> sq(static_cast<size_t>(k));
     if (t.tree.nearestKSearch(t.Key(p), k, idx, sq) < k) continue;
     // Exact in double from the stored reference point (the tree only ranks).
     const Eigen::Vector3d d = p - reference[size_t(idx[0])];

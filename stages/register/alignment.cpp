@@ -1,13 +1,12 @@
 // Closed-form and statistical parts of register: Umeyama, nearest-neighbour residuals,
 // voxel downsampling, quantiles.
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
+#include "stages/common/kdtree.h"
 #include "stages/register/register.h"
 
 namespace hm::reg {
@@ -37,28 +36,15 @@ Eigen::Isometry3d UmeyamaRigid(const Points& src, const Points& dst) {
 std::vector<double> NearestDistances(const Points& target, const Points& source, int threads) {
   std::vector<double> d(source.size(), std::numeric_limits<double>::infinity());
   if (target.empty() || source.empty()) return d;
-  // PCL's tree is float: work relative to the target's centroid so that far-away survey
-  // coordinates keep sub-micrometre resolution.
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : target) c += p;
-  c /= double(target.size());
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->reserve(target.size());
-  for (const auto& p : target) {
-    const Eigen::Vector3f q = (p - c).cast<float>();
-    cloud->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-  }
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
+  // Leaves of a dozen points: the trade the tree's author recommends (kdtree.h).
+  const int leaf_size = 12;
+  const KdTree3d tree(target, leaf_size);
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < long(source.size()); ++i) {
-    const Eigen::Vector3d q = source[size_t(i)] - c;
-    std::vector<int> idx(1);
-    std::vector<float> sq(1);
-    if (tree.nearestKSearch(pcl::PointXYZ(float(q.x()), float(q.y()), float(q.z())), 1, idx,
-                            sq) == 1) {
-      // Distance recomputed in double from the stored target point.
-      d[size_t(i)] = (target[size_t(idx[0])] - source[size_t(i)]).norm();
+    int idx = -1;
+    double sq = 0;
+    if (tree.Nearest(source[size_t(i)], std::numeric_limits<double>::infinity(), -1, &idx, &sq)) {
+      d[size_t(i)] = std::sqrt(sq);
     }
   }
   return d;

@@ -1,10 +1,7 @@
-// The PCL-backed parts of register: FPFH + RANSAC global alignment and GICP refinement.
-// GICP sits behind FineAlign() so that the project's own GICP (stages/common/gicp.h) can
-// replace PCL's without touching the stage.
+// The PCL-backed part of register: FPFH + RANSAC global alignment.
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/point_types.h>
-#include <pcl/registration/gicp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/search/kdtree.h>
 
@@ -96,39 +93,6 @@ GlobalResult GlobalAlign(const Points& target, const Points& source, const Regis
   r.target_from_source =
       Translation(ct) * FromPcl(ransac.getFinalTransformation()) * Translation(-cs);
   return r;
-}
-
-FineResult FineAlign(const Points& target, const Points& source,
-                     const Eigen::Isometry3d& initial_target_from_source,
-                     const RegisterOptions& o) {
-  const Points t = Downsample(target, o.voxel_size_m);
-  const Points s = Downsample(source, o.voxel_size_m);
-  const Eigen::Vector3d ct = Centroid(t), cs = Centroid(s);
-  Cloud::Ptr tc = ToPcl(t, ct), sc = ToPcl(s, cs);
-  // In the centred frames: target' = target − ct, source' = source − cs.
-  Eigen::Isometry3d T = Translation(-ct) * initial_target_from_source * Translation(cs);
-  FineResult res;
-  pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
-  gicp.setInputTarget(tc);
-  gicp.setInputSource(sc);
-  gicp.setCorrespondenceRandomness(o.gicp_num_neighbors);
-  gicp.setMaximumIterations(o.gicp_max_iterations);
-  gicp.setTransformationEpsilon(o.gicp_epsilon_m * o.gicp_epsilon_m);
-  for (double dist : o.gicp_max_correspondence_m) {
-    gicp.setMaxCorrespondenceDistance(dist);
-    Cloud out;
-    gicp.align(out, T.matrix().cast<float>());
-    FineRun run;
-    run.max_correspondence_m = dist;
-    run.converged = gicp.hasConverged();
-    run.iterations = -1;
-    run.fitness = gicp.getFitnessScore(dist);
-    res.runs.push_back(run);
-    if (run.converged) T = FromPcl(gicp.getFinalTransformation());
-  }
-  res.converged = !res.runs.empty() && res.runs.back().converged;
-  res.target_from_source = Translation(ct) * T * Translation(-cs);
-  return res;
 }
 
 }  // namespace hm::reg

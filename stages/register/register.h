@@ -23,7 +23,11 @@ struct RegisterOptions : StageOptions {
   std::vector<double> gicp_max_correspondence_m;  // one GICP run per entry, shrinking [m]
   int gicp_max_iterations;                         // per run [count]
   int gicp_num_neighbors;                          // k for the point covariances [count]
-  double gicp_epsilon_m;            // stop when the step's translation is below this [m]
+  double gicp_epsilon_m;            // converged when the step's translation is below this [m]
+  double gicp_rotation_epsilon_rad;  // ... and its rotation below this [rad]
+  double gicp_covariance_epsilon;    // GICP plane regularization (smallest eigenvalue) [-]
+  double gicp_damping;               // Levenberg damping on the Hessian diagonal [-]
+  int gicp_min_inliers;              // fewer pairs: not converged [count]
   double global_voxel_size_m;       // downsampling for the FPFH search [m]
   double fpfh_normal_radius_m;      // neighbourhood of the normals for FPFH [m]
   double fpfh_feature_radius_m;     // neighbourhood of the FPFH descriptor [m]
@@ -52,12 +56,14 @@ struct GlobalResult {
 };
 GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o);
 
-// GICP from an initial pose; one entry of `runs` per correspondence distance.
+// GICP (stages/common/gicp.h) from an initial pose; one entry of `runs` per correspondence distance.
 struct FineRun {
   double max_correspondence_m = 0;  // [m]
   bool converged = false;
-  int iterations = 0;  // [count] (PCL reports it for the last run only; -1 when unknown)
-  double fitness = 0;  // mean squared distance of the pairs [m²]
+  int iterations = 0;   // Gauss–Newton steps [count]
+  int inliers = 0;      // pairs at the final pose [count]
+  double fitness = 0;   // mean squared distance of the pairs [m²]
+  std::string message;  // why GICP stopped
 };
 struct FineResult {
   Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();

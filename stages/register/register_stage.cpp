@@ -28,6 +28,14 @@ void RegisterOptions::Bind(OptionBinder& b) {
         5, 200);
   b.Double("gicp_epsilon_m", &gicp_epsilon_m, "m", "GICP stops when its step is below this",
            1e-9, 0.1);
+  b.Double("gicp_rotation_epsilon_rad", &gicp_rotation_epsilon_rad, "rad",
+           "... and its rotation below this", 1e-12, 0.1);
+  b.Double("gicp_covariance_epsilon", &gicp_covariance_epsilon, "",
+           "GICP plane regularization: smallest covariance eigenvalue relative to the others",
+           1e-6, 1);
+  b.Double("gicp_damping", &gicp_damping, "", "Levenberg damping of the GICP Hessian", 0, 1e6);
+  b.Int("gicp_min_inliers", &gicp_min_inliers, "", "Fewer GICP pairs: not converged", 6,
+        100000000);
   b.Double("global_voxel_size_m", &global_voxel_size_m, "m",
            "Voxel downsampling for the FPFH global search", 0.01, 10);
   b.Double("fpfh_normal_radius_m", &fpfh_normal_radius_m, "m", "Normal radius for FPFH", 0.01,
@@ -152,9 +160,14 @@ void Run(const StageOptions& base, RunContext& ctx) {
   for (const auto& r : fine.runs) {
     runs.push_back({{"max_correspondence_m", r.max_correspondence_m},
                     {"converged", r.converged},
-                    {"fitness_m2", r.fitness}});
-    ctx.log().info("GICP at {} m: converged {}, fitness {:.3e} m^2", r.max_correspondence_m,
-                   r.converged, r.fitness);
+                    {"iterations", r.iterations},
+                    {"inliers", r.inliers},
+                    {"fitness_m2", r.fitness},
+                    {"message", r.message}});
+    ctx.log().info("GICP at {} m: converged {} after {} iterations, {} pairs, fitness {:.3e} "
+                   "m^2 ({})",
+                   r.max_correspondence_m, r.converged, r.iterations, r.inliers, r.fitness,
+                   r.message);
   }
   report["gicp"] = runs;
   report["converged"] = fine.converged;

@@ -62,6 +62,26 @@ TEST_F(RegisterTiny, WithTheRoughInitialGuess) {
   EXPECT_EQ(j["initial"]["method"], "guess");
 }
 
+// metrics after register, on the same work dir: vs the registered TLS and vs the true mesh
+// the fixture map must measure alike (the TLS is within millimetres of the truth), and both
+// maps named in the config are measured on the same planes.
+TEST_F(RegisterTiny, MetricsAgainstTheRegisteredTlsAgreeWithTheTrueMesh) {
+  const std::string w = Register("metrics", "");
+  const std::string map = *dir_ / "fixture/map.ply";
+  auto r = test::RunHybridmap("metrics --work " + w + " --set metrics.fine_map_path=" + map +
+                              " --set metrics.coarse_map_path=" + map);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto m = nlohmann::json::parse(test::ReadText(w + "/metrics/manifest.json"))["metrics"];
+  const auto j = nlohmann::json::parse(test::ReadText(w + "/metrics/metrics.json"));
+  EXPECT_GT(m["fine_precision_planes"].get<int>(), 50);
+  EXPECT_EQ(m["fine_precision_median_mm"], m["coarse_precision_median_mm"]);  // same map
+  const double tls = j["accuracy"]["fine"]["tls"]["point_to_plane_mm"]["mean_abs"];
+  const double mesh = j["accuracy"]["fine"]["truth_mesh"]["distance_mm"]["mean"];
+  EXPECT_NEAR(tls, mesh, 1.0) << "TLS " << tls << " mm, mesh " << mesh << " mm";
+  EXPECT_NEAR(m["fine_accuracy_mean_abs_mm"].get<double>(), tls, 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(w + "/metrics/planes.csv"));
+}
+
 TEST_F(RegisterTiny, WithoutAGuessByFpfhRansac) {
   const std::string w = Register("global", "--set register.initial_alignment=global");
   ExpectNearTruth(w);

@@ -1,0 +1,46 @@
+// Fine alignment: the project's GICP (stages/common/gicp.h) over shrinking pair distances.
+#include "stages/common/gicp.h"
+#include "stages/register/register.h"
+
+namespace hm::reg {
+
+FineResult FineAlign(const Points& target, const Points& source,
+                     const Eigen::Isometry3d& initial_target_from_source,
+                     const RegisterOptions& o) {
+  GicpOptions g{};
+  g.factor = GicpFactor::kGicp;
+  g.max_iterations = o.gicp_max_iterations;
+  g.max_correspondence_distance_m = o.gicp_max_correspondence_m.front();
+  g.num_neighbors = o.gicp_num_neighbors;
+  g.covariance_epsilon = o.gicp_covariance_epsilon;
+  g.rotation_epsilon_rad = o.gicp_rotation_epsilon_rad;
+  g.translation_epsilon_m = o.gicp_epsilon_m;
+  g.damping = o.gicp_damping;
+  g.robust_kernel = RobustKernel::kNone;  // the shrinking pair distance rejects outliers
+  g.robust_kernel_width_m = 0;
+  g.min_inliers = o.gicp_min_inliers;
+  g.num_threads = o.num_threads;
+  const GicpCloud tc(Downsample(target, o.voxel_size_m), g);
+  const GicpCloud sc(Downsample(source, o.voxel_size_m), g);
+  FineResult res;
+  Eigen::Isometry3d T = initial_target_from_source;
+  for (double dist : o.gicp_max_correspondence_m) {
+    g.max_correspondence_distance_m = dist;
+    const GicpResult r = AlignGicp(tc, sc, T, g);
+    FineRun run;
+    run.max_correspondence_m = dist;
+    run.converged = r.converged;
+    run.iterations = r.iterations;
+    run.inliers = r.num_inliers;
+    run.fitness = r.fitness;
+    run.message = r.message;
+    res.runs.push_back(run);
+    // A run that hit its iteration limit still moved closer; the last one must converge.
+    T = r.target_from_source;
+  }
+  res.converged = !res.runs.empty() && res.runs.back().converged;
+  res.target_from_source = T;
+  return res;
+}
+
+}  // namespace hm::reg
