@@ -34,6 +34,19 @@ $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(H
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
 
+# register aligns the best map there is (fine, else coarse; register.map_path overrides) to the
+# TLS scans; metrics measures the maps against the registered TLS. Their maps come from coarse
+# and fine, whose rules add the manifests as prerequisites once those stages are in the chain.
+MAP_MANIFESTS = $(foreach s,$(filter coarse fine,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json)
+
+$(WORK)/register/manifest.json: $(WORK)/.config/register.yaml $(WORK)/ingest/manifest.json \
+    $(MAP_MANIFESTS) | $(HM)
+	$(HM) register --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/metrics/manifest.json: $(WORK)/.config/metrics.yaml $(WORK)/register/manifest.json \
+    $(MAP_MANIFESTS) $(wildcard $(WORK)/calibrate/manifest.json) | $(HM)
+	$(HM) metrics --work $(WORK) $(HM_CONFIG_ARGS)
+
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
     $(foreach s,$(filter-out report,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
