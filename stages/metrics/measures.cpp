@@ -63,8 +63,7 @@ Pca PcaOf(const Points& points, const std::vector<int>& idx) {
 
 Stats Summarize(std::vector<double> v) {
   Stats s;
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }),
-          v.end());
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
   s.n = v.size();
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());

@@ -55,9 +55,9 @@ std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
 // Distances of every map point to the reference [m]; `inside` marks points within
 // max_distance_m of their nearest reference point (the overlap); statistics use those only.
 struct Accuracy {
-  std::vector<double> c2c;                 // |p − nn(p)|
-  std::vector<Eigen::Vector3d> c2c_axis;   // p − nn(p), per axis (signed)
-  std::vector<double> point_to_plane;      // n·(p − c) of the reference's local plane (signed)
+  std::vector<double> c2c;                // |p − nn(p)|
+  std::vector<Eigen::Vector3d> c2c_axis;  // p − nn(p), per axis (signed)
+  std::vector<double> point_to_plane;     // n·(p − c) of the reference's local plane (signed)
   std::vector<char> inside;
 };
 Accuracy MeasureAccuracy(const Points& map, const Points& reference, const MetricsOptions& o);

@@ -19,8 +19,8 @@ void MetricsOptions::Bind(OptionBinder& b) {
            "Fine map (PLY/PCD/LAS); empty = W/fine/map.ply when present; relative to the work dir");
   b.String("coarse_map_path", &coarse_map_path,
            "Coarse map; empty = W/coarse/map.ply when present; relative to the work dir");
-  b.Double("plane_radius_m", &plane_radius_m, "m", "Neighbourhood radius of the local planes",
-           0.01, 10);
+  b.Double("plane_radius_m", &plane_radius_m, "m", "Neighbourhood radius of the local planes", 0.01,
+           10);
   b.Double("plane_spacing_m", &plane_spacing_m, "m", "One plane centre per voxel of this edge",
            0.01, 100);
   b.Int("min_plane_points", &min_plane_points, "", "Fewest points of a cloud in a plane", 5,
@@ -67,11 +67,16 @@ std::string Resolve(const std::string& opt, const std::string& dflt, RunContext&
 
 nlohmann::json StatsJson(const Stats& s, double unit) {
   return {{"n", s.n},
-          {"mean", unit * s.mean},       {"mean_abs", unit * s.mean_abs},
-          {"sigma", unit * s.sigma},     {"rmse", unit * s.rmse},
-          {"min", unit * s.min},         {"q1", unit * s.q1},
-          {"median", unit * s.median},   {"q3", unit * s.q3},
-          {"p90", unit * s.p90},         {"p95", unit * s.p95},
+          {"mean", unit * s.mean},
+          {"mean_abs", unit * s.mean_abs},
+          {"sigma", unit * s.sigma},
+          {"rmse", unit * s.rmse},
+          {"min", unit * s.min},
+          {"q1", unit * s.q1},
+          {"median", unit * s.median},
+          {"q3", unit * s.q3},
+          {"p90", unit * s.p90},
+          {"p95", unit * s.p95},
           {"max", unit * s.max}};
 }
 
@@ -98,11 +103,13 @@ nlohmann::json AccuracyJson(const Accuracy& a, std::ostringstream* csv, const st
   *csv << tag << ",c2c," << sc.n << "," << 1000 * sc.mean << "," << 1000 * sc.sigma << ","
        << 1000 * sc.rmse << "," << 1000 * sc.p95 << "\n";
   *csv << tag << ",point_to_plane_abs," << sp.n << "," << 1000 * sp.mean_abs << ","
-       << 1000 * sp.sigma << "," << 1000 * sp.rmse << "," << 1000 * Summarize([&] {
-            std::vector<double> v;
-            for (double x : p2p) v.push_back(std::abs(x));
-            return v;
-          }()).p95
+       << 1000 * sp.sigma << "," << 1000 * sp.rmse << ","
+       << 1000 * Summarize([&] {
+                   std::vector<double> v;
+                   for (double x : p2p) v.push_back(std::abs(x));
+                   return v;
+                 }())
+                     .p95
        << "\n";
   return j;
 }
@@ -117,10 +124,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
     Points points;
   };
   std::vector<Map> maps;
-  for (const auto& [name, opt, dflt] :
-       {std::tuple<std::string, std::string, std::string>{"coarse", o.coarse_map_path,
-                                                          "coarse/map.ply"},
-        {"fine", o.fine_map_path, "fine/map.ply"}}) {
+  for (const auto& [name, opt, dflt] : {std::tuple<std::string, std::string, std::string>{
+                                            "coarse", o.coarse_map_path, "coarse/map.ply"},
+                                        {"fine", o.fine_map_path, "fine/map.ply"}}) {
     const std::string p = Resolve(opt, dflt, ctx);
     if (p.empty()) continue;
     maps.push_back({name, p, ReadPoints(p)});
@@ -194,13 +200,14 @@ void Run(const StageOptions& base, RunContext& ctx) {
     if (index.has_truth && fs::exists(mesh)) {
       const formats::PlyData ply = formats::ReadPly(mesh);
       if (m.name == maps.front().name) ctx.AddInput(mesh);
-      std::vector<double> d = MeshDistances(ply.mesh.vertices.empty() ? ply.cloud.xyz
-                                                                      : ply.mesh.vertices,
-                                            ply.mesh.faces, m.points, o.num_threads);
+      std::vector<double> d =
+          MeshDistances(ply.mesh.vertices.empty() ? ply.cloud.xyz : ply.mesh.vertices,
+                        ply.mesh.faces, m.points, o.num_threads);
       d.erase(std::remove_if(d.begin(), d.end(), [&](double x) { return x > o.max_distance_m; }),
               d.end());
       const Stats s = Summarize(d);
-      out["accuracy"][m.name]["truth_mesh"] = {{"inside", s.n}, {"distance_mm", StatsJson(s, 1000)}};
+      out["accuracy"][m.name]["truth_mesh"] = {{"inside", s.n},
+                                               {"distance_mm", StatsJson(s, 1000)}};
       acc << m.name << ",truth_mesh,distance," << s.n << "," << 1000 * s.mean << ","
           << 1000 * s.sigma << "," << 1000 * s.rmse << "," << 1000 * s.p95 << "\n";
       mt[m.name + "_truth_mesh_mean_mm"] = 1000 * s.mean;

@@ -46,8 +46,7 @@ Eigen::Isometry3d FromPcl(const Eigen::Matrix4f& m) {
   return T;
 }
 
-pcl::PointCloud<pcl::FPFHSignature33>::Ptr Features(const Cloud::Ptr& c,
-                                                     const RegisterOptions& o) {
+pcl::PointCloud<pcl::FPFHSignature33>::Ptr Features(const Cloud::Ptr& c, const RegisterOptions& o) {
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(o.num_threads);

@@ -21,22 +21,22 @@ struct RegisterOptions : StageOptions {
   std::string initial_alignment;  // auto | guess | control_points | global
   double voxel_size_m;            // downsampling of both clouds for GICP [m]
   std::vector<double> gicp_max_correspondence_m;  // one GICP run per entry, shrinking [m]
-  int gicp_max_iterations;                         // per run [count]
-  int gicp_num_neighbors;                          // k for the point covariances [count]
-  double gicp_epsilon_m;            // converged when the step's translation is below this [m]
-  double gicp_rotation_epsilon_rad;  // ... and its rotation below this [rad]
-  double gicp_covariance_epsilon;    // GICP plane regularization (smallest eigenvalue) [-]
-  double gicp_damping;               // Levenberg damping on the Hessian diagonal [-]
-  int gicp_min_inliers;              // fewer pairs: not converged [count]
-  double global_voxel_size_m;       // downsampling for the FPFH search [m]
-  double fpfh_normal_radius_m;      // neighbourhood of the normals for FPFH [m]
-  double fpfh_feature_radius_m;     // neighbourhood of the FPFH descriptor [m]
-  int ransac_iterations;            // RANSAC hypotheses [count]
-  double ransac_inlier_distance_m;  // a transformed feature point within this is an inlier [m]
+  int gicp_max_iterations;                        // per run [count]
+  int gicp_num_neighbors;                         // k for the point covariances [count]
+  double gicp_epsilon_m;              // converged when the step's translation is below this [m]
+  double gicp_rotation_epsilon_rad;   // ... and its rotation below this [rad]
+  double gicp_covariance_epsilon;     // GICP plane regularization (smallest eigenvalue) [-]
+  double gicp_damping;                // Levenberg damping on the Hessian diagonal [-]
+  int gicp_min_inliers;               // fewer pairs: not converged [count]
+  double global_voxel_size_m;         // downsampling for the FPFH search [m]
+  double fpfh_normal_radius_m;        // neighbourhood of the normals for FPFH [m]
+  double fpfh_feature_radius_m;       // neighbourhood of the FPFH descriptor [m]
+  int ransac_iterations;              // RANSAC hypotheses [count]
+  double ransac_inlier_distance_m;    // a transformed feature point within this is an inlier [m]
   double ransac_min_inlier_fraction;  // accept a hypothesis above this inlier share [0..1]
-  double overlap_distance_m;  // a map point with a TLS point this close overlaps [m]
-  double min_overlap;         // fail when the overlap share is below this [0..1]
-  int num_threads;            // threads for the feature and kd-tree work [count]
+  double overlap_distance_m;          // a map point with a TLS point this close overlaps [m]
+  double min_overlap;                 // fail when the overlap share is below this [0..1]
+  int num_threads;                    // threads for the feature and kd-tree work [count]
 
   void Bind(OptionBinder& b) override;
   bool Check(std::string* why) const override;
@@ -56,7 +56,8 @@ struct GlobalResult {
 };
 GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o);
 
-// GICP (stages/common/gicp.h) from an initial pose; one entry of `runs` per correspondence distance.
+// GICP (stages/common/gicp.h) from an initial pose; one entry of `runs` per correspondence
+// distance.
 struct FineRun {
   double max_correspondence_m = 0;  // [m]
   bool converged = false;
@@ -71,8 +72,7 @@ struct FineResult {
   std::vector<FineRun> runs;
 };
 FineResult FineAlign(const Points& target, const Points& source,
-                     const Eigen::Isometry3d& initial_target_from_source,
-                     const RegisterOptions& o);
+                     const Eigen::Isometry3d& initial_target_from_source, const RegisterOptions& o);
 
 // Nearest-neighbour distances from every source point (already transformed) to the target.
 std::vector<double> NearestDistances(const Points& target, const Points& source, int threads);

@@ -19,32 +19,30 @@ void RegisterOptions::Bind(OptionBinder& b) {
   b.String("initial_alignment", &initial_alignment,
            "auto: tls.yaml's transform, else its control points, else global; or force one",
            {"auto", "guess", "control_points", "global"});
-  b.Double("voxel_size_m", &voxel_size_m, "m", "Voxel downsampling of both clouds for GICP",
-           0.001, 10);
+  b.Double("voxel_size_m", &voxel_size_m, "m", "Voxel downsampling of both clouds for GICP", 0.001,
+           10);
   b.Doubles("gicp_max_correspondence_m", &gicp_max_correspondence_m, "m",
             "One GICP run per entry (coarse to fine pair distance limits)", 1, 10, 1e-4, 100);
   b.Int("gicp_max_iterations", &gicp_max_iterations, "", "GICP iterations per run", 1, 10000);
-  b.Int("gicp_num_neighbors", &gicp_num_neighbors, "", "Neighbours for the point covariances",
-        5, 200);
-  b.Double("gicp_epsilon_m", &gicp_epsilon_m, "m", "GICP stops when its step is below this",
-           1e-9, 0.1);
+  b.Int("gicp_num_neighbors", &gicp_num_neighbors, "", "Neighbours for the point covariances", 5,
+        200);
+  b.Double("gicp_epsilon_m", &gicp_epsilon_m, "m", "GICP stops when its step is below this", 1e-9,
+           0.1);
   b.Double("gicp_rotation_epsilon_rad", &gicp_rotation_epsilon_rad, "rad",
            "... and its rotation below this", 1e-12, 0.1);
   b.Double("gicp_covariance_epsilon", &gicp_covariance_epsilon, "",
-           "GICP plane regularization: smallest covariance eigenvalue relative to the others",
-           1e-6, 1);
+           "GICP plane regularization: smallest covariance eigenvalue relative to the others", 1e-6,
+           1);
   b.Double("gicp_damping", &gicp_damping, "", "Levenberg damping of the GICP Hessian", 0, 1e6);
-  b.Int("gicp_min_inliers", &gicp_min_inliers, "", "Fewer GICP pairs: not converged", 6,
-        100000000);
+  b.Int("gicp_min_inliers", &gicp_min_inliers, "", "Fewer GICP pairs: not converged", 6, 100000000);
   b.Double("global_voxel_size_m", &global_voxel_size_m, "m",
            "Voxel downsampling for the FPFH global search", 0.01, 10);
-  b.Double("fpfh_normal_radius_m", &fpfh_normal_radius_m, "m", "Normal radius for FPFH", 0.01,
-           100);
+  b.Double("fpfh_normal_radius_m", &fpfh_normal_radius_m, "m", "Normal radius for FPFH", 0.01, 100);
   b.Double("fpfh_feature_radius_m", &fpfh_feature_radius_m, "m", "FPFH descriptor radius", 0.01,
            100);
   b.Int("ransac_iterations", &ransac_iterations, "", "RANSAC hypotheses", 100, 100000000);
-  b.Double("ransac_inlier_distance_m", &ransac_inlier_distance_m, "m",
-           "RANSAC inlier distance", 1e-3, 100);
+  b.Double("ransac_inlier_distance_m", &ransac_inlier_distance_m, "m", "RANSAC inlier distance",
+           1e-3, 100);
   b.Double("ransac_min_inlier_fraction", &ransac_min_inlier_fraction, "",
            "RANSAC accepts a pose above this inlier share", 0, 1);
   b.Double("overlap_distance_m", &overlap_distance_m, "m",
@@ -109,14 +107,15 @@ Eigen::Isometry3d Initial(const RegisterOptions& o, const TlsReference& ref, con
   if (m == "control_points" || (auto_mode && ref.cp_map.size() >= 3)) {
     const Eigen::Isometry3d T = UmeyamaRigid(ref.cp_map, ref.cp_tls);
     double sq = 0;
-    for (size_t i = 0; i < ref.cp_map.size(); ++i) sq += (T * ref.cp_map[i] - ref.cp_tls[i]).squaredNorm();
+    for (size_t i = 0; i < ref.cp_map.size(); ++i)
+      sq += (T * ref.cp_map[i] - ref.cp_tls[i]).squaredNorm();
     (*out)["method"] = "control_points";
     (*out)["control_points"] = ref.cp_map.size();
     (*out)["control_point_rmse_m"] = std::sqrt(sq / double(ref.cp_map.size()));
     return T;
   }
-  ctx.log().info("global alignment (FPFH + RANSAC) of {} map points to {} TLS points",
-                 map.size(), ref.points.size());
+  ctx.log().info("global alignment (FPFH + RANSAC) of {} map points to {} TLS points", map.size(),
+                 ref.points.size());
   const GlobalResult g = GlobalAlign(ref.points, map, o);
   (*out)["method"] = "global";
   (*out)["ransac_converged"] = g.converged;
@@ -164,10 +163,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
                     {"inliers", r.inliers},
                     {"fitness_m2", r.fitness},
                     {"message", r.message}});
-    ctx.log().info("GICP at {} m: converged {} after {} iterations, {} pairs, fitness {:.3e} "
-                   "m^2 ({})",
-                   r.max_correspondence_m, r.converged, r.iterations, r.inliers, r.fitness,
-                   r.message);
+    ctx.log().info(
+        "GICP at {} m: converged {} after {} iterations, {} pairs, fitness {:.3e} "
+        "m^2 ({})",
+        r.max_correspondence_m, r.converged, r.iterations, r.inliers, r.fitness, r.message);
   }
   report["gicp"] = runs;
   report["converged"] = fine.converged;
@@ -177,12 +176,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
   // Residuals of the (downsampled) map against every TLS point.
   Points moved = Downsample(map, o.voxel_size_m);
   for (auto& p : moved) p = T * p;
-  const ResidualStats st = Residuals(NearestDistances(ref.points, moved, o.num_threads),
-                                     o.overlap_distance_m);
-  report["residuals"] = {{"points", st.points},       {"overlapping", st.overlapping},
-                         {"overlap", st.overlap},     {"mean_m", st.mean_m},
-                         {"median_m", st.median_m},   {"rmse_m", st.rmse_m},
-                         {"p95_m", st.p95_m},         {"max_m", st.max_m}};
+  const ResidualStats st =
+      Residuals(NearestDistances(ref.points, moved, o.num_threads), o.overlap_distance_m);
+  report["residuals"] = {{"points", st.points},     {"overlapping", st.overlapping},
+                         {"overlap", st.overlap},   {"mean_m", st.mean_m},
+                         {"median_m", st.median_m}, {"rmse_m", st.rmse_m},
+                         {"p95_m", st.p95_m},       {"max_m", st.max_m}};
   report["tls_from_map"] = MatrixJson(T);
   auto& mt = ctx.metrics();
   mt["initial_method"] = init["method"];

@@ -20,8 +20,9 @@ std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
   if (format == "pcd") return formats::ReadPcd(path).xyz;
   if (format == "las") return formats::ReadLas(path).cloud.xyz;
   if (format == "e57") {
-    throw DataError(path + ": E57 reference scans are not supported yet; export the scan as "
-                           "PTX, PLY, PCD or LAS");
+    throw DataError(path +
+                    ": E57 reference scans are not supported yet; export the scan as "
+                    "PTX, PLY, PCD or LAS");
   }
   throw DataError(path + ": unknown point-cloud format '" + format + "'");
 }
@@ -67,8 +68,8 @@ Eigen::Isometry3d ReadMatrixText(const std::string& path) {
     if (!(in >> m(i / 4, i % 4))) throw DataError(path + ": expected 16 numbers (4x4)");
   }
   if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9 ||
-      (m.block<3, 3>(0, 0).transpose() * m.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity())
-              .norm() > 1e-6) {
+      (m.block<3, 3>(0, 0).transpose() * m.block<3, 3>(0, 0) - Eigen::Matrix3d::Identity()).norm() >
+          1e-6) {
     throw DataError(path + ": not a rigid transform");
   }
   Eigen::Isometry3d T;

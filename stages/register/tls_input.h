@@ -12,8 +12,8 @@
 namespace hm::reg {
 
 struct TlsReference {
-  std::vector<Eigen::Vector3d> points;  // every scan, in the tls frame [m]
-  std::vector<size_t> scan_points;      // points per scan [count]
+  std::vector<Eigen::Vector3d> points;                  // every scan, in the tls frame [m]
+  std::vector<size_t> scan_points;                      // points per scan [count]
   std::optional<Eigen::Isometry3d> guess_tls_from_map;  // initial_guess.tls_from_map
   std::vector<Eigen::Vector3d> cp_map, cp_tls;          // control-point pairs [m]
 };
@@ -23,8 +23,7 @@ struct TlsReference {
 TlsReference ReadTlsReference(const formats::IndexedTls& tls);
 
 // Reads the point positions of any cloud file we read (ply, pcd, las, ptx by extension).
-std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
-                                                const std::string& format);
+std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path, const std::string& format);
 
 // A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.
 Eigen::Isometry3d ReadMatrixText(const std::string& path);
