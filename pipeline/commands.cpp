@@ -9,6 +9,7 @@
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
 #include "stages/register/register.h"
@@ -135,8 +136,8 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(), &reg::RegisterStage(), &metrics::MetricsStage(),
-      &reports::ReportStage()};
+      &ingest::IngestStage(), &coarse::CoarseStage(), &reg::RegisterStage(),
+      &metrics::MetricsStage(), &reports::ReportStage()};
   return kStages;
 }
 
