@@ -1,10 +1,14 @@
 // register's closed-form parts: Umeyama, residual statistics, quantiles, voxel downsampling.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "formats/ply.h"
 #include "stages/common/geometry.h"
 #include "stages/register/register.h"
+#include "stages/register/tls_input.h"
 
 namespace hm::reg {
 namespace {
@@ -61,6 +65,44 @@ TEST(Downsample, OneCentroidPerVoxel) {
   ASSERT_EQ(d.size(), 2u);
   EXPECT_NEAR(d[0].x(), 0.02, 1e-12);
   EXPECT_NEAR(d[1].x(), 0.51, 1e-12);
+}
+
+TEST(TlsInput, ControlPointsAndScansFromTlsYaml) {
+  const std::string dir = testing::TempDir() + "/tls_input_test";
+  std::filesystem::create_directories(dir);
+  const Isometry3d truth = MakeIsometry(Eigen::Vector3d(0, 0, 0.7), Eigen::Vector3d(3, -2, 0.5));
+  const Points map = {{0, 0, 0}, {4, 0, 1}, {0, 5, 2}, {3, 3, 0}};
+  std::ofstream y(dir + "/tls.yaml");
+  y << "scans:\n  - {file: s.ply, format: ply}\n  - {file: s.e57, format: e57}\ncontrol_points:\n";
+  for (const auto& p : map) {
+    const Eigen::Vector3d q = truth * p;
+    y << "  - {map: [" << p.x() << ", " << p.y() << ", " << p.z() << "], tls: [" << q.x() << ", "
+      << q.y() << ", " << q.z() << "]}\n";
+  }
+  y.close();
+  formats::PointCloud c;
+  c.xyz = {{1, 2, 3}, {4, 5, 6}};
+  formats::WritePly(dir + "/s.ply", c);
+  formats::IndexedTls tls;
+  tls.present = true;
+  tls.yaml_path = dir + "/tls.yaml";
+  tls.scan_paths = {dir + "/s.ply"};
+  tls.scan_formats = {"ply"};
+  const TlsReference ref = ReadTlsReference(tls);
+  EXPECT_EQ(ref.points.size(), 2u);
+  EXPECT_FALSE(ref.guess_tls_from_map.has_value());
+  ASSERT_EQ(ref.cp_map.size(), 4u);
+  const Isometry3d T = UmeyamaRigid(ref.cp_map, ref.cp_tls);
+  EXPECT_LT(TranslationDistance(T, truth), 1e-4);  // the YAML holds 6 significant digits
+  // An E57 scan is a clear error naming the file.
+  tls.scan_paths.push_back(dir + "/s.e57");
+  tls.scan_formats.push_back("e57");
+  try {
+    ReadTlsReference(tls);
+    ADD_FAILURE() << "E57 accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.e57: E57"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
