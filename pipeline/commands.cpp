@@ -11,6 +11,8 @@
 #include "reports/report.h"
 #include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
+#include "stages/metrics/metrics.h"
+#include "stages/register/register.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
 #endif
@@ -133,9 +135,9 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                          &coarse::CoarseStage(),
-                                                          &reports::ReportStage()};
+  static const std::vector<const StageDef*> kStages = {
+      &ingest::IngestStage(), &coarse::CoarseStage(), &reg::RegisterStage(),
+      &metrics::MetricsStage(), &reports::ReportStage()};
   return kStages;
 }
 

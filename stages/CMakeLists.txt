@@ -1,3 +1,5 @@
 add_subdirectory(common)
 add_subdirectory(ingest)
 add_subdirectory(coarse)
+add_subdirectory(register)
+add_subdirectory(metrics)

@@ -7,3 +7,9 @@ target_link_libraries(coarse_stage_test PRIVATE hm_formats hm_test_support GTest
                       hm_warnings)
 add_dependencies(coarse_stage_test hybridmap)
 gtest_discover_tests(coarse_stage_test DISCOVERY_TIMEOUT 60)
+
+add_executable(register_stage_test register_test.cpp)
+target_link_libraries(register_stage_test PRIVATE hm_stage_register hm_test_support
+                      GTest::gtest_main hm_warnings)
+add_dependencies(register_stage_test hybridmap)
+gtest_discover_tests(register_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
