@@ -22,3 +22,47 @@ ingest:
   max_problems_per_file: 20
   # Read every image header to check size and bit depth [true|false].
   check_images: true
+
+export:
+  # Colour points from the ring images [true|false]; false flags every point uncoloured.
+  colorize: true
+  # A mobile-run image colours points captured at most this long before or after it [s].
+  max_time_offset_s: 20
+  # Use the station images when W/fine/stations.yaml gives their poses [true|false].
+  use_station_images: true
+  # Fuse a station state's exposure bracket (Mertens); false takes the middle exposure [true|false].
+  exposure_fusion: true
+  # Points closer to the camera are neither coloured nor occluders (the robot itself) [m].
+  min_range_m: 0.3
+  # Points farther from the camera are not coloured by that image [m].
+  max_range_m: 15
+  # Edge of a z-buffer cell [px].
+  zbuffer_cell_px: 2
+  # Surface radius one map point covers in the z-buffer, about half the point spacing [m].
+  point_radius_m: 0.03
+  # Largest splat radius in the z-buffer; bounds the cost of very near points [cells].
+  max_splat_cells: 24
+  # A point at most this far behind the nearest depth of its z-buffer cell is visible [m].
+  depth_tolerance_m: 0.05
+  # ... plus this fraction of its range [-].
+  depth_tolerance_rel: 0.02
+  # Best-resolved image samples averaged per point; 1 = the best image only [images].
+  blend_views: 3
+  # Samples this close to the ring mask's inner or outer edge are not used [px].
+  ring_margin_px: 2
+  # Fill colour of points no image sees (they are flagged too) [8-bit R, G, B].
+  uncolored_rgb: [128, 128, 128]
+  # WKT dialect of the CRS written to LAS and Draco [wkt1|wkt2]; wkt1 is GDAL's, read widely.
+  wkt_version: wkt1
+  # PLY positions [double|float]: float64 absolute, or float32 minus deliverables.json's offset.
+  ply_position: double
+  # LAS coordinate step on x, y and z [m].
+  las_scale_m: 0.001
+  # LAS intensity = map intensity (Mid-360 reflectivity 0..255) x this, clamped to 0..65535 [-].
+  las_intensity_scale: 257
+  # Draco position error bound over the map's extent, used when draco_position_bits is 0 [m].
+  draco_max_error_m: 0.001
+  # Draco position quantization [bits]; 0 = the fewest bits within draco_max_error_m.
+  draco_position_bits: 0
+  # Draco effort, 0 fastest .. 10 smallest [-].
+  draco_compression_level: 7

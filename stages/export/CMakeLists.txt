@@ -1,0 +1,7 @@
+add_library(hm_stage_export STATIC colorize.cpp georef.cpp images.cpp deliverables.cpp
+            inputs.cpp export_stage.cpp)
+target_link_libraries(hm_stage_export PUBLIC hm_common
+  PRIVATE hm_warnings OpenMP::OpenMP_CXX ${OpenCV_LIBS} ${GeographicLib_LIBRARIES}
+  PkgConfig::PROJ)
+target_include_directories(hm_stage_export SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
+  ${GeographicLib_INCLUDE_DIRS})

@@ -1,0 +1,199 @@
+#include "stages/export/colorize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "stages/common/camera_model.h"
+
+namespace hm::exporter {
+namespace {
+
+// Bilinear sample at (u, v); the caller keeps (u, v) inside [0, rows-1] × [0, cols-1].
+void Sample(const RgbImage& im, double u, double v, float* out) {
+  const int u0 = std::min(static_cast<int>(u), im.rows - 2);
+  const int v0 = std::min(static_cast<int>(v), im.cols - 2);
+  const double fu = u - u0, fv = v - v0;
+  const size_t stride = static_cast<size_t>(im.cols) * 3;
+  const uint8_t* p = im.rgb.data() + static_cast<size_t>(u0) * stride + static_cast<size_t>(v0) * 3;
+  for (int c = 0; c < 3; ++c) {
+    const double top = (1 - fv) * p[c] + fv * p[3 + c];
+    const double bottom = (1 - fv) * p[stride + c] + fv * p[stride + 3 + c];
+    out[c] = static_cast<float>((1 - fu) * top + fu * bottom);
+  }
+}
+
+}  // namespace
+
+double RingResolution(const formats::RingIntrinsics& k, double theta) {
+  RingCamera cam(k);
+  const double radial = std::abs(cam.RadiusDerivative(theta));
+  const double s = std::sin(theta);
+  const double tangential = s > 1e-9 ? std::abs(cam.Radius(theta)) / s : radial;
+  return std::min(radial, tangential);
+}
+
+bool CheckColorizeOptions(const ColorizeOptions& o, std::string* why) {
+  if (!(o.max_range_m > o.min_range_m)) {
+    *why = "max_range_m must exceed min_range_m";
+    return false;
+  }
+  if (!(o.zbuffer_cell_px > 0) || !(o.point_radius_m > 0) || o.max_splat_cells < 0 ||
+      o.blend_views < 1 || o.depth_tolerance_m < 0 || o.depth_tolerance_rel < 0 ||
+      o.ring_margin_px < 0) {
+    *why = "z-buffer cell, point radius and blend_views must be positive, tolerances >= 0";
+    return false;
+  }
+  return true;
+}
+
+struct Colorizer::Projection {
+  long cell = -1;         // z-buffer cell index, < 0 when the point is not in this view
+  float u = 0, v = 0;     // pixel (row, column)
+  float range = 0;        // [m]
+  float res_min = 0;      // smaller ring resolution at the point [px/rad]
+  float splat_cells = 0;  // splat radius [cells]
+};
+
+Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& time,
+                     const formats::Calibration& cal, const ColorizeOptions& o)
+    : points_(points), time_(time), cal_(cal), o_(o) {
+  std::string why;
+  if (!CheckColorizeOptions(o, &why)) throw std::invalid_argument("colorize: " + why);
+  if (time.size() != points.size()) {
+    throw std::invalid_argument("colorize: one capture time per point is required");
+  }
+  grid_rows_ = static_cast<long>(std::ceil(cal.image.rows / o.zbuffer_cell_px));
+  grid_cols_ = static_cast<long>(std::ceil(cal.image.cols / o.zbuffer_cell_px));
+  const size_t nk = static_cast<size_t>(o.blend_views);
+  best_w_.assign(points.size() * nk, 0.0f);
+  best_rgb_.assign(points.size() * nk * 3, 0.0f);
+  zbuf_.resize(static_cast<size_t>(grid_rows_ * grid_cols_));
+}
+
+size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
+  const formats::ImageGeometry& g = cal_.image;
+  const formats::RingIntrinsics& k = cal_.intrinsics;
+  if (image.rows != g.rows || image.cols != g.cols ||
+      image.rgb.size() != static_cast<size_t>(g.rows) * g.cols * 3) {
+    throw std::invalid_argument("colorize: image of " + std::to_string(image.rows) + "x" +
+                                std::to_string(image.cols) + " px, the calibration's is " +
+                                std::to_string(g.rows) + "x" + std::to_string(g.cols));
+  }
+  const RingCamera cam(k);
+  const size_t n = points_.size();
+  const size_t nk = static_cast<size_t>(o_.blend_views);
+  std::vector<Projection> proj(n);
+  const Eigen::Matrix3d R = view.camera_from_map.linear();
+  const Eigen::Vector3d t = view.camera_from_map.translation();
+  // 1. Project every point in range (occluders come from the whole map, not the window).
+#pragma omp parallel for schedule(static)
+  for (long li = 0; li < static_cast<long>(n); ++li) {
+    Projection& pr = proj[static_cast<size_t>(li)];
+    const Eigen::Vector3d p = R * points_[static_cast<size_t>(li)] + t;
+    const double r = p.norm();
+    if (r < o_.min_range_m || r > o_.max_range_m) continue;
+    Eigen::Vector2d uv;
+    if (!cam.Project(p, &uv)) continue;
+    if (uv[0] < 0 || uv[1] < 0 || uv[0] > g.rows - 1 || uv[1] > g.cols - 1) continue;
+    const double theta = std::acos(std::clamp(p.z() / r, -1.0, 1.0));
+    const double radial = std::abs(cam.RadiusDerivative(theta));
+    const double s = std::sin(theta);
+    const double tangential = s > 1e-9 ? std::abs(cam.Radius(theta)) / s : radial;
+    // Splat with the larger resolution: over-covering hides more points, never fewer.
+    const double splat_px = o_.point_radius_m / r * std::max(radial, tangential);
+    pr.cell = static_cast<long>(uv[0] / o_.zbuffer_cell_px) * grid_cols_ +
+              static_cast<long>(uv[1] / o_.zbuffer_cell_px);
+    pr.u = static_cast<float>(uv[0]);
+    pr.v = static_cast<float>(uv[1]);
+    pr.range = static_cast<float>(r);
+    pr.res_min = static_cast<float>(std::min(radial, tangential));
+    pr.splat_cells =
+        static_cast<float>(std::min<double>(o_.max_splat_cells, splat_px / o_.zbuffer_cell_px));
+  }
+  // 2. The z-buffer: nearest range per cell, each point splatted over its footprint.
+  std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < n; ++i) {
+    const Projection& pr = proj[i];
+    if (pr.cell < 0) continue;
+    const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
+    const long s = static_cast<long>(pr.splat_cells);
+    const float s2 = pr.splat_cells * pr.splat_cells + 0.5f;
+    for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
+      for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
+        if (static_cast<float>(du * du + dv * dv) > s2) continue;
+        float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
+        z = std::min(z, pr.range);
+      }
+    }
+  }
+  // 3. Depth test and colour sample for the points of the view's time window.
+  size_t hidden = 0, visible = 0;
+  const double ring_lo = g.ring_min_px + o_.ring_margin_px;
+  const double ring_hi = g.ring_max_px - o_.ring_margin_px;
+#pragma omp parallel for schedule(static) reduction(+ : hidden, visible)
+  for (long li = 0; li < static_cast<long>(n); ++li) {
+    const size_t i = static_cast<size_t>(li);
+    const Projection& pr = proj[i];
+    if (pr.cell < 0 || time_[i] < view.t_min || time_[i] > view.t_max) continue;
+    const double rho = std::hypot(pr.u - k.u0, pr.v - k.v0);
+    if (rho < ring_lo || rho > ring_hi) continue;
+    const double tol = o_.depth_tolerance_m + o_.depth_tolerance_rel * pr.range;
+    if (pr.range > zbuf_[static_cast<size_t>(pr.cell)] + tol) {
+      ++hidden;
+      continue;
+    }
+    ++visible;
+    const float w = pr.res_min / pr.range;  // image pixels per metre of surface
+    float* bw = &best_w_[i * nk];
+    float* bc = &best_rgb_[i * nk * 3];
+    size_t slot = nk;
+    while (slot > 0 && bw[slot - 1] < w) --slot;
+    if (slot == nk) continue;
+    for (size_t j = nk - 1; j > slot; --j) {
+      bw[j] = bw[j - 1];
+      std::copy(bc + 3 * (j - 1), bc + 3 * j, bc + 3 * j);
+    }
+    bw[slot] = w;
+    Sample(image, pr.u, pr.v, bc + 3 * slot);
+  }
+  hidden_ += hidden;
+  visible_ += visible;
+  if (visible > 0) ++views_used_;
+  return visible;
+}
+
+ColorizeResult Colorizer::Finish() const {
+  const size_t n = points_.size();
+  const size_t nk = static_cast<size_t>(o_.blend_views);
+  ColorizeResult res;
+  res.hidden_samples = hidden_;
+  res.visible_samples = visible_;
+  res.views_used = views_used_;
+  res.rgb.assign(n * 3, 0);
+  res.colored.assign(n, 0);
+  res.views.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    double sw = 0;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (size_t j = 0; j < nk; ++j) {
+      const float w = best_w_[i * nk + j];
+      if (w <= 0) break;
+      ++used;
+      sw += w;
+      for (int ch = 0; ch < 3; ++ch) c[ch] += w * best_rgb_[(i * nk + j) * 3 + ch];
+    }
+    if (used == 0) continue;
+    for (int ch = 0; ch < 3; ++ch) {
+      res.rgb[i * 3 + ch] = static_cast<uint8_t>(std::clamp(std::lround(c[ch] / sw), 0L, 255L));
+    }
+    res.colored[i] = 1;
+    res.views[i] = static_cast<uint8_t>(used);
+    ++res.colored_count;
+  }
+  return res;
+}
+
+}  // namespace hm::exporter

@@ -1,0 +1,93 @@
+// Colourization of a LiDAR map from ring-camera images through the calibration (the paper's
+// eq. 1: p_camera = camera_from_lidar · lidar_from_map · p_map, then Π of eq. 2–5). Pure
+// algorithm: no files, no config parsing.
+//
+// Per image (a "view"): every map point within range is projected; a z-buffer of splatted
+// LiDAR points (each point covers a disc of `point_radius_m` on the surface, so near occluders
+// cover many pixels) gives the nearest depth per cell, and a point whose range exceeds that
+// depth plus a tolerance is hidden in this view: it never takes the foreground's colour.
+// Visible points whose capture time lies in the view's time window get a colour sample with a
+// weight = local resolution of the ring at the point's θ [px/rad] / range [m], i.e. image
+// pixels per metre of surface: views where the ring resolves the point best win. Each point
+// keeps its `blend_views` best samples and takes their weighted mean. A point no view sees is
+// flagged uncoloured.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "formats/calibration.h"
+
+namespace hm::exporter {
+
+// 8-bit RGB image, row-major, interleaved (u = row, v = column as in the camera model).
+struct RgbImage {
+  int rows = 0, cols = 0;
+  std::vector<uint8_t> rgb;  // rows * cols * 3
+};
+
+struct ColorizeOptions {
+  double min_range_m;          // closer points are neither coloured nor occluders (rig) [m]
+  double max_range_m;          // farther points are not coloured by a view [m]
+  double zbuffer_cell_px;      // z-buffer cell edge [px]
+  double point_radius_m;       // surface radius one map point stands for in the z-buffer [m]
+  int max_splat_cells;         // largest splat radius [cells] (bounds the cost of near points)
+  double depth_tolerance_m;    // a point up to this much behind the nearest depth is visible [m]
+  double depth_tolerance_rel;  // plus this fraction of its range [-]
+  int blend_views;             // best samples averaged per point (1 = take the best view) [-]
+  double ring_margin_px;       // samples this close to the ring mask's edges are refused [px]
+};
+
+// One image's pose and the capture-time window of the points it may colour.
+struct ColorView {
+  Eigen::Isometry3d camera_from_map = Eigen::Isometry3d::Identity();
+  double t_min = 0, t_max = 0;  // session clock [s]; points with time in [t_min, t_max]
+};
+
+struct ColorizeResult {
+  std::vector<uint8_t> rgb;      // 3 per point; uncoloured points hold 0, see `colored`
+  std::vector<uint8_t> colored;  // 1 when the point got a colour
+  std::vector<uint8_t> views;    // samples used per point (<= blend_views)
+  size_t colored_count = 0;
+  size_t hidden_samples = 0;   // (point, view) pairs refused by the depth test
+  size_t visible_samples = 0;  // (point, view) pairs that gave a colour sample
+  int views_used = 0;          // views that coloured at least one point
+};
+
+// Checks the options; returns false with the reason.
+bool CheckColorizeOptions(const ColorizeOptions& o, std::string* why);
+
+// Accumulates views one at a time (so that only one image is in memory), then Finish().
+// `points` (map frame [m]) and `time` (capture times [s]) must outlive the object.
+class Colorizer {
+ public:
+  // Throws std::invalid_argument for bad options or a time count that differs from points.
+  Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& time,
+            const formats::Calibration& cal, const ColorizeOptions& o);
+  // Depth test and colour samples of one view; the image must have the calibration's size.
+  // Returns the number of points the view gave a sample to.
+  size_t AddView(const ColorView& view, const RgbImage& image);
+  // Weighted mean of each point's best samples.
+  ColorizeResult Finish() const;
+
+ private:
+  struct Projection;
+  const std::vector<Eigen::Vector3d>& points_;
+  const std::vector<double>& time_;
+  formats::Calibration cal_;
+  ColorizeOptions o_;
+  long grid_rows_ = 0, grid_cols_ = 0;
+  std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
+  std::vector<float> zbuf_;
+  size_t hidden_ = 0, visible_ = 0;
+  int views_used_ = 0;
+};
+
+// Pixels per radian of view direction at polar angle θ: the smaller of the radial (r'(θ)) and
+// the tangential (r(θ)/sin θ) resolution of the ring model.
+double RingResolution(const formats::RingIntrinsics& k, double theta);
+
+}  // namespace hm::exporter

@@ -1,0 +1,159 @@
+#include "stages/export/deliverables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "formats/atomic_file.h"
+#include "formats/draco_io.h"
+#include "formats/las.h"
+#include "formats/ply.h"
+#include "formats/sha256.h"
+
+namespace hm::exporter {
+namespace {
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Fields shared by the PLY and Draco files (colour as uint8 red/green/blue).
+formats::PointCloud Fields(const ExportCloud& c) {
+  formats::PointCloud pc;
+  auto& r = pc.AddField("red", formats::ScalarType::kUInt8);
+  auto& g = pc.AddField("green", formats::ScalarType::kUInt8);
+  auto& b = pc.AddField("blue", formats::ScalarType::kUInt8);
+  auto& in = pc.AddField("intensity", formats::ScalarType::kFloat32);
+  auto& sid = pc.AddField("scan_id", formats::ScalarType::kUInt32);
+  auto& col = pc.AddField("colored", formats::ScalarType::kUInt8);
+  auto& t = pc.AddField("gps_time", formats::ScalarType::kFloat64);
+  const size_t n = c.size();
+  for (auto* f : {&r, &g, &b, &in, &sid, &col, &t}) f->values.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    r.values[i] = c.rgb[3 * i];
+    g.values[i] = c.rgb[3 * i + 1];
+    b.values[i] = c.rgb[3 * i + 2];
+    in.values[i] = c.intensity[i];
+    sid.values[i] = c.scan_id[i];
+    col.values[i] = c.colored[i];
+    t.values[i] = c.time[i];
+  }
+  return pc;
+}
+
+formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
+                                 const CrsInfo& crs, const Eigen::Vector3d& offset,
+                                 const DeliverableOptions& o) {
+  formats::LasWriteOptions lo;
+  lo.scale = o.las_scale_m;
+  lo.offset = offset;
+  lo.wkt = crs.wkt;
+  formats::LasWriter w(path, lo);
+  const size_t chunk = 1 << 16;
+  std::vector<formats::LasPoint> buf;
+  buf.reserve(chunk);
+  for (size_t i0 = 0; i0 < c.size(); i0 += chunk) {
+    buf.clear();
+    for (size_t i = i0; i < std::min(c.size(), i0 + chunk); ++i) {
+      formats::LasPoint p;
+      p.xyz = c.xyz[i];
+      const double in = std::round(double(c.intensity[i]) * o.las_intensity_scale);
+      p.intensity = static_cast<uint16_t>(std::clamp(in, 0.0, 65535.0));
+      if (c.scan_id[i] > 65535) {
+        throw std::runtime_error(path + ": scan id " + std::to_string(c.scan_id[i]) +
+                                 " of point " + std::to_string(i) +
+                                 " does not fit LAS's 16-bit point source ID");
+      }
+      p.point_source_id = static_cast<uint16_t>(c.scan_id[i]);
+      p.gps_time = c.time[i];
+      p.user_data = c.colored[i];  // bit 0: the colour comes from the images
+      p.red = static_cast<uint16_t>(c.rgb[3 * i] * 257);
+      p.green = static_cast<uint16_t>(c.rgb[3 * i + 1] * 257);
+      p.blue = static_cast<uint16_t>(c.rgb[3 * i + 2] * 257);
+      buf.push_back(p);
+    }
+    w.Write(buf);
+  }
+  return w.Close();
+}
+
+}  // namespace
+
+nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
+                                 const CrsInfo& crs, const DeliverableOptions& o,
+                                 const nlohmann::json& extra) {
+  if (c.size() == 0) throw std::runtime_error("export: the map has no points");
+  Eigen::Vector3d lo = c.xyz[0], hi = c.xyz[0];
+  for (const auto& p : c.xyz) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // One offset for every file: the minimum corner floored to a metre (a multiple of any
+  // millimetre scale), so LAS, float PLY and Draco agree on it.
+  const Eigen::Vector3d offset = lo.array().floor().matrix();
+
+  const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
+
+  formats::PointCloud pc = Fields(c);
+  if (o.ply_double) {
+    pc.xyz = c.xyz;
+    pc.position_type = formats::ScalarType::kFloat64;
+  } else {
+    pc.xyz.reserve(c.size());
+    for (const auto& p : c.xyz) pc.xyz.push_back(p - offset);
+    pc.position_type = formats::ScalarType::kFloat32;
+  }
+  formats::WritePly(dir + "/map.ply", pc);
+
+  formats::DracoWriteOptions dopt;
+  dopt.position_bits = o.draco_position_bits;
+  dopt.max_position_error = o.draco_max_error_m;
+  dopt.compression_level = o.draco_compression_level;
+  dopt.offset = offset;
+  if (crs.georeferenced) {
+    dopt.metadata["crs"] = crs.crs;
+    dopt.metadata["crs_wkt"] = crs.wkt;
+  } else {
+    dopt.metadata["crs"] = "local";
+  }
+  pc.xyz = c.xyz;
+  pc.Find("gps_time")->type = formats::ScalarType::kFloat64;
+  const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", pc, dopt);
+
+  size_t colored = 0;
+  for (uint8_t f : c.colored) colored += f;
+  nlohmann::json j = extra;
+  j["crs"] = crs.georeferenced
+                 ? nlohmann::json{{"frame", "utm"}, {"code", crs.crs}, {"wkt", crs.wkt}}
+                 : nlohmann::json{{"frame", "local map"}, {"code", nullptr}, {"wkt", nullptr}};
+  j["points"] = c.size();
+  j["colored_points"] = colored;
+  j["uncolored_points"] = c.size() - colored;
+  j["color_coverage"] = double(colored) / double(c.size());
+  j["bbox"] = {{"min", Vec(lo)}, {"max", Vec(hi)}};
+  j["offset"] = Vec(offset);
+  j["files"]["map.las"] = {{"point_format", 7},
+                           {"scale_m", las.scale},
+                           {"offset", Vec(las.offset)},
+                           {"points", las.point_count},
+                           {"min", Vec(las.min)},
+                           {"max", Vec(las.max)},
+                           {"user_data_bit0", "1 = colour from the images"}};
+  j["files"]["map.ply"] = {
+      {"position_type", o.ply_double ? "float64 absolute" : "float32 minus offset"},
+      {"offset", o.ply_double ? Vec(Eigen::Vector3d::Zero()) : Vec(offset)},
+      {"fields", {"red", "green", "blue", "intensity", "scan_id", "colored", "gps_time"}}};
+  j["files"]["map.drc"] = {{"position_bits", drc.position_bits},
+                           {"position_error_bound_m", drc.position_error_bound},
+                           {"offset", Vec(drc.offset)},
+                           {"bytes", drc.bytes},
+                           {"bits_per_point", drc.bits_per_point}};
+  formats::WriteFileAtomic(dir + "/deliverables.json", j.dump(2) + "\n");
+
+  std::string sums;
+  for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json"}) {
+    sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
+  }
+  formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);
+  return j;
+}
+
+}  // namespace hm::exporter

@@ -1,0 +1,47 @@
+// Writing the export stage's deliverables from a finished (coloured, georeferenced) cloud:
+// map.las (LAS 1.4 PDRF 7), map.ply (binary), map.drc (Draco), deliverables.json and
+// SHA256SUMS. Formats and field meanings: docs/export.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace hm::exporter {
+
+// Per-point data in the output frame (UTM or the local map frame).
+struct ExportCloud {
+  std::vector<Eigen::Vector3d> xyz;  // [m]
+  std::vector<float> intensity;      // as in the map (Mid-360 reflectivity 0..255)
+  std::vector<uint32_t> scan_id;     // frame index (coarse) or scan index (fine)
+  std::vector<double> time;          // session clock [s]
+  std::vector<uint8_t> rgb;          // 3 per point, 8 bit; the fill colour where not coloured
+  std::vector<uint8_t> colored;      // 1 = colour from the images, 0 = fill
+  size_t size() const { return xyz.size(); }
+};
+
+struct CrsInfo {
+  bool georeferenced = false;
+  std::string crs;   // "EPSG:32650", empty in a local frame
+  std::string wkt;   // OGC WKT from PROJ, empty in a local frame
+};
+
+struct DeliverableOptions {
+  double las_scale_m;          // LAS coordinate step [m]
+  double las_intensity_scale;  // LAS intensity = map intensity × this, clamped to 0..65535 [-]
+  bool ply_double;             // PLY positions as float64 (else float32 minus the offset) [-]
+  double draco_max_error_m;    // Draco position error bound when bits are automatic [m]
+  int draco_position_bits;     // Draco quantization bits, 0 = from draco_max_error_m [-]
+  int draco_compression_level; // Draco 0 (fast) .. 10 (small) [-]
+};
+
+// Writes the five files into `dir`, each atomically: the three maps, deliverables.json, then
+// SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures, inputs).
+// Returns deliverables.json's content. Throws on any write error.
+nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& cloud,
+                                 const CrsInfo& crs, const DeliverableOptions& o,
+                                 const nlohmann::json& extra);
+
+}  // namespace hm::exporter
