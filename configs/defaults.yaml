@@ -42,10 +42,12 @@ export:
   point_radius_m: 0.03
   # Largest splat radius in the z-buffer; bounds the cost of very near points [cells].
   max_splat_cells: 24
-  # A point at most this far behind the nearest depth of its z-buffer cell is visible [m].
+  # A point at most this far (plus the incidence term below) behind the nearest depth of its
+  # z-buffer cell is visible [m].
   depth_tolerance_m: 0.05
-  # ... plus this fraction of its range [-].
-  depth_tolerance_rel: 0.02
+  # Steepest surface the depth test allows for: the tolerance adds the range such a surface
+  # spans over a point's footprint and one z-buffer cell; steeper ones may count as hidden [deg].
+  max_incidence_deg: 75
   # Best-resolved image samples averaged per point; 1 = the best image only [images].
   blend_views: 3
   # Samples this close to the ring mask's inner or outer edge are not used [px].

@@ -40,9 +40,10 @@ bool CheckColorizeOptions(const ColorizeOptions& o, std::string* why) {
     return false;
   }
   if (!(o.zbuffer_cell_px > 0) || !(o.point_radius_m > 0) || o.max_splat_cells < 0 ||
-      o.blend_views < 1 || o.depth_tolerance_m < 0 || o.depth_tolerance_rel < 0 ||
+      o.blend_views < 1 || o.depth_tolerance_m < 0 || !(o.max_incidence_deg >= 0 && o.max_incidence_deg < 89) ||
       o.ring_margin_px < 0) {
-    *why = "z-buffer cell, point radius and blend_views must be positive, tolerances >= 0";
+    *why = "z-buffer cell, point radius and blend_views must be positive, tolerances >= 0, "
+            "max_incidence_deg in [0, 89)";
     return false;
   }
   return true;
@@ -53,7 +54,9 @@ struct Colorizer::Projection {
   float u = 0, v = 0;     // pixel (row, column)
   float range = 0;        // [m]
   float res_min = 0;      // smaller ring resolution at the point [px/rad]
-  float splat_cells = 0;  // splat radius [cells]
+  float splat_r = 0;      // splat semi-axis along the ring's radius [cells]
+  float splat_t = 0;      // splat semi-axis along the ring's circles [cells]
+  float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
 };
 
 Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& time,
@@ -101,28 +104,37 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     const double radial = std::abs(cam.RadiusDerivative(theta));
     const double s = std::sin(theta);
     const double tangential = s > 1e-9 ? std::abs(cam.Radius(theta)) / s : radial;
-    // Splat with the larger resolution: over-covering hides more points, never fewer.
-    const double splat_px = o_.point_radius_m / r * std::max(radial, tangential);
+    // The footprint of a disc of point_radius_m facing the camera: an ellipse in the image
+    // whose axes follow the ring's radial and tangential resolution.
+    const double ang = o_.point_radius_m / r;  // [rad]
+    const double du0 = uv[0] - k.u0, dv0 = uv[1] - k.v0, rho = std::hypot(du0, dv0);
     pr.cell = static_cast<long>(uv[0] / o_.zbuffer_cell_px) * grid_cols_ +
               static_cast<long>(uv[1] / o_.zbuffer_cell_px);
     pr.u = static_cast<float>(uv[0]);
     pr.v = static_cast<float>(uv[1]);
     pr.range = static_cast<float>(r);
     pr.res_min = static_cast<float>(std::min(radial, tangential));
-    pr.splat_cells =
-        static_cast<float>(std::min<double>(o_.max_splat_cells, splat_px / o_.zbuffer_cell_px));
+    const double cap = o_.max_splat_cells;
+    pr.splat_r = static_cast<float>(std::min(cap, ang * radial / o_.zbuffer_cell_px));
+    pr.splat_t = static_cast<float>(std::min(cap, ang * tangential / o_.zbuffer_cell_px));
+    if (rho > 1e-9) {
+      pr.dir_u = static_cast<float>(du0 / rho);
+      pr.dir_v = static_cast<float>(dv0 / rho);
+    }
   }
-  // 2. The z-buffer: nearest range per cell, each point splatted over its footprint.
+  // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
+  // cell of slack so that a footprint touching a cell covers it).
   std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < n; ++i) {
     const Projection& pr = proj[i];
     if (pr.cell < 0) continue;
     const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
-    const long s = static_cast<long>(pr.splat_cells);
-    const float s2 = pr.splat_cells * pr.splat_cells + 0.5f;
+    const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
+    const long s = static_cast<long>(std::max(a, b));
     for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
       for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
-        if (static_cast<float>(du * du + dv * dv) > s2) continue;
+        const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
+        if ((x * x) / (a * a) + (y * y) / (b * b) > 1.0f) continue;
         float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
         z = std::min(z, pr.range);
       }
@@ -132,6 +144,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   size_t hidden = 0, visible = 0;
   const double ring_lo = g.ring_min_px + o_.ring_margin_px;
   const double ring_hi = g.ring_max_px - o_.ring_margin_px;
+  const double tan_incidence = std::tan(o_.max_incidence_deg * M_PI / 180.0);
 #pragma omp parallel for schedule(static) reduction(+ : hidden, visible)
   for (long li = 0; li < static_cast<long>(n); ++li) {
     const size_t i = static_cast<size_t>(li);
@@ -139,7 +152,10 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     if (pr.cell < 0 || time_[i] < view.t_min || time_[i] > view.t_max) continue;
     const double rho = std::hypot(pr.u - k.u0, pr.v - k.v0);
     if (rho < ring_lo || rho > ring_hi) continue;
-    const double tol = o_.depth_tolerance_m + o_.depth_tolerance_rel * pr.range;
+    // On a surface inclined by β to the view ray, range grows by R·δ·tan β over an angle δ;
+    // δ = the point's own footprint plus one z-buffer cell, β up to max_incidence_deg.
+    const double extent = o_.point_radius_m + pr.range * o_.zbuffer_cell_px / pr.res_min;
+    const double tol = o_.depth_tolerance_m + tan_incidence * extent;
     if (pr.range > zbuf_[static_cast<size_t>(pr.cell)] + tol) {
       ++hidden;
       continue;

@@ -5,7 +5,10 @@
 // Per image (a "view"): every map point within range is projected; a z-buffer of splatted
 // LiDAR points (each point covers a disc of `point_radius_m` on the surface, so near occluders
 // cover many pixels) gives the nearest depth per cell, and a point whose range exceeds that
-// depth plus a tolerance is hidden in this view: it never takes the foreground's colour.
+// depth plus a tolerance is hidden in this view: it never takes the foreground's colour. The
+// tolerance is what a surface inclined up to max_incidence_deg spans in range over the point's
+// footprint and one z-buffer cell; steeper surfaces may be judged hidden (they are resolved
+// poorly anyway), occluders nearer than the tolerance in front of a surface are not seen.
 // Visible points whose capture time lies in the view's time window get a colour sample with a
 // weight = local resolution of the ring at the point's θ [px/rad] / range [m], i.e. image
 // pixels per metre of surface: views where the ring resolves the point best win. Each point
@@ -36,7 +39,7 @@ struct ColorizeOptions {
   double point_radius_m;       // surface radius one map point stands for in the z-buffer [m]
   int max_splat_cells;         // largest splat radius [cells] (bounds the cost of near points)
   double depth_tolerance_m;    // a point up to this much behind the nearest depth is visible [m]
-  double depth_tolerance_rel;  // plus this fraction of its range [-]
+  double max_incidence_deg;    // steepest surface (angle to the view ray) the test allows [deg]
   int blend_views;             // best samples averaged per point (1 = take the best view) [-]
   double ring_margin_px;       // samples this close to the ring mask's edges are refused [px]
 };

@@ -30,8 +30,9 @@ void ExportOptions::Bind(OptionBinder& b) {
         "Largest splat radius in the z-buffer (bounds the cost of very near points)", 0, 256);
   b.Double("depth_tolerance_m", &color.depth_tolerance_m, "m",
            "A point at most this far behind the nearest depth of its cell is visible", 0, 10);
-  b.Double("depth_tolerance_rel", &color.depth_tolerance_rel, "",
-           "Plus this fraction of its range", 0, 1);
+  b.Double("max_incidence_deg", &color.max_incidence_deg, "deg",
+           "Steepest surface (angle between its normal and the view ray) the depth test allows "
+           "for", 0, 88);
   b.Int("blend_views", &color.blend_views, "images",
         "Best-resolved samples averaged per point (1 = the best image only)", 1, 16);
   b.Double("ring_margin_px", &color.ring_margin_px, "px",
