@@ -18,23 +18,26 @@ nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 // Fields shared by the PLY and Draco files (colour as uint8 red/green/blue).
 formats::PointCloud Fields(const ExportCloud& c) {
   formats::PointCloud pc;
-  auto& r = pc.AddField("red", formats::ScalarType::kUInt8);
-  auto& g = pc.AddField("green", formats::ScalarType::kUInt8);
-  auto& b = pc.AddField("blue", formats::ScalarType::kUInt8);
-  auto& in = pc.AddField("intensity", formats::ScalarType::kFloat32);
-  auto& sid = pc.AddField("scan_id", formats::ScalarType::kUInt32);
-  auto& col = pc.AddField("colored", formats::ScalarType::kUInt8);
-  auto& t = pc.AddField("gps_time", formats::ScalarType::kFloat64);
   const size_t n = c.size();
-  for (auto* f : {&r, &g, &b, &in, &sid, &col, &t}) f->values.resize(n);
+  pc.xyz.assign(n, Eigen::Vector3d::Zero());  // AddField sizes fields to the cloud
+  const std::vector<std::pair<const char*, formats::ScalarType>> fields = {
+      {"red", formats::ScalarType::kUInt8},       {"green", formats::ScalarType::kUInt8},
+      {"blue", formats::ScalarType::kUInt8},      {"intensity", formats::ScalarType::kFloat32},
+      {"scan_id", formats::ScalarType::kUInt32},  {"colored", formats::ScalarType::kUInt8},
+      {"gps_time", formats::ScalarType::kFloat64}};
+  pc.fields.reserve(fields.size());  // references below stay valid
+  for (const auto& f : fields) pc.AddField(f.first, f.second);
+  std::vector<double>& r = pc.fields[0].values;
+  std::vector<double>& g = pc.fields[1].values;
+  std::vector<double>& b = pc.fields[2].values;
   for (size_t i = 0; i < n; ++i) {
-    r.values[i] = c.rgb[3 * i];
-    g.values[i] = c.rgb[3 * i + 1];
-    b.values[i] = c.rgb[3 * i + 2];
-    in.values[i] = c.intensity[i];
-    sid.values[i] = c.scan_id[i];
-    col.values[i] = c.colored[i];
-    t.values[i] = c.time[i];
+    r[i] = c.rgb[3 * i];
+    g[i] = c.rgb[3 * i + 1];
+    b[i] = c.rgb[3 * i + 2];
+    pc.fields[3].values[i] = c.intensity[i];
+    pc.fields[4].values[i] = c.scan_id[i];
+    pc.fields[5].values[i] = c.colored[i];
+    pc.fields[6].values[i] = c.time[i];
   }
   return pc;
 }
@@ -97,8 +100,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
     pc.xyz = c.xyz;
     pc.position_type = formats::ScalarType::kFloat64;
   } else {
-    pc.xyz.reserve(c.size());
-    for (const auto& p : c.xyz) pc.xyz.push_back(p - offset);
+    for (size_t i = 0; i < c.size(); ++i) pc.xyz[i] = c.xyz[i] - offset;
     pc.position_type = formats::ScalarType::kFloat32;
   }
   formats::WritePly(dir + "/map.ply", pc);
@@ -115,7 +117,6 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
     dopt.metadata["crs"] = "local";
   }
   pc.xyz = c.xyz;
-  pc.Find("gps_time")->type = formats::ScalarType::kFloat64;
   const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", pc, dopt);
 
   size_t colored = 0;

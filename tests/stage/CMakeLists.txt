@@ -2,3 +2,10 @@ add_executable(ingest_stage_test ingest_test.cpp broken_sessions_test.cpp)
 target_link_libraries(ingest_stage_test PRIVATE hm_stage_ingest hm_test_support GTest::gtest_main hm_warnings)
 add_dependencies(ingest_stage_test hybridmap)
 gtest_discover_tests(ingest_stage_test DISCOVERY_TIMEOUT 60)
+
+add_executable(export_stage_test export_test.cpp)
+target_link_libraries(export_stage_test PRIVATE hm_stage_export hm_test_scene hm_test_support
+  ${OpenCV_LIBS} GTest::gtest_main hm_warnings)
+target_include_directories(export_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(export_stage_test hybridmap)
+gtest_discover_tests(export_stage_test DISCOVERY_TIMEOUT 60)

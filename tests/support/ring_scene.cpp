@@ -103,7 +103,8 @@ formats::Calibration SmallRingCalibration(int rows, int cols) {
 }
 
 std::vector<uint8_t> RenderRing(const RingScene& s, const formats::Calibration& cal,
-                                const Eigen::Vector3d& pos) {
+                                const Eigen::Isometry3d& map_from_camera, double gain) {
+  const Eigen::Vector3d pos = map_from_camera.translation();
   const int rows = cal.image.rows, cols = cal.image.cols;
   std::vector<uint8_t> out(static_cast<size_t>(rows) * cols * 3, 0);
   RingCamera cam(cal.intrinsics);
@@ -115,8 +116,9 @@ std::vector<uint8_t> RenderRing(const RingScene& s, const formats::Calibration& 
       if (!cam.Unproject(uv, &ray, M_PI)) continue;
       double dist = 0;
       int id = 0;
-      if (!s.Cast(pos, ray, &dist, &id)) continue;
-      const Eigen::Vector3d a = s.Albedo(id, pos + dist * ray.normalized());
+      const Eigen::Vector3d d = map_from_camera.linear() * ray.normalized();
+      if (!s.Cast(pos, d, &dist, &id)) continue;
+      const Eigen::Vector3d a = gain * s.Albedo(id, pos + dist * d);
       for (int c = 0; c < 3; ++c) {
         const double dn = 255.0 * std::pow(std::clamp(a[c], 0.0, 1.0), 1.0 / s.gamma);
         out[(static_cast<size_t>(u) * cols + v) * 3 + c] = static_cast<uint8_t>(std::lround(dn));

@@ -39,10 +39,10 @@ struct RingScene {
 // up, ring for θ in [58°, 122°]); camera_from_lidar is identity.
 formats::Calibration SmallRingCalibration(int rows, int cols);
 
-// 8-bit RGB (interleaved, row-major) of the scene seen by a camera at `pos` with the camera
-// axes equal to the map axes; pixels outside the ring are 0.
+// 8-bit RGB (interleaved, row-major) of the scene seen by a camera at pose map_from_camera;
+// pixels outside the ring are 0. `gain` scales the albedo before encoding (an exposure).
 std::vector<uint8_t> RenderRing(const RingScene& s, const formats::Calibration& cal,
-                                const Eigen::Vector3d& pos);
+                                const Eigen::Isometry3d& map_from_camera, double gain = 1.0);
 
 // Points where an ideal LiDAR at `pos` hits the scene, on a grid of `step_deg` in azimuth and
 // elevation over elevations [el_min_deg, el_max_deg].

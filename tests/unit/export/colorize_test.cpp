@@ -39,7 +39,9 @@ Fixture Make(const std::vector<Eigen::Vector3d>& cams, const std::vector<Eigen::
   Fixture f;
   f.cal = test::SmallRingCalibration(rows, rows * 1224 / 1024);
   f.cams = cams;
-  for (const auto& c : cams) f.images.push_back(test::RenderRing(f.scene, f.cal, c));
+  for (const auto& c : cams) {
+    f.images.push_back(test::RenderRing(f.scene, f.cal, Eigen::Isometry3d(Eigen::Translation3d(c))));
+  }
   for (const auto& l : lidars) {
     auto p = test::ScanScene(f.scene, l, 0.4, -60, 80);
     f.points.insert(f.points.end(), p.begin(), p.end());
