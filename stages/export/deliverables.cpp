@@ -116,8 +116,16 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
   } else {
     dopt.metadata["crs"] = "local";
   }
-  pc.xyz = c.xyz;
-  const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", pc, dopt);
+  // Draco carries colour, intensity and the colour flag; the float64 GPS time and the scan id
+  // would cost ~100 bits/point and push Draco to its sequential coder (docs/BENCHMARKS.md),
+  // so they are left to LAS and PLY.
+  formats::PointCloud dc;
+  dc.xyz = c.xyz;
+  dc.fields.reserve(5);
+  for (const char* f : {"red", "green", "blue", "intensity", "colored"}) {
+    dc.fields.push_back(*pc.Find(f));
+  }
+  const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
 
   size_t colored = 0;
   for (uint8_t f : c.colored) colored += f;
@@ -142,7 +150,8 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
       {"position_type", o.ply_double ? "float64 absolute" : "float32 minus offset"},
       {"offset", o.ply_double ? Vec(Eigen::Vector3d::Zero()) : Vec(offset)},
       {"fields", {"red", "green", "blue", "intensity", "scan_id", "colored", "gps_time"}}};
-  j["files"]["map.drc"] = {{"position_bits", drc.position_bits},
+  j["files"]["map.drc"] = {{"fields", {"red", "green", "blue", "intensity", "colored"}},
+                           {"position_bits", drc.position_bits},
                            {"position_error_bound_m", drc.position_error_bound},
                            {"offset", Vec(drc.offset)},
                            {"bytes", drc.bytes},
