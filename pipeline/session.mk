@@ -31,6 +31,12 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+# export: fine's outputs are used when fine has run (its manifest is then a prerequisite).
+# Not in ALL_STAGES until the calibrate and coarse rules are merged.
+$(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifest.json \
+    $(WORK)/calibrate/manifest.json $(WORK)/coarse/manifest.json \
+    $(wildcard $(WORK)/fine/manifest.json) | $(HM)
+	$(HM) export --work $(WORK) $(HM_CONFIG_ARGS)
 else
 run:
 	@echo "usage: make run SESSION=<raw session folder> WORK=<work dir> [STAGES=...] [CONFIG=...] [SET=...]"; exit 2
