@@ -30,8 +30,13 @@ export:
   max_time_offset_s: 20
   # Use the station images when W/fine/stations.yaml gives their poses [true|false].
   use_station_images: true
-  # Fuse a station state's exposure bracket (Mertens); false takes the middle exposure [true|false].
-  exposure_fusion: true
+  # How a station state's exposure bracket becomes one image [radiometric|mertens|middle]:
+  # radiometric merges the well-exposed values through the gamma response and re-encodes them
+  # at the middle exposure (tones match single images); mertens is Mertens exposure fusion
+  # (detail everywhere, not radiometric); middle takes the middle exposure alone.
+  bracket_fusion: radiometric
+  # Camera encoding gamma, DN = 255 (E t)^(1/gamma), for the radiometric merge [-].
+  response_gamma: 2.2
   # Points closer to the camera are neither coloured nor occluders (the robot itself) [m].
   min_range_m: 0.3
   # Points farther from the camera are not coloured by that image [m].

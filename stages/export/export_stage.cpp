@@ -16,8 +16,12 @@ void ExportOptions::Bind(OptionBinder& b) {
            1e6);
   b.Bool("use_station_images", &use_station_images,
          "Colour with the station images when W/fine/stations.yaml gives their poses");
-  b.Bool("exposure_fusion", &exposure_fusion,
-         "Fuse a station state's exposure bracket (Mertens); false takes its middle exposure");
+  b.String("bracket_fusion", &bracket_fusion,
+           "How a station state's exposure bracket becomes one image: radiometric merge at the "
+           "middle exposure, Mertens exposure fusion, or the middle exposure alone",
+           {"radiometric", "mertens", "middle"});
+  b.Double("response_gamma", &response_gamma, "",
+           "Camera encoding gamma (DN = 255 (E t)^(1/gamma)) for the radiometric merge", 0.1, 10);
   b.Double("min_range_m", &color.min_range_m, "m",
            "Points closer to the camera are neither coloured nor occluders (the rig)", 0, 100);
   b.Double("max_range_m", &color.max_range_m, "m", "Points farther are not coloured by an image",
@@ -67,19 +71,19 @@ bool ExportOptions::Check(std::string* why) const {
 
 namespace {
 
-// One view's image: a single image, a fused bracket, or the bracket's middle exposure.
-RgbImage LoadView(const ViewSpec& v, bool fuse) {
+// One view's image: a single image, or a bracket merged as `o.bracket_fusion` says.
+RgbImage LoadView(const ViewSpec& v, const ExportOptions& o) {
   if (v.paths.size() == 1) return ReadRgbImage(v.paths[0]);
-  if (!fuse) {
-    std::vector<size_t> order(v.paths.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(),
-              [&](size_t a, size_t b) { return v.exposure_us[a] < v.exposure_us[b]; });
-    return ReadRgbImage(v.paths[order[order.size() / 2]]);
-  }
+  std::vector<size_t> order(v.paths.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return v.exposure_us[a] < v.exposure_us[b]; });
+  const size_t middle = order[order.size() / 2];
+  if (o.bracket_fusion == "middle") return ReadRgbImage(v.paths[middle]);
   std::vector<RgbImage> bracket;
   for (const auto& p : v.paths) bracket.push_back(ReadRgbImage(p));
-  return FuseExposures(bracket);
+  if (o.bracket_fusion == "mertens") return FuseExposures(bracket);
+  return MergeRadiometric(bracket, v.exposure_us, o.response_gamma, v.exposure_us[middle]);
 }
 
 void Run(const StageOptions& base, RunContext& ctx) {
@@ -97,7 +101,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     Progress progress(&ctx.log(), "colorize", in.views.size());
     for (const ViewSpec& v : in.views) {
       try {
-        const size_t got = colorizer.AddView(v.view, LoadView(v, o.exposure_fusion));
+        const size_t got = colorizer.AddView(v.view, LoadView(v, o));
         ctx.log().debug("{}: {} samples", v.label, got);
       } catch (const std::exception& e) {
         throw DataError(v.label + " (" + v.paths.front() + "): " + e.what());

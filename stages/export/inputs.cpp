@@ -84,7 +84,7 @@ std::vector<FineState> ReadFineStations(const std::string& path,
   std::vector<FineState> out;
   for (const YAML::Node& s : stations) {
     FineState fs;
-    fs.station = formats::YamlString(s, path, "id");
+    fs.station = formats::YamlString(s["id"], path, "stations[].id");
     const formats::IndexedStation* ist = nullptr;
     for (const auto& x : index.stations) {
       if (x.id == fs.station) ist = &x;
@@ -98,8 +98,8 @@ std::vector<FineState> ReadFineStations(const std::string& path,
       throw formats::FormatError(path, formats::YamlLine(s), "states: expected a list");
     }
     for (const YAML::Node& st : states) {
-      fs.state = static_cast<int>(formats::YamlInt(st, path, "state"));
-      fs.map_from_lidar = formats::YamlRigid(st, path, "map_from_lidar");
+      fs.state = static_cast<int>(formats::YamlInt(st["state"], path, "states[].state"));
+      fs.map_from_lidar = formats::YamlRigid(st["map_from_lidar"], path, "states[].map_from_lidar");
       bool found = false;
       for (const auto& scan : ist->scans) {
         if (scan.state != fs.state) continue;

@@ -20,6 +20,7 @@
 #include "formats/session.h"
 #include "formats/session_index.h"
 #include "formats/tum.h"
+#include "formats/yaml_util.h"
 #include "stages/export/georef.h"
 #include "tests/support/ring_scene.h"
 #include "tests/support/test_support.h"
@@ -287,6 +288,84 @@ TEST_F(ExportStageTest, BadCoarseMapFrameIsAnError) {
   const test::CommandResult r = Export();
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("frame 999"), std::string::npos) << r.output;
+}
+
+// W/fine present: the fine map (scan_id = state index in stations.yaml) is exported and the
+// station brackets (x0.25, x1, x4, the bright one clipped) colour it.
+TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
+  formats::SessionIndex index = formats::ReadSessionIndex(dir_ / "W/ingest/index.json");
+  index.images.clear();
+  formats::IndexedStation st;
+  st.id = "S01";
+  YAML::Node states(YAML::NodeType::Sequence);
+  formats::PointCloud fine;
+  std::vector<double> sid;
+  formats::MakeDirs(dir_ / "raw/S01");
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Isometry3d map_from_lidar = Eigen::Isometry3d::Identity();
+    map_from_lidar.translation() = Eigen::Vector3d(0.5, -1.0, 1.2);
+    map_from_lidar.linear() = Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+    st.scans.push_back({k, 0.0, 90.0 * k, 200.0 + k, 201.0 + k, "", 0});
+    const Eigen::Isometry3d map_from_camera = map_from_lidar * cal_.camera_from_lidar.inverse();
+    for (double gain : {0.25, 1.0, 4.0}) {
+      const std::string png = dir_ / ("raw/S01/" + std::to_string(k) + "_" +
+                                      std::to_string(st.images.size()) + ".png");
+      WritePngRgb(png, cal_.image.rows, cal_.image.cols,
+                  test::RenderRing(scene_, cal_, map_from_camera, gain));
+      st.images.push_back({k, png, 4000 * gain});
+    }
+    YAML::Node s;
+    s["state"] = k;
+    s["map_from_lidar"] = formats::RigidToYaml(map_from_lidar);
+    states.push_back(s);
+    for (const auto& p : test::ScanScene(scene_, map_from_lidar.translation(), 1.0, -50, 60)) {
+      fine.xyz.push_back(p);
+      sid.push_back(k);
+    }
+  }
+  index.stations.push_back(st);
+  formats::WriteSessionIndex(dir_ / "W/ingest/index.json", index);
+  YAML::Node root, station;
+  station["id"] = "S01";
+  station["states"] = states;
+  root["stations"].push_back(station);
+  formats::MakeDirs(dir_ / "W/fine");
+  formats::WriteFileAtomic(dir_ / "W/fine/stations.yaml", formats::YamlToString(root));
+  fine.AddField("scan_id", formats::ScalarType::kInt32).values = sid;
+  formats::WritePly(dir_ / "W/fine/map.ply", fine);
+  const std::vector<Eigen::Vector3d> pts = formats::ReadPly(dir_ / "W/fine/map.ply").cloud.xyz;
+
+  for (const char* fusion : {"radiometric", "mertens", "middle"}) {
+    const test::CommandResult r = test::RunHybridmap(
+        "export --work " + dir_ / "W" + " --set bracket_fusion=" + fusion);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json d =
+        nlohmann::json::parse(test::ReadText(dir_ / "W/export/deliverables.json"));
+    EXPECT_EQ(d["map_source"], "fine");
+    EXPECT_EQ(d["colorization"]["views"], 2);
+    EXPECT_EQ(d["points"].get<size_t>(), pts.size());
+    const formats::PlyData ply = formats::ReadPly(dir_ / "W/export/map.ply");
+    size_t colored = 0, good = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      ASSERT_EQ(ply.cloud.Find("scan_id")->values[i], sid[i]);
+      if (ply.cloud.Find("colored")->values[i] == 0) continue;
+      ++colored;
+      const uint8_t rgb[3] = {static_cast<uint8_t>(ply.cloud.Find("red")->values[i]),
+                              static_cast<uint8_t>(ply.cloud.Find("green")->values[i]),
+                              static_cast<uint8_t>(ply.cloud.Find("blue")->values[i])};
+      const Eigen::Vector3d truth =
+          test::LabFromLinear(scene_.Albedo(scene_.SurfaceOf(pts[i]), pts[i]));
+      good += (test::LabFrom8Bit(rgb, scene_.gamma) - truth).norm() <= 10.0;
+    }
+    std::printf("bracket_fusion=%s: coloured %zu of %zu, %.2f %% of them within dE 10\n",
+                fusion, colored, pts.size(), 100.0 * double(good) / double(colored));
+    EXPECT_GT(colored, pts.size() / 2);
+    // The middle exposure renders the albedo itself, and so does the radiometric merge at the
+    // middle exposure; Mertens fusion is not radiometric (its figure is printed, not tested).
+    if (std::string(fusion) != "mertens") {
+      EXPECT_GE(double(good) / double(colored), 0.95);
+    }
+  }
 }
 
 }  // namespace
