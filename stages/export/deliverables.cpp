@@ -136,7 +136,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
   j["points"] = c.size();
   j["colored_points"] = colored;
   j["uncolored_points"] = c.size() - colored;
-  j["color_coverage"] = double(colored) / double(c.size());
+  j["colour_coverage"] = double(colored) / double(c.size());
   j["bbox"] = {{"min", Vec(lo)}, {"max", Vec(hi)}};
   j["offset"] = Vec(offset);
   j["files"]["map.las"] = {{"point_format", 7},

@@ -161,7 +161,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   auto& m = ctx.metrics();
   m["points"] = d["points"];
   m["colored_points"] = d["colored_points"];
-  m["color_coverage"] = d["color_coverage"];
+  m["colour_coverage"] = d["colour_coverage"];
   m["views"] = in.views.size();
   m["hidden_samples"] = col.hidden_samples;
   m["crs"] = crs.georeferenced ? crs.crs : "local";
@@ -169,7 +169,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["draco_position_error_bound_m"] = d["files"]["map.drc"]["position_error_bound_m"];
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info("{} points, {:.1f} % coloured, CRS {}; wrote {}", cloud.size(),
-                 100.0 * d["color_coverage"].get<double>(), m["crs"].get<std::string>(),
+                 100.0 * d["colour_coverage"].get<double>(), m["crs"].get<std::string>(),
                  ctx.stage_dir());
 }
 
