@@ -4,3 +4,8 @@ target_include_directories(ingest_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(ingest_bench PRIVATE hm_formats ${PCL_LIBRARIES} hm_warnings)
 add_executable(las_bench las_bench.cpp)
 target_link_libraries(las_bench PRIVATE hm_formats hm_warnings)
+if(TARGET hm_test_scene)
+  add_executable(export_bench export_bench.cpp)
+  target_link_libraries(export_bench PRIVATE hm_stage_export hm_test_scene OpenMP::OpenMP_CXX
+                        hm_warnings)
+endif()

@@ -15,6 +15,10 @@ namespace {
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+uint16_t LasIntensity(float intensity, double scale) {
+  return static_cast<uint16_t>(std::clamp(std::round(double(intensity) * scale), 0.0, 65535.0));
+}
+
 // Fields shared by the PLY and Draco files (colour as uint8 red/green/blue).
 formats::PointCloud Fields(const ExportCloud& c) {
   formats::PointCloud pc;
@@ -58,8 +62,7 @@ formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
     for (size_t i = i0; i < std::min(c.size(), i0 + chunk); ++i) {
       formats::LasPoint p;
       p.xyz = c.xyz[i];
-      const double in = std::round(double(c.intensity[i]) * o.las_intensity_scale);
-      p.intensity = static_cast<uint16_t>(std::clamp(in, 0.0, 65535.0));
+      p.intensity = LasIntensity(c.intensity[i], o.las_intensity_scale);
       if (c.scan_id[i] > 65535) {
         throw std::runtime_error(path + ": scan id " + std::to_string(c.scan_id[i]) +
                                  " of point " + std::to_string(i) +
@@ -122,9 +125,13 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
   formats::PointCloud dc;
   dc.xyz = c.xyz;
   dc.fields.reserve(5);
-  for (const char* f : {"red", "green", "blue", "intensity", "colored"}) {
-    dc.fields.push_back(*pc.Find(f));
-  }
+  for (const char* f : {"red", "green", "blue", "colored"}) dc.fields.push_back(*pc.Find(f));
+  // Intensity as LAS stores it (uint16): a float32 generic attribute is coded losslessly at
+  // 32 bits/point, the integer one costs a few.
+  formats::ScalarField din{"intensity", formats::ScalarType::kUInt16, {}};
+  din.values.reserve(c.size());
+  for (float v : c.intensity) din.values.push_back(LasIntensity(v, o.las_intensity_scale));
+  dc.fields.push_back(std::move(din));
   const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
 
   size_t colored = 0;
@@ -150,7 +157,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
       {"position_type", o.ply_double ? "float64 absolute" : "float32 minus offset"},
       {"offset", o.ply_double ? Vec(Eigen::Vector3d::Zero()) : Vec(offset)},
       {"fields", {"red", "green", "blue", "intensity", "scan_id", "colored", "gps_time"}}};
-  j["files"]["map.drc"] = {{"fields", {"red", "green", "blue", "intensity", "colored"}},
+  j["files"]["map.drc"] = {{"fields", {"red", "green", "blue", "colored", "intensity (as LAS)"}},
                            {"position_bits", drc.position_bits},
                            {"position_error_bound_m", drc.position_error_bound},
                            {"offset", Vec(drc.offset)},
