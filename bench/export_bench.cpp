@@ -129,8 +129,13 @@ int main(int argc, char** argv) {
   exporter::DeliverableOptions d = eo.out;
   d.ply_double = true;
   t0 = Clock::now();
-  const nlohmann::json j = exporter::WriteDeliverables(out, ec, crs, d, nlohmann::json::object());
+  exporter::DeliverableTimes tm;
+  const nlohmann::json j =
+      exporter::WriteDeliverables(out, ec, crs, d, nlohmann::json::object(), &tm);
   const double t_out = Since(t0);
+  std::printf("  LAS %.2f s (%.2f Mpoints/s), PLY %.2f s, Draco %.2f s (%.2f Mpoints/s), "
+              "SHA-256 %.2f s\n", tm.las_s, pts.size() / tm.las_s / 1e6, tm.ply_s, tm.draco_s,
+              pts.size() / tm.draco_s / 1e6, tm.sums_s);
   std::printf("deliverables (LAS + PLY + Draco + JSON + SHA256SUMS): %.2f s, %.2f Mpoints/s\n",
               t_out, pts.size() / t_out / 1e6);
   std::printf("draco: %d bits, bound %.4f mm, %.1f bits/point, %zu bytes\n",

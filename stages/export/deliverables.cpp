@@ -1,6 +1,7 @@
 #include "stages/export/deliverables.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -85,7 +86,16 @@ formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
 
 nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
                                  const CrsInfo& crs, const DeliverableOptions& o,
-                                 const nlohmann::json& extra) {
+                                 const nlohmann::json& extra, DeliverableTimes* times) {
+  DeliverableTimes local;
+  DeliverableTimes& tm = times ? *times : local;
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&t0]() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - t0).count();
+    t0 = now;
+    return s;
+  };
   if (c.size() == 0) throw std::runtime_error("export: the map has no points");
   Eigen::Vector3d lo = c.xyz[0], hi = c.xyz[0];
   for (const auto& p : c.xyz) {
@@ -96,7 +106,9 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
   // millimetre scale), so LAS, float PLY and Draco agree on it.
   const Eigen::Vector3d offset = lo.array().floor().matrix();
 
+  lap();
   const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
+  tm.las_s = lap();
 
   formats::PointCloud pc = Fields(c);
   if (o.ply_double) {
@@ -107,6 +119,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
     pc.position_type = formats::ScalarType::kFloat32;
   }
   formats::WritePly(dir + "/map.ply", pc);
+  tm.ply_s = lap();
 
   formats::DracoWriteOptions dopt;
   dopt.position_bits = o.draco_position_bits;
@@ -133,6 +146,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
   for (float v : c.intensity) din.values.push_back(LasIntensity(v, o.las_intensity_scale));
   dc.fields.push_back(std::move(din));
   const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
+  tm.draco_s = lap();
 
   size_t colored = 0;
   for (uint8_t f : c.colored) colored += f;
@@ -170,6 +184,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
     sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
   }
   formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);
+  tm.sums_s = lap();
   return j;
 }
 

@@ -37,11 +37,16 @@ struct DeliverableOptions {
   int draco_compression_level; // Draco 0 (fast) .. 10 (small) [-]
 };
 
+// Wall time of each file [s] (for metrics and the benchmark; not written into the files).
+struct DeliverableTimes {
+  double las_s = 0, ply_s = 0, draco_s = 0, sums_s = 0;
+};
+
 // Writes the five files into `dir`, each atomically: the three maps, deliverables.json, then
 // SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures, inputs).
 // Returns deliverables.json's content. Throws on any write error.
 nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& cloud,
                                  const CrsInfo& crs, const DeliverableOptions& o,
-                                 const nlohmann::json& extra);
+                                 const nlohmann::json& extra, DeliverableTimes* times = nullptr);
 
 }  // namespace hm::exporter

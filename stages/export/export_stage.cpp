@@ -149,12 +149,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
                            {"hidden_samples", col.hidden_samples},
                            {"uncolored_fill_rgb", o.uncolored_rgb}};
   extra["time"] = "gps_time = session clock [s] (LAS GPS week time bit)";
-  const nlohmann::json d =
-      WriteDeliverables(ctx.stage_dir(), cloud, crs, [&] {
-        DeliverableOptions x = o.out;
-        x.ply_double = o.ply_position == "double";
-        return x;
-      }(), extra);
+  DeliverableOptions dopt = o.out;
+  dopt.ply_double = o.ply_position == "double";
+  DeliverableTimes times;
+  const nlohmann::json d = WriteDeliverables(ctx.stage_dir(), cloud, crs, dopt, extra, &times);
   for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json", "SHA256SUMS"}) {
     ctx.AddOutput(ctx.StagePath(f));
   }
@@ -167,6 +165,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["crs"] = crs.georeferenced ? crs.crs : "local";
   m["draco_bits_per_point"] = d["files"]["map.drc"]["bits_per_point"];
   m["draco_position_error_bound_m"] = d["files"]["map.drc"]["position_error_bound_m"];
+  m["write_s"] = {{"las", times.las_s}, {"ply", times.ply_s}, {"draco", times.draco_s},
+                  {"sha256", times.sums_s}};
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info("{} points, {:.1f} % coloured, CRS {}; wrote {}", cloud.size(),
                  100.0 * d["colour_coverage"].get<double>(), m["crs"].get<std::string>(),
