@@ -93,13 +93,14 @@ int main(int argc, char** argv) {
       if (p.norm() > eo.color.max_range_m || !cam.Project(p, &uv)) continue;
       if (!InRing(cal.image, cal.intrinsics, uv)) continue;
       const size_t k = (static_cast<size_t>(std::lround(uv[0])) * im.cols +
-                        static_cast<size_t>(std::lround(uv[1]))) * 3;
+                        static_cast<size_t>(std::lround(uv[1]))) *
+                       3;
       for (int ch = 0; ch < 3; ++ch) naive[static_cast<size_t>(j) * 3 + ch] = im.rgb[k + ch];
     }
   }
   const double t_naive = Since(t0);
-  std::printf("baseline (project + sample, no depth test): %.2f s, %.2f Mpoint-views/s\n",
-              t_naive, pts.size() * double(views) / t_naive / 1e6);
+  std::printf("baseline (project + sample, no depth test): %.2f s, %.2f Mpoint-views/s\n", t_naive,
+              pts.size() * double(views) / t_naive / 1e6);
 
   formats::Georeference g;
   g.present = true;
@@ -133,9 +134,11 @@ int main(int argc, char** argv) {
   const nlohmann::json j =
       exporter::WriteDeliverables(out, ec, crs, d, nlohmann::json::object(), &tm);
   const double t_out = Since(t0);
-  std::printf("  LAS %.2f s (%.2f Mpoints/s), PLY %.2f s, Draco %.2f s (%.2f Mpoints/s), "
-              "SHA-256 %.2f s\n", tm.las_s, pts.size() / tm.las_s / 1e6, tm.ply_s, tm.draco_s,
-              pts.size() / tm.draco_s / 1e6, tm.sums_s);
+  std::printf(
+      "  LAS %.2f s (%.2f Mpoints/s), PLY %.2f s, Draco %.2f s (%.2f Mpoints/s), "
+      "SHA-256 %.2f s\n",
+      tm.las_s, pts.size() / tm.las_s / 1e6, tm.ply_s, tm.draco_s, pts.size() / tm.draco_s / 1e6,
+      tm.sums_s);
   std::printf("deliverables (LAS + PLY + Draco + JSON + SHA256SUMS): %.2f s, %.2f Mpoints/s\n",
               t_out, pts.size() / t_out / 1e6);
   std::printf("draco: %d bits, bound %.4f mm, %.1f bits/point, %zu bytes\n",
@@ -152,7 +155,9 @@ int main(int argc, char** argv) {
   for (const auto& p : ec.xyz) rgb_only.xyz.push_back(p - offset);
   rgb_only.fields.reserve(3);
   for (int ch = 0; ch < 3; ++ch) {
-    auto& f = rgb_only.AddField(ch == 0 ? "red" : ch == 1 ? "green" : "blue",
+    auto& f = rgb_only.AddField(ch == 0   ? "red"
+                                : ch == 1 ? "green"
+                                          : "blue",
                                 formats::ScalarType::kUInt8);
     for (size_t i = 0; i < pts.size(); ++i) f.values[i] = ec.rgb[3 * i + ch];
   }
@@ -164,14 +169,14 @@ int main(int argc, char** argv) {
   const formats::DracoSummary ours = formats::WriteDraco(out + "/rgb_only.drc", rgb_only, dw);
   const double t_ours = Since(t0);
   const std::string cmd = "draco_encoder -point_cloud -i " + out + "/rgb_only.ply -o " + out +
-                          "/rgb_only_cli.drc -qp " + std::to_string(bits) +
-                          " -cl 7 > /dev/null";
+                          "/rgb_only_cli.drc -qp " + std::to_string(bits) + " -cl 7 > /dev/null";
   t0 = Clock::now();
   const int rc = std::system(cmd.c_str());
   const double t_cli = Since(t0);
   const std::string cli = formats::ReadFile(out + "/rgb_only_cli.drc");
-  std::printf("xyz+rgb, %d bits: WriteDraco %.2f s %.1f bits/point; draco_encoder (rc %d, "
-              "incl. PLY parse) %.2f s %.1f bits/point\n",
-              bits, t_ours, ours.bits_per_point, rc, t_cli, 8.0 * cli.size() / pts.size());
+  std::printf(
+      "xyz+rgb, %d bits: WriteDraco %.2f s %.1f bits/point; draco_encoder (rc %d, "
+      "incl. PLY parse) %.2f s %.1f bits/point\n",
+      bits, t_ours, ours.bits_per_point, rc, t_cli, 8.0 * cli.size() / pts.size());
   return 0;
 }

@@ -40,22 +40,23 @@ bool CheckColorizeOptions(const ColorizeOptions& o, std::string* why) {
     return false;
   }
   if (!(o.zbuffer_cell_px > 0) || !(o.point_radius_m > 0) || o.max_splat_cells < 0 ||
-      o.blend_views < 1 || o.depth_tolerance_m < 0 || !(o.max_incidence_deg >= 0 && o.max_incidence_deg < 89) ||
-      o.ring_margin_px < 0) {
-    *why = "z-buffer cell, point radius and blend_views must be positive, tolerances >= 0, "
-            "max_incidence_deg in [0, 89)";
+      o.blend_views < 1 || o.depth_tolerance_m < 0 ||
+      !(o.max_incidence_deg >= 0 && o.max_incidence_deg < 89) || o.ring_margin_px < 0) {
+    *why =
+        "z-buffer cell, point radius and blend_views must be positive, tolerances >= 0, "
+        "max_incidence_deg in [0, 89)";
     return false;
   }
   return true;
 }
 
 struct Colorizer::Projection {
-  long cell = -1;         // z-buffer cell index, < 0 when the point is not in this view
-  float u = 0, v = 0;     // pixel (row, column)
-  float range = 0;        // [m]
-  float res_min = 0;      // smaller ring resolution at the point [px/rad]
-  float splat_r = 0;      // splat semi-axis along the ring's radius [cells]
-  float splat_t = 0;      // splat semi-axis along the ring's circles [cells]
+  long cell = -1;              // z-buffer cell index, < 0 when the point is not in this view
+  float u = 0, v = 0;          // pixel (row, column)
+  float range = 0;             // [m]
+  float res_min = 0;           // smaller ring resolution at the point [px/rad]
+  float splat_r = 0;           // splat semi-axis along the ring's radius [cells]
+  float splat_t = 0;           // splat semi-axis along the ring's circles [cells]
   float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
 };
 

@@ -47,9 +47,8 @@ formats::PointCloud Fields(const ExportCloud& c) {
   return pc;
 }
 
-formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
-                                 const CrsInfo& crs, const Eigen::Vector3d& offset,
-                                 const DeliverableOptions& o) {
+formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c, const CrsInfo& crs,
+                                 const Eigen::Vector3d& offset, const DeliverableOptions& o) {
   formats::LasWriteOptions lo;
   lo.scale = o.las_scale_m;
   lo.offset = offset;
@@ -65,9 +64,8 @@ formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
       p.xyz = c.xyz[i];
       p.intensity = LasIntensity(c.intensity[i], o.las_intensity_scale);
       if (c.scan_id[i] > 65535) {
-        throw std::runtime_error(path + ": scan id " + std::to_string(c.scan_id[i]) +
-                                 " of point " + std::to_string(i) +
-                                 " does not fit LAS's 16-bit point source ID");
+        throw std::runtime_error(path + ": scan id " + std::to_string(c.scan_id[i]) + " of point " +
+                                 std::to_string(i) + " does not fit LAS's 16-bit point source ID");
       }
       p.point_source_id = static_cast<uint16_t>(c.scan_id[i]);
       p.gps_time = c.time[i];
@@ -84,9 +82,9 @@ formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c,
 
 }  // namespace
 
-nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c,
-                                 const CrsInfo& crs, const DeliverableOptions& o,
-                                 const nlohmann::json& extra, DeliverableTimes* times) {
+nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, const CrsInfo& crs,
+                                 const DeliverableOptions& o, const nlohmann::json& extra,
+                                 DeliverableTimes* times) {
   DeliverableTimes local;
   DeliverableTimes& tm = times ? *times : local;
   auto t0 = std::chrono::steady_clock::now();

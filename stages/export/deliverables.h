@@ -24,17 +24,17 @@ struct ExportCloud {
 
 struct CrsInfo {
   bool georeferenced = false;
-  std::string crs;   // "EPSG:32650", empty in a local frame
-  std::string wkt;   // OGC WKT from PROJ, empty in a local frame
+  std::string crs;  // "EPSG:32650", empty in a local frame
+  std::string wkt;  // OGC WKT from PROJ, empty in a local frame
 };
 
 struct DeliverableOptions {
-  double las_scale_m;          // LAS coordinate step [m]
-  double las_intensity_scale;  // LAS intensity = map intensity × this, clamped to 0..65535 [-]
-  bool ply_double;             // PLY positions as float64 (else float32 minus the offset) [-]
-  double draco_max_error_m;    // Draco position error bound when bits are automatic [m]
-  int draco_position_bits;     // Draco quantization bits, 0 = from draco_max_error_m [-]
-  int draco_compression_level; // Draco 0 (fast) .. 10 (small) [-]
+  double las_scale_m;           // LAS coordinate step [m]
+  double las_intensity_scale;   // LAS intensity = map intensity × this, clamped to 0..65535 [-]
+  bool ply_double;              // PLY positions as float64 (else float32 minus the offset) [-]
+  double draco_max_error_m;     // Draco position error bound when bits are automatic [m]
+  int draco_position_bits;      // Draco quantization bits, 0 = from draco_max_error_m [-]
+  int draco_compression_level;  // Draco 0 (fast) .. 10 (small) [-]
 };
 
 // Wall time of each file [s] (for metrics and the benchmark; not written into the files).
@@ -43,8 +43,8 @@ struct DeliverableTimes {
 };
 
 // Writes the five files into `dir`, each atomically: the three maps, deliverables.json, then
-// SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures, inputs).
-// Returns deliverables.json's content. Throws on any write error.
+// SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures,
+// inputs). Returns deliverables.json's content. Throws on any write error.
 nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& cloud,
                                  const CrsInfo& crs, const DeliverableOptions& o,
                                  const nlohmann::json& extra, DeliverableTimes* times = nullptr);

@@ -14,16 +14,16 @@
 namespace hm::exporter {
 
 struct ExportOptions : StageOptions {
-  bool colorize;                  // colour points from the images (false: all flagged) [-]
-  double max_time_offset_s;       // a mobile image colours points captured this close [s]
-  bool use_station_images;        // colour with W/fine/stations.yaml's station images [-]
-  std::string bracket_fusion;     // radiometric | mertens | middle (images.h) [-]
-  double response_gamma;          // camera encoding gamma for the radiometric merge [-]
-  ColorizeOptions color;          // depth test and blending (colorize.h), each with its unit
+  bool colorize;                      // colour points from the images (false: all flagged) [-]
+  double max_time_offset_s;           // a mobile image colours points captured this close [s]
+  bool use_station_images;            // colour with W/fine/stations.yaml's station images [-]
+  std::string bracket_fusion;         // radiometric | mertens | middle (images.h) [-]
+  double response_gamma;              // camera encoding gamma for the radiometric merge [-]
+  ColorizeOptions color;              // depth test and blending (colorize.h), each with its unit
   std::vector<double> uncolored_rgb;  // fill colour of uncoloured points, 8-bit RGB [0..255]
-  std::string wkt_version;        // wkt1 (GDAL dialect) | wkt2 (2019) [-]
-  std::string ply_position;       // double | float (float32 minus the offset) [-]
-  DeliverableOptions out;         // LAS scale, Draco bounds (deliverables.h), with units
+  std::string wkt_version;            // wkt1 (GDAL dialect) | wkt2 (2019) [-]
+  std::string ply_position;           // double | float (float32 minus the offset) [-]
+  DeliverableOptions out;             // LAS scale, Draco bounds (deliverables.h), with units
 
   void Bind(OptionBinder& b) override;
   bool Check(std::string* why) const override;

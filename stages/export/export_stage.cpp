@@ -24,8 +24,8 @@ void ExportOptions::Bind(OptionBinder& b) {
            "Camera encoding gamma (DN = 255 (E t)^(1/gamma)) for the radiometric merge", 0.1, 10);
   b.Double("min_range_m", &color.min_range_m, "m",
            "Points closer to the camera are neither coloured nor occluders (the rig)", 0, 100);
-  b.Double("max_range_m", &color.max_range_m, "m", "Points farther are not coloured by an image",
-           0, 1000);
+  b.Double("max_range_m", &color.max_range_m, "m", "Points farther are not coloured by an image", 0,
+           1000);
   b.Double("zbuffer_cell_px", &color.zbuffer_cell_px, "px", "Edge of a z-buffer cell", 0.25, 64);
   b.Double("point_radius_m", &color.point_radius_m, "m",
            "Surface radius one map point covers in the z-buffer (about half the point spacing)",
@@ -36,7 +36,8 @@ void ExportOptions::Bind(OptionBinder& b) {
            "A point at most this far behind the nearest depth of its cell is visible", 0, 10);
   b.Double("max_incidence_deg", &color.max_incidence_deg, "deg",
            "Steepest surface (angle between its normal and the view ray) the depth test allows "
-           "for", 0, 88);
+           "for",
+           0, 88);
   b.Int("blend_views", &color.blend_views, "images",
         "Best-resolved samples averaged per point (1 = the best image only)", 1, 16);
   b.Double("ring_margin_px", &color.ring_margin_px, "px",
@@ -45,8 +46,10 @@ void ExportOptions::Bind(OptionBinder& b) {
             "Fill colour of points no image sees (they are also flagged)", 3, 3, 0, 255);
   b.String("wkt_version", &wkt_version, "WKT dialect of the CRS in LAS and Draco",
            {"wkt1", "wkt2"});
-  b.String("ply_position", &ply_position, "PLY positions: double (absolute) or float (minus "
-           "deliverables.json's offset)", {"double", "float"});
+  b.String("ply_position", &ply_position,
+           "PLY positions: double (absolute) or float (minus "
+           "deliverables.json's offset)",
+           {"double", "float"});
   b.Double("las_scale_m", &out.las_scale_m, "m", "LAS coordinate step", 1e-6, 1);
   b.Double("las_intensity_scale", &out.las_intensity_scale, "",
            "LAS intensity = map intensity x this, clamped to 0..65535", 0, 65535);
@@ -165,7 +168,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["crs"] = crs.georeferenced ? crs.crs : "local";
   m["draco_bits_per_point"] = d["files"]["map.drc"]["bits_per_point"];
   m["draco_position_error_bound_m"] = d["files"]["map.drc"]["position_error_bound_m"];
-  m["write_s"] = {{"las", times.las_s}, {"ply", times.ply_s}, {"draco", times.draco_s},
+  m["write_s"] = {{"las", times.las_s},
+                  {"ply", times.ply_s},
+                  {"draco", times.draco_s},
                   {"sha256", times.sums_s}};
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info("{} points, {:.1f} % coloured, CRS {}; wrote {}", cloud.size(),

@@ -1,9 +1,9 @@
 #include "stages/export/georef.h"
 
-#include <GeographicLib/LocalCartesian.hpp>
-#include <GeographicLib/UTMUPS.hpp>
 #include <proj.h>
 
+#include <GeographicLib/LocalCartesian.hpp>
+#include <GeographicLib/UTMUPS.hpp>
 #include <cmath>
 #include <stdexcept>
 
@@ -53,8 +53,8 @@ std::string CrsWkt(const std::string& crs, bool wkt2) {
 
 Georeferencer::Georeferencer(const formats::Georeference& g) : present_(g.present) {
   if (!present_) return;
-  if (!(std::abs(g.lat_deg) <= 84.0) || !(std::abs(g.lon_deg) <= 180.0) ||
-      !std::isfinite(g.h_m) || !std::isfinite(g.heading_deg)) {
+  if (!(std::abs(g.lat_deg) <= 84.0) || !(std::abs(g.lon_deg) <= 180.0) || !std::isfinite(g.h_m) ||
+      !std::isfinite(g.heading_deg)) {
     throw std::invalid_argument(
         "georeference: origin outside the UTM domain (|lat| <= 84, |lon| <= 180) or not finite");
   }

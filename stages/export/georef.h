@@ -16,9 +16,9 @@ namespace hm::exporter {
 
 // What the EPSG code of a session means to us.
 struct UtmCrs {
-  int epsg = 0;        // e.g. 32650
-  int zone = 0;        // 1..60
-  bool north = true;   // 326xx north, 327xx south
+  int epsg = 0;       // e.g. 32650
+  int zone = 0;       // 1..60
+  bool north = true;  // 326xx north, 327xx south
 };
 
 // Parses "EPSG:326zz" / "EPSG:327zz" (WGS 84 / UTM). Throws std::invalid_argument naming the

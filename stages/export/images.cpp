@@ -1,10 +1,10 @@
 #include "stages/export/images.h"
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
-#include <algorithm>
-#include <cmath>
 #include <stdexcept>
 
 namespace hm::exporter {

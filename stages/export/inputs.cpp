@@ -109,8 +109,8 @@ std::vector<FineState> ReadFineStations(const std::string& path,
       }
       if (!found) {
         throw formats::FormatError(path, formats::YamlLine(st),
-                                   "station " + fs.station + " state " +
-                                       std::to_string(fs.state) + " has no scan in the index");
+                                   "station " + fs.station + " state " + std::to_string(fs.state) +
+                                       " has no scan in the index");
       }
       out.push_back(fs);
     }
@@ -132,8 +132,8 @@ void ReadFineMap(const std::string& path, const std::vector<FineState>& states, 
   for (size_t i = 0; i < n; ++i) {
     const double s = sid->values[i];
     if (!(s >= 0) || s >= static_cast<double>(states.size()) || s != std::floor(s)) {
-      throw DataError(path + ": vertex " + std::to_string(i) + ": scan_id " +
-                      std::to_string(s) + " is not a state of fine/stations.yaml");
+      throw DataError(path + ": vertex " + std::to_string(i) + ": scan_id " + std::to_string(s) +
+                      " is not a state of fine/stations.yaml");
     }
     in->scan_id[i] = static_cast<uint32_t>(s);
     in->time[i] = states[static_cast<size_t>(s)].stamp_start + (t ? t->values[i] : 0.0);
@@ -151,8 +151,8 @@ ExportInputs ReadExportInputs(RunContext& ctx, const ExportOptions& o) {
         formats::ReadSessionIndex(Required(ctx, "ingest/index.json", "ingest"));
     const std::string session_path = Required(ctx, "ingest/session.yaml", "ingest");
     formats::Diagnostics diag;
-    in.meta = formats::SessionMetaFromYaml(formats::LoadYamlFile(session_path), session_path,
-                                           &diag);
+    in.meta =
+        formats::SessionMetaFromYaml(formats::LoadYamlFile(session_path), session_path, &diag);
     if (!diag.ok()) throw DataError(diag.problems().front().ToString());
     in.cal = formats::ReadCalibration(Required(ctx, "calibrate/calibration.yaml", "calibrate"));
     const auto traj = formats::ReadTum(Required(ctx, "coarse/trajectory.tum", "coarse"));

@@ -74,8 +74,8 @@ class ExportStageTest : public ::testing::Test {
   void SetUp() override {
     // The calibration: camera z up like the simulator's rig (Rz 90°, 10 cm below the LiDAR).
     cal_ = test::SmallRingCalibration(768, 918);
-    cal_.camera_from_lidar = Eigen::Translation3d(0, 0, -0.10) *
-                             Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+    cal_.camera_from_lidar =
+        Eigen::Translation3d(0, 0, -0.10) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
     formats::MakeDirs(dir_ / "W/ingest");
     formats::MakeDirs(dir_ / "W/calibrate");
     formats::MakeDirs(dir_ / "W/coarse");
@@ -173,9 +173,9 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
   const std::string support = test::SourceDir() + "/tests/support";
   ASSERT_TRUE(fs::exists(support + "/node_modules/@loaders.gl/las"))
       << "@loaders.gl/las is missing: run `npm ci` in " << support << " (make deps does)";
-  const test::CommandResult node = test::RunCommand(
-      "node " + support + "/las_check.mjs " + out + "/map.las " + std::to_string(points_.size()) +
-      " 2>" + dir_ / "node.err");
+  const test::CommandResult node =
+      test::RunCommand("node " + support + "/las_check.mjs " + out + "/map.las " +
+                       std::to_string(points_.size()) + " 2>" + dir_ / "node.err");
   ASSERT_EQ(node.exit_code, 0) << test::ReadText(dir_ / "node.err");
   const nlohmann::json j = nlohmann::json::parse(node.output);
   EXPECT_EQ(j["version"], "1.4");
@@ -191,8 +191,8 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
   const nlohmann::json d = nlohmann::json::parse(test::ReadText(out + "/deliverables.json"));
   const double bound = d["files"]["map.drc"]["position_error_bound_m"].get<double>();
   EXPECT_LE(bound, 0.001);
-  const test::CommandResult dec = test::RunCommand("draco_decoder -i " + out + "/map.drc -o " +
-                                                   dir_ / "dec.ply");
+  const test::CommandResult dec =
+      test::RunCommand("draco_decoder -i " + out + "/map.drc -o " + dir_ / "dec.ply");
   ASSERT_EQ(dec.exit_code, 0) << dec.output;
   const formats::PlyData dply = formats::ReadPly(dir_ / "dec.ply");
   ASSERT_EQ(dply.cloud.size(), points_.size());
@@ -245,8 +245,8 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
     const Eigen::Vector3d truth = test::LabFromLinear(scene_.Albedo(scene_.SurfaceOf(p), p));
     good += (test::LabFrom8Bit(rgb, scene_.gamma) - truth).norm() <= 10.0;
   }
-  std::printf("coloured %zu of %zu points, %.2f %% of them within dE 10\n", colored,
-              points_.size(), 100.0 * double(good) / double(colored));
+  std::printf("coloured %zu of %zu points, %.2f %% of them within dE 10\n", colored, points_.size(),
+              100.0 * double(good) / double(colored));
   EXPECT_GT(colored, points_.size() / 2);
   EXPECT_GE(double(good) / double(colored), 0.95);
 
@@ -308,8 +308,8 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
     st.scans.push_back({k, 0.0, 90.0 * k, 200.0 + k, 201.0 + k, "", 0});
     const Eigen::Isometry3d map_from_camera = map_from_lidar * cal_.camera_from_lidar.inverse();
     for (double gain : {0.25, 1.0, 4.0}) {
-      const std::string png = dir_ / ("raw/S01/" + std::to_string(k) + "_" +
-                                      std::to_string(st.images.size()) + ".png");
+      const std::string png =
+          dir_ / ("raw/S01/" + std::to_string(k) + "_" + std::to_string(st.images.size()) + ".png");
       WritePngRgb(png, cal_.image.rows, cal_.image.cols,
                   test::RenderRing(scene_, cal_, map_from_camera, gain));
       st.images.push_back({k, png, 4000 * gain});
@@ -336,8 +336,8 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
   const std::vector<Eigen::Vector3d> pts = formats::ReadPly(dir_ / "W/fine/map.ply").cloud.xyz;
 
   for (const char* fusion : {"radiometric", "mertens", "middle"}) {
-    const test::CommandResult r = test::RunHybridmap(
-        "export --work " + dir_ / "W" + " --set bracket_fusion=" + fusion);
+    const test::CommandResult r =
+        test::RunHybridmap("export --work " + dir_ / "W" + " --set bracket_fusion=" + fusion);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const nlohmann::json d =
         nlohmann::json::parse(test::ReadText(dir_ / "W/export/deliverables.json"));
@@ -357,8 +357,8 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
           test::LabFromLinear(scene_.Albedo(scene_.SurfaceOf(pts[i]), pts[i]));
       good += (test::LabFrom8Bit(rgb, scene_.gamma) - truth).norm() <= 10.0;
     }
-    std::printf("bracket_fusion=%s: coloured %zu of %zu, %.2f %% of them within dE 10\n",
-                fusion, colored, pts.size(), 100.0 * double(good) / double(colored));
+    std::printf("bracket_fusion=%s: coloured %zu of %zu, %.2f %% of them within dE 10\n", fusion,
+                colored, pts.size(), 100.0 * double(good) / double(colored));
     EXPECT_GT(colored, pts.size() / 2);
     // The middle exposure renders the albedo itself, and so does the radiometric merge at the
     // middle exposure; Mertens fusion is not radiometric (its figure is printed, not tested).

@@ -30,8 +30,8 @@ bool Slab(const SceneBox& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d,
 }
 
 bool OnBox(const SceneBox& b, const Eigen::Vector3d& p, double eps) {
-  const bool inside = (p.array() >= b.lo.array() - eps).all() &&
-                      (p.array() <= b.hi.array() + eps).all();
+  const bool inside =
+      (p.array() >= b.lo.array() - eps).all() && (p.array() <= b.hi.array() + eps).all();
   if (!inside) return false;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(p[k] - b.lo[k]) < eps || std::abs(p[k] - b.hi[k]) < eps) return true;

@@ -14,15 +14,15 @@
 namespace hm::test {
 
 struct SceneBox {
-  Eigen::Vector3d lo, hi;   // axis-aligned [m]
-  Eigen::Vector3d albedo;   // linear RGB reflectance [0, 1]
-  bool checker = false;     // alternate albedo and 0.5 * albedo in 0.5 m cells
+  Eigen::Vector3d lo, hi;  // axis-aligned [m]
+  Eigen::Vector3d albedo;  // linear RGB reflectance [0, 1]
+  bool checker = false;    // alternate albedo and 0.5 * albedo in 0.5 m cells
 };
 
 struct RingScene {
-  SceneBox room;                // rays from inside hit its walls
-  std::vector<SceneBox> solids; // occluders / furniture
-  double gamma = 2.2;           // image encoding: DN = 255 * albedo^(1 / gamma)
+  SceneBox room;                 // rays from inside hit its walls
+  std::vector<SceneBox> solids;  // occluders / furniture
+  double gamma = 2.2;            // image encoding: DN = 255 * albedo^(1 / gamma)
 
   // First hit along a ray: distance [m] and the surface id (-1 room, >= 0 solid); false when
   // nothing is hit.

@@ -40,7 +40,8 @@ Fixture Make(const std::vector<Eigen::Vector3d>& cams, const std::vector<Eigen::
   f.cal = test::SmallRingCalibration(rows, rows * 1224 / 1024);
   f.cams = cams;
   for (const auto& c : cams) {
-    f.images.push_back(test::RenderRing(f.scene, f.cal, Eigen::Isometry3d(Eigen::Translation3d(c))));
+    f.images.push_back(
+        test::RenderRing(f.scene, f.cal, Eigen::Isometry3d(Eigen::Translation3d(c))));
   }
   for (const auto& l : lidars) {
     auto p = test::ScanScene(f.scene, l, 0.4, -60, 80);

@@ -2,9 +2,10 @@
 // own transformation (an independent implementation) and against geodesic distances.
 #include "stages/export/georef.h"
 
-#include <GeographicLib/Geodesic.hpp>
 #include <gtest/gtest.h>
 #include <proj.h>
+
+#include <GeographicLib/Geodesic.hpp>
 
 namespace hm::exporter {
 namespace {
