@@ -26,8 +26,10 @@ ingest:
 export:
   # Colour points from the ring images [true|false]; false flags every point uncoloured.
   colorize: true
-  # A mobile-run image colours points captured at most this long before or after it [s].
-  max_time_offset_s: 20
+  # A mobile-run image colours points captured at most this long before or after it [s]. The
+  # building is static; the window only guards against things that moved (a map point's time
+  # is when it was first seen, often from afar, so a short window loses good views).
+  max_time_offset_s: 60
   # Use the station images when W/fine/stations.yaml gives their poses [true|false].
   use_station_images: true
   # How a station state's exposure bracket becomes one image [radiometric|mertens|middle]:
