@@ -99,6 +99,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   ColorizeResult col;
   col.rgb.assign(in.xyz.size() * 3, 0);
   col.colored.assign(in.xyz.size(), 0);
+  if (o.colorize && in.views.empty()) {
+    ctx.log().warn("no image has a pose: every point stays uncoloured (flagged)");
+  }
   if (o.colorize) {
     Colorizer colorizer(in.xyz, in.time, in.cal, o.color);
     Progress progress(&ctx.log(), "colorize", in.views.size());
