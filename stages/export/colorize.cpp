@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "stages/common/camera_model.h"
 
@@ -126,18 +129,30 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
   // cell of slack so that a footprint touching a cell covers it).
   std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
-  for (size_t i = 0; i < n; ++i) {
-    const Projection& pr = proj[i];
-    if (pr.cell < 0) continue;
-    const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
-    const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
-    const long s = static_cast<long>(std::max(a, b));
-    for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
-      for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
-        const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
-        if ((x * x) / (a * a) + (y * y) / (b * b) > 1.0f) continue;
-        float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
-        z = std::min(z, pr.range);
+  // Each thread owns a band of z-buffer rows and splats every point's part in it: no two
+  // threads write one cell, and the minimum does not depend on the order.
+#pragma omp parallel
+  {
+    long band = 0, bands = 1;
+#ifdef _OPENMP
+    band = omp_get_thread_num();
+    bands = omp_get_num_threads();
+#endif
+    const long r0 = grid_rows_ * band / bands, r1 = grid_rows_ * (band + 1) / bands;
+    for (size_t i = 0; i < n; ++i) {
+      const Projection& pr = proj[i];
+      if (pr.cell < 0) continue;
+      const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
+      const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
+      const long s = static_cast<long>(std::max(a, b));
+      if (cu + s < r0 || cu - s >= r1) continue;
+      for (long du = std::max(-s, r0 - cu); du <= s && cu + du < r1; ++du) {
+        for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
+          const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
+          if ((x * x) / (a * a) + (y * y) / (b * b) > 1.0f) continue;
+          float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
+          z = std::min(z, pr.range);
+        }
       }
     }
   }
