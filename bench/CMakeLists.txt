@@ -13,6 +13,10 @@ target_link_libraries(gicp_bench PRIVATE hm_common ${PCL_LIBRARIES} hm_warnings)
 # GCC 12 reports a false -Warray-bounds deep inside Eigen's umeyama, which PCL's GICP template
 # instantiates in this file; the code is third-party, so only this target silences it.
 target_compile_options(gicp_bench PRIVATE -Wno-array-bounds)
+
+# Coarse LIO vs its LiDAR-only (constant-velocity) mode of the same code.
+add_executable(coarse_bench coarse_bench.cpp ${HM_ROOT}/tests/unit/coarse/synthetic.cpp)
+target_link_libraries(coarse_bench PRIVATE hm_stage_coarse hm_warnings)
 if(TARGET hm_test_scene)
   add_executable(export_bench export_bench.cpp)
   target_link_libraries(export_bench PRIVATE hm_stage_export hm_test_scene OpenMP::OpenMP_CXX

@@ -9,6 +9,7 @@
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "stages/coarse/coarse.h"
 #include "stages/export/export.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
@@ -134,8 +135,9 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                      &exporter::ExportStage(),
-                                                      &reports::ReportStage()};
+                                                          &coarse::CoarseStage(),
+                                                          &exporter::ExportStage(),
+                                                          &reports::ReportStage()};
   return kStages;
 }
 

@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest report
+ALL_STAGES := ingest coarse report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -34,11 +34,15 @@ $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(H
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
 # export: fine's outputs are used when fine has run (its manifest is then a prerequisite).
-# Not in ALL_STAGES until the calibrate and coarse rules are merged.
+# Not in ALL_STAGES until the calibrate rule is merged.
 $(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifest.json \
     $(WORK)/calibrate/manifest.json $(WORK)/coarse/manifest.json \
     $(wildcard $(WORK)/fine/manifest.json) | $(HM)
 	$(HM) export --work $(WORK) $(HM_CONFIG_ARGS)
+
+
+$(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
+	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
 
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
