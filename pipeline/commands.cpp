@@ -10,6 +10,7 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/coarse/coarse.h"
+#include "stages/export/export.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
 #include "stages/register/register.h"
@@ -136,8 +137,8 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(), &coarse::CoarseStage(), &reg::RegisterStage(),
-      &metrics::MetricsStage(), &reports::ReportStage()};
+      &ingest::IngestStage(),   &coarse::CoarseStage(), &reg::RegisterStage(),
+      &metrics::MetricsStage(), &exporter::ExportStage(), &reports::ReportStage()};
   return kStages;
 }
 
