@@ -19,7 +19,7 @@ endif
 APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
   libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
   libdraco-dev draco libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
-  libgtest-dev libgmock-dev libomp-dev chromium
+  libgtest-dev libgmock-dev libomp-dev chromium cloudcompare
 
 .PHONY: all build deps test demo clean help
 all: build
