@@ -9,6 +9,7 @@
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -133,7 +134,8 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                      &reports::ReportStage()};
+                                                          &coarse::CoarseStage(),
+                                                          &reports::ReportStage()};
   return kStages;
 }
 

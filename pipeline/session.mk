@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest report
+ALL_STAGES := ingest coarse report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -33,6 +33,9 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
+	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
 
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
