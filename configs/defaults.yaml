@@ -103,6 +103,65 @@ coarse:
   # Travelled distance of the relative pose error in the metrics [m].
   rpe_distance_m: 10
 
+fine:
+  # GICP (stages/common/gicp.h, plane-to-plane): Gauss-Newton iterations per alignment [count].
+  gicp_max_iterations: 40
+  # Neighbours (self included) of each point's covariance [count].
+  gicp_num_neighbors: 12
+  # Plane regularization: smallest covariance eigenvalue relative to the other two [unitless].
+  gicp_covariance_epsilon: 0.001
+  # GICP converged when the step's rotation is below this [rad] ...
+  gicp_rotation_epsilon_rad: 1.0e-6
+  # ... and its translation below this [m].
+  gicp_translation_epsilon_m: 1.0e-6
+  # Levenberg damping added to the GICP Hessian's diagonal [unitless].
+  gicp_damping: 1.0e-6
+  # IRLS kernel of the GICP pairs [none|huber|cauchy].
+  gicp_robust_kernel: huber
+  # Scale of that kernel on the pair residual [m].
+  gicp_robust_kernel_width_m: 0.05
+  # Fewer pairs than this: the alignment did not converge [count].
+  gicp_min_inliers: 200
+  # OpenMP threads of GICP and of the Ceres solve [count].
+  num_threads: 2
+  # Voxel edge of the clouds that are registered (the output map keeps every point) [m].
+  voxel_m: 0.04
+  # Shrinking correspondence distances of the pre-registration (chain of gimbal states and
+  # station cloud to coarse map): the first must exceed the prior's error at the walls [m].
+  map_correspondence_m: [1.0, 0.5, 0.25]
+  # Correspondence distance of the pose-graph edges (scan pairs, scan to coarse map) [m].
+  pair_correspondence_m: 0.1
+  # Coarse-map points farther than this from a station are not used [m].
+  map_crop_radius_m: 15
+  # Scans of two stations whose origins are farther apart than this get no edge [m].
+  max_pair_distance_m: 12
+  # An edge with fewer inliers than this share of its source points is rejected [0..1].
+  min_inlier_fraction: 0.3
+  # Stiffness of the gimbal's fixed transforms (session.yaml), rotation [deg] ...
+  mount_sigma_deg: 0.01
+  # ... and translation [m].
+  mount_sigma_m: 0.0005
+  # Prior that the standing base is level (roll and pitch, from the IMU's gravity) [deg].
+  level_sigma_deg: 0.01
+  # Weight of a scan-to-coarse-map edge relative to a scan pair: the coarse map carries the
+  # odometry's drift and a thicker surface, so it anchors the fine region without bending it
+  # [unitless].
+  map_information_scale: 0.05
+  # An edge whose residual after the solve exceeds this rotation is an outlier [deg] ...
+  outlier_rotation_deg: 0.1
+  # ... or this translation [m].
+  outlier_translation_m: 0.01
+  # Outlier edges rejected per round, one per re-solve [count].
+  max_rejections_per_round: 10
+  # Re-linearizations: GICP edges again from the solved poses, then a new solve [count].
+  refine_rounds: 2
+  # Ceres iterations per graph solve [count].
+  max_solver_iterations: 100
+  # Height (map z) of the horizontal slice drawn in before.svg / after.svg [m].
+  slice_z_m: 1.5
+  # Thickness of that slice [m].
+  slice_thickness_m: 0.05
+
 report:
   # Calibration passes when the projection error (paper eq. 10) is at most this [px].
   max_projection_error_px: 3.0

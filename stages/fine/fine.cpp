@@ -1,0 +1,212 @@
+// RunFine: gimbal pre-registration, station-to-coarse-map alignment, then rounds of GICP edges
+// and pose-graph solves with outlier rejection (docs/fine.md).
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "stages/common/geometry.h"
+#include "stages/fine/fine.h"
+
+namespace hm::fine {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// GICP through a schedule of shrinking correspondence distances: a wide first pass reaches a
+// 20 cm / 3° initial error, the last ones give the precise pose and its Hessian.
+GicpResult AlignSchedule(const GicpCloud& target, const GicpCloud& source,
+                         const Eigen::Isometry3d& init, const std::vector<double>& dists,
+                         GicpOptions o) {
+  GicpResult r;
+  r.target_from_source = init;
+  for (double d : dists) {
+    o.max_correspondence_distance_m = d;
+    r = AlignGicp(target, source, r.target_from_source, o);
+  }
+  return r;
+}
+
+// A measured edge from a GICP result; the Hessian is scaled by the a-posteriori variance
+// factor (mean cost per pair), so that an edge's weight follows its actual residual level.
+Edge MakeEdge(EdgeKind kind, int target, int source, const GicpResult& r, size_t source_size,
+              double scale, const FineOptions& opt) {
+  Edge e;
+  e.kind = kind;
+  e.target = target;
+  e.source = source;
+  e.target_from_source = r.target_from_source;
+  e.converged = r.converged;
+  e.num_inliers = r.num_inliers;
+  e.fitness = r.fitness;
+  const double per_pair = r.num_inliers > 0 ? r.final_error / r.num_inliers : 0.0;
+  if (per_pair > 0) e.information = r.hessian * (scale / per_pair);
+  if (!r.converged) {
+    e.rejected = true;
+    e.reject_reason = "gicp not converged: " + r.message;
+  } else if (r.num_inliers < opt.min_inlier_fraction * static_cast<double>(source_size)) {
+    e.rejected = true;
+    e.reject_reason = "too few inliers";
+  } else if (!(per_pair > 0)) {
+    e.rejected = true;
+    e.reject_reason = "zero residual";
+  }
+  return e;
+}
+
+}  // namespace
+
+Eigen::Isometry3d InitialPose(const Gimbal& g, const StationIn& s, const ScanIn& scan) {
+  return s.map_from_base_prior * BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch,
+                                               g.pitch_from_lidar, scan.pitch_deg * kDeg,
+                                               scan.yaw_deg * kDeg);
+}
+
+FineResult RunFine(const std::vector<StationIn>& stations, const std::vector<ScanIn>& scans,
+                   const Gimbal& gimbal, const std::vector<Eigen::Vector3d>& coarse_map,
+                   const FineOptions& opt, spdlog::logger* log) {
+  const size_t ns = scans.size(), nb = stations.size();
+  FineResult out;
+  std::vector<GicpCloud> clouds;
+  for (const ScanIn& s : scans) clouds.emplace_back(s.points, opt.gicp);
+  std::vector<Eigen::Isometry3d> poses(ns);
+  for (size_t k = 0; k < ns; ++k) {
+    poses[k] = InitialPose(gimbal, stations[static_cast<size_t>(scans[k].station)], scans[k]);
+  }
+  out.map_from_lidar_init = poses;
+  std::vector<Eigen::Isometry3d> base(nb);
+  for (size_t b = 0; b < nb; ++b) base[b] = stations[b].map_from_base_prior;
+
+  std::vector<double> wide = opt.map_correspondence_m;
+  wide.push_back(opt.pair_correspondence_m);
+  std::vector<std::unique_ptr<GicpCloud>> maps(nb);
+  for (size_t b = 0; b < nb; ++b) {
+    // 1. Chain neighbouring gimbal states: the encoder error (up to 1°) is a few cm at the
+    //    walls, well inside the wide schedule.
+    std::vector<size_t> idx;
+    for (size_t k = 0; k < ns; ++k) {
+      if (scans[k].station == static_cast<int>(b)) idx.push_back(k);
+    }
+    for (size_t i = 1; i < idx.size(); ++i) {
+      const size_t t = idx[i - 1], s = idx[i];
+      const GicpResult r =
+          AlignSchedule(clouds[t], clouds[s], poses[t].inverse() * poses[s], wide, opt.gicp);
+      if (r.converged) poses[s] = poses[t] * r.target_from_source;
+      log->info("station {}: state {} -> {}: {} ({} inliers, rms {:.1f} mm)", stations[b].id,
+                scans[s].state, scans[t].state, r.converged ? "ok" : "NOT converged",
+                r.num_inliers, std::sqrt(r.fitness) * 1e3);
+    }
+    // 2. The station cloud onto the coarse map (absolute pose; prior off by decimetres).
+    std::vector<Eigen::Vector3d> local, station_pts;
+    const Eigen::Vector3d centre = base[b].translation();
+    for (const auto& p : coarse_map) {
+      if ((p - centre).norm() < opt.map_crop_radius_m) local.push_back(p);
+    }
+    if (local.size() < static_cast<size_t>(opt.gicp.num_neighbors) * 10) {
+      throw DataError("fine: station " + stations[b].id + ": only " +
+                      std::to_string(local.size()) + " coarse-map points within " +
+                      std::to_string(opt.map_crop_radius_m) + " m");
+    }
+    maps[b] = std::make_unique<GicpCloud>(local, opt.gicp);
+    for (size_t k : idx) {
+      for (const auto& p : scans[k].points) station_pts.push_back(poses[k] * p);
+    }
+    const GicpCloud station_cloud(VoxelDownsample(station_pts, opt.voxel_m), opt.gicp);
+    const GicpResult r = AlignSchedule(*maps[b], station_cloud, Eigen::Isometry3d::Identity(),
+                                       wide, opt.gicp);
+    if (!r.converged || r.num_inliers < opt.min_inlier_fraction * station_cloud.size()) {
+      throw DataError("fine: station " + stations[b].id +
+                      " does not align to the coarse map: " + r.message + " (" +
+                      std::to_string(r.num_inliers) + " inliers)");
+    }
+    for (size_t k : idx) poses[k] = r.target_from_source * poses[k];
+    base[b] = r.target_from_source * base[b];
+    log->info("station {}: aligned to the coarse map, moved {:.1f} mm / {:.3f} deg",
+              stations[b].id, r.target_from_source.translation().norm() * 1e3,
+              LogSO3(r.target_from_source.linear()).norm() / kDeg);
+  }
+
+  // 3. Rounds: edges from the current poses, one graph solve, reject, solve again.
+  GraphInput gi;
+  gi.scan_poses = poses;
+  gi.station_poses = base;
+  for (const ScanIn& s : scans) {
+    gi.scan_station.push_back(s.station);
+    gi.pitch_rad.push_back(s.pitch_deg * kDeg);
+    gi.yaw_rad.push_back(s.yaw_deg * kDeg);
+  }
+  const std::vector<double> fine_dist = {opt.pair_correspondence_m};
+  out.converged = true;
+  GraphResult gr;
+  for (int round = 0; round <= opt.refine_rounds; ++round) {
+    std::vector<Edge> edges;
+    for (size_t t = 0; t < ns; ++t) {
+      for (size_t s = t + 1; s < ns; ++s) {
+        const bool same = scans[t].station == scans[s].station;
+        const Eigen::Isometry3d rel = gi.scan_poses[t].inverse() * gi.scan_poses[s];
+        if (!same && rel.translation().norm() > opt.max_pair_distance_m) continue;
+        const GicpResult r = AlignSchedule(clouds[t], clouds[s], rel, fine_dist, opt.gicp);
+        edges.push_back(MakeEdge(same ? EdgeKind::kIntra : EdgeKind::kInter, static_cast<int>(t),
+                                 static_cast<int>(s), r, clouds[s].size(), 1.0, opt));
+      }
+      const auto b = static_cast<size_t>(scans[t].station);
+      const GicpResult r =
+          AlignSchedule(*maps[b], clouds[t], gi.scan_poses[t], fine_dist, opt.gicp);
+      edges.push_back(MakeEdge(EdgeKind::kMap, -1, static_cast<int>(t), r, clouds[t].size(),
+                               opt.map_information_scale, opt));
+    }
+    gi.edges = &edges;
+    const std::vector<Eigen::Isometry3d> start_scans = gi.scan_poses, start_base = gi.station_poses;
+    for (int pass = 0;; ++pass) {
+      gi.scan_poses = start_scans;
+      gi.station_poses = start_base;
+      gr = SolveGraph(&gi, gimbal, opt);
+      if (pass == opt.max_rejections_per_round) break;
+      // Reject only the worst edge per pass: one bad edge pulls its neighbours' residuals up.
+      Edge* worst = nullptr;
+      double worst_excess = 1.0;
+      for (Edge& e : edges) {
+        if (e.rejected) continue;
+        const double excess = std::max(e.residual_deg / opt.outlier_rotation_deg,
+                                       e.residual_m / opt.outlier_translation_m);
+        if (excess > worst_excess) {
+          worst_excess = excess;
+          worst = &e;
+        }
+      }
+      if (!worst) break;
+      worst->rejected = true;
+      worst->reject_reason = "residual after the solve";
+    }
+    int kept = 0;
+    for (const Edge& e : edges) kept += e.rejected ? 0 : 1;
+    log->info("round {}: {} edges, {} kept; graph cost {:.4g} -> {:.4g} in {} iterations{}", round,
+              edges.size(), kept, gr.initial_cost, gr.final_cost, gr.iterations,
+              gr.converged ? "" : " (NOT converged)");
+    out.converged = out.converged && gr.converged;
+    out.edges = std::move(edges);
+    out.rounds = round + 1;
+  }
+  // A scan that kept no GICP edge is only placed by the kinematics: say so.
+  std::vector<int> degree(ns, 0);
+  for (const Edge& e : out.edges) {
+    if (e.rejected) continue;
+    degree[static_cast<size_t>(e.source)]++;
+    if (e.target >= 0) degree[static_cast<size_t>(e.target)]++;
+  }
+  for (size_t k = 0; k < ns; ++k) {
+    if (degree[k] == 0) {
+      out.converged = false;
+      log->warn("scan {} of station {} kept no edge", scans[k].state,
+                stations[static_cast<size_t>(scans[k].station)].id);
+    }
+  }
+  out.map_from_lidar = gi.scan_poses;
+  out.map_from_base = gi.station_poses;
+  for (size_t k = 0; k < ns; ++k) {
+    out.pitch_deg.push_back(gr.pitch_rad[k] / kDeg);
+    out.yaw_deg.push_back(gr.yaw_rad[k] / kDeg);
+  }
+  return out;
+}
+
+}  // namespace hm::fine
