@@ -1,6 +1,7 @@
 add_subdirectory(formats)
 add_subdirectory(common)
 add_subdirectory(coarse)
+add_subdirectory(fine)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt AND TARGET hm_sim)
   add_subdirectory(sim)
 endif()
