@@ -10,6 +10,7 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/coarse/coarse.h"
+#include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -135,6 +136,7 @@ void PrintUsage(std::ostream& os) {
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
                                                           &coarse::CoarseStage(),
+                                                          &fine::FineStage(),
                                                           &reports::ReportStage()};
   return kStages;
 }

@@ -1,3 +1,4 @@
 add_subdirectory(common)
 add_subdirectory(ingest)
 add_subdirectory(coarse)
+add_subdirectory(fine)

@@ -33,6 +33,8 @@ void FineOptions::Bind(OptionBinder& b) {
             "Shrinking correspondence distances of the pre-registration", 1, 10, 0.01, 10);
   b.Double("pair_correspondence_m", &pair_correspondence_m, "m",
            "Correspondence distance of the pose-graph edges", 0.005, 2);
+  // GicpCloud checks the whole struct; each alignment then sets its own distance.
+  gicp.max_correspondence_distance_m = pair_correspondence_m;
   b.Double("map_crop_radius_m", &map_crop_radius_m, "m",
            "Coarse-map points farther from a station are ignored", 1, 1000);
   b.Double("max_pair_distance_m", &max_pair_distance_m, "m",
@@ -63,9 +65,7 @@ void FineOptions::Bind(OptionBinder& b) {
 
 bool FineOptions::Check(std::string* why) const {
   std::string g;
-  GicpOptions probe = gicp;
-  probe.max_correspondence_distance_m = pair_correspondence_m;
-  if (!probe.Check(&g)) {
+  if (!gicp.Check(&g)) {
     *why = "gicp: " + g;
     return false;
   }

@@ -43,6 +43,7 @@ struct Fixture {
   std::vector<StationIn> stations;
   std::vector<ScanIn> scans;
   std::vector<Eigen::Isometry3d> true_scan, true_base;
+  std::vector<double> true_yaw_err_deg;
   std::vector<Eigen::Vector3d> coarse_map;
   Gimbal gimbal;
 };
@@ -77,8 +78,9 @@ Fixture MakeFixture(double encoder_err_deg, double prior_m, double prior_deg) {
           bases[b] * BaseFromLidar(f.gimbal.base_from_yaw, f.gimbal.yaw_from_pitch,
                                    f.gimbal.pitch_from_lidar, (s.pitch_deg + ep) * d2r, ey * d2r);
       s.points = VoxelDownsample(
-          Mid360Scan(scene, truth, 150000, 0.01, static_cast<unsigned>(10 * b + k)), 0.04);
+          Mid360Scan(scene, truth, 60000, 0.01, static_cast<unsigned>(10 * b + k)), 0.04);
       f.true_scan.push_back(truth);
+      f.true_yaw_err_deg.push_back(ey);
       f.scans.push_back(std::move(s));
     }
   }
@@ -86,7 +88,7 @@ Fixture MakeFixture(double encoder_err_deg, double prior_m, double prior_deg) {
   for (unsigned i = 0; i < 3; ++i) {
     const Eigen::Isometry3d at = i < 2 ? bases[i] * test::PoseYpr(0, 0, 0.7, 0, 0, 0)
                                        : test::PoseYpr(0, -3, 0.7, 0, 0, 0);
-    for (const auto& p : test::SimulateStationScan(scene, at, 300000, 0.01, 100 + i)) {
+    for (const auto& p : test::SimulateStationScan(scene, at, 120000, 0.01, 100 + i)) {
       f.coarse_map.push_back(at * p);
     }
   }
@@ -126,8 +128,14 @@ TEST(FineTest, RecoversScanPosesDespiteEncoderAndPriorErrors) {
     // The base's heading and the yaw encoder share one axis: the station heading is only as
     // good as the mean yaw reading, hence the rotation bound includes the encoder errors' mean.
     const double deg = RotationAngle(r.map_from_base[b], f.true_base[b]) * 180 / kPi;
-    std::printf("station %zu: %.4f deg, %.2f mm\n", b, deg, mm);
+    double mean_yaw_err = 0;  // the true yaw minus the reading, averaged over the station
+    for (size_t k = 0; k < f.scans.size(); ++k) {
+      if (f.scans[k].station == static_cast<int>(b)) mean_yaw_err += f.true_yaw_err_deg[k] / 5;
+    }
+    std::printf("station %zu: %.4f deg (mean yaw error %.4f deg), %.2f mm\n", b, deg,
+                mean_yaw_err, mm);
     EXPECT_LT(mm, 5.0);
+    EXPECT_LT(deg, std::abs(mean_yaw_err) + 0.05);
   }
   int kept = 0;
   for (const Edge& e : r.edges) kept += e.rejected ? 0 : 1;
