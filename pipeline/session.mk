@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest coarse report
+ALL_STAGES := ingest coarse fine report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -36,6 +36,10 @@ $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(H
 
 $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
 	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/fine/manifest.json: $(WORK)/.config/fine.yaml $(WORK)/ingest/manifest.json \
+    $(WORK)/coarse/manifest.json | $(HM)
+	$(HM) fine --work $(WORK) $(HM_CONFIG_ARGS)
 
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
