@@ -87,8 +87,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
 
   // The fine map (ROI) and the merged map (coarse outside the ROI, fine inside).
   formats::PointCloud fine;
-  auto& fid = fine.AddField("scan_id", formats::ScalarType::kInt32);
-  auto& fin = fine.AddField("intensity", formats::ScalarType::kFloat32);
+  formats::ScalarField fid{"scan_id", formats::ScalarType::kInt32, {}};
+  formats::ScalarField fin{"intensity", formats::ScalarType::kFloat32, {}};
   for (size_t k = 0; k < raw.size(); ++k) {
     const formats::ScalarField* in = raw[k].Find("intensity");
     for (size_t i = 0; i < raw[k].size(); ++i) {
@@ -99,10 +99,11 @@ void Run(const StageOptions& base, RunContext& ctx) {
       fin.values.push_back(in ? in->values[i] : 0.0);
     }
   }
+  fine.fields = {fid, fin};
   formats::WritePly(ctx.StagePath("fine_map.ply"), fine);
   formats::PointCloud merged;
-  auto& min = merged.AddField("intensity", formats::ScalarType::kFloat32);
-  auto& msrc = merged.AddField("source", formats::ScalarType::kUInt8);  // 0 coarse, 1 fine
+  formats::ScalarField min{"intensity", formats::ScalarType::kFloat32, {}};
+  formats::ScalarField msrc{"source", formats::ScalarType::kUInt8, {}};  // 0 coarse, 1 fine
   const formats::ScalarField* cin = coarse.cloud.Find("intensity");
   for (size_t i = 0; i < coarse.cloud.size(); ++i) {
     if (meta.roi.present && InRoi(meta.roi, coarse.cloud.xyz[i])) continue;
@@ -115,6 +116,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     min.values.push_back(fin.values[i]);
     msrc.values.push_back(1);
   }
+  merged.fields = {std::move(min), std::move(msrc)};
   formats::WritePly(ctx.StagePath("merged_map.ply"), merged);
   WriteStationsYaml(ctx.StagePath("stations.yaml"), stations, scans, r);
   WriteEdgesCsv(ctx.StagePath("edges.csv"), stations, scans, r.edges);
