@@ -105,15 +105,15 @@ coarse:
 
 fine:
   # GICP (stages/common/gicp.h, plane-to-plane): Gauss-Newton iterations per alignment [count].
-  gicp_max_iterations: 40
+  gicp_max_iterations: 100
   # Neighbours (self included) of each point's covariance [count].
   gicp_num_neighbors: 12
   # Plane regularization: smallest covariance eigenvalue relative to the other two [unitless].
   gicp_covariance_epsilon: 0.001
   # GICP converged when the step's rotation is below this [rad] ...
-  gicp_rotation_epsilon_rad: 1.0e-6
+  gicp_rotation_epsilon_rad: 1.0e-5
   # ... and its translation below this [m].
-  gicp_translation_epsilon_m: 1.0e-6
+  gicp_translation_epsilon_m: 1.0e-5
   # Levenberg damping added to the GICP Hessian's diagonal [unitless].
   gicp_damping: 1.0e-6
   # IRLS kernel of the GICP pairs [none|huber|cauchy].

@@ -1,11 +1,12 @@
 // RunFine: gimbal pre-registration, station-to-coarse-map alignment, then rounds of GICP edges
 // and pose-graph solves with outlier rejection (docs/fine.md).
+#include "stages/fine/fine.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
 
 #include "stages/common/geometry.h"
-#include "stages/fine/fine.h"
 
 namespace hm::fine {
 namespace {
@@ -92,8 +93,8 @@ FineResult RunFine(const std::vector<StationIn>& stations, const std::vector<Sca
           AlignSchedule(clouds[t], clouds[s], poses[t].inverse() * poses[s], wide, opt.gicp);
       if (r.converged) poses[s] = poses[t] * r.target_from_source;
       log->info("station {}: state {} -> {}: {} ({} inliers, rms {:.1f} mm)", stations[b].id,
-                scans[s].state, scans[t].state, r.converged ? "ok" : "NOT converged",
-                r.num_inliers, std::sqrt(r.fitness) * 1e3);
+                scans[s].state, scans[t].state, r.converged ? "ok" : "NOT converged", r.num_inliers,
+                std::sqrt(r.fitness) * 1e3);
     }
     // 2. The station cloud onto the coarse map (absolute pose; prior off by decimetres).
     std::vector<Eigen::Vector3d> local, station_pts;
@@ -102,26 +103,24 @@ FineResult RunFine(const std::vector<StationIn>& stations, const std::vector<Sca
       if ((p - centre).norm() < opt.map_crop_radius_m) local.push_back(p);
     }
     if (local.size() < static_cast<size_t>(opt.gicp.num_neighbors) * 10) {
-      throw DataError("fine: station " + stations[b].id + ": only " +
-                      std::to_string(local.size()) + " coarse-map points within " +
-                      std::to_string(opt.map_crop_radius_m) + " m");
+      throw DataError("fine: station " + stations[b].id + ": only " + std::to_string(local.size()) +
+                      " coarse-map points within " + std::to_string(opt.map_crop_radius_m) + " m");
     }
     maps[b] = std::make_unique<GicpCloud>(local, opt.gicp);
     for (size_t k : idx) {
       for (const auto& p : scans[k].points) station_pts.push_back(poses[k] * p);
     }
     const GicpCloud station_cloud(VoxelDownsample(station_pts, opt.voxel_m), opt.gicp);
-    const GicpResult r = AlignSchedule(*maps[b], station_cloud, Eigen::Isometry3d::Identity(),
-                                       wide, opt.gicp);
+    const GicpResult r =
+        AlignSchedule(*maps[b], station_cloud, Eigen::Isometry3d::Identity(), wide, opt.gicp);
     if (!r.converged || r.num_inliers < opt.min_inlier_fraction * station_cloud.size()) {
-      throw DataError("fine: station " + stations[b].id +
-                      " does not align to the coarse map: " + r.message + " (" +
-                      std::to_string(r.num_inliers) + " inliers)");
+      throw DataError("fine: station " + stations[b].id + " does not align to the coarse map: " +
+                      r.message + " (" + std::to_string(r.num_inliers) + " inliers)");
     }
     for (size_t k : idx) poses[k] = r.target_from_source * poses[k];
     base[b] = r.target_from_source * base[b];
-    log->info("station {}: aligned to the coarse map, moved {:.1f} mm / {:.3f} deg",
-              stations[b].id, r.target_from_source.translation().norm() * 1e3,
+    log->info("station {}: aligned to the coarse map, moved {:.1f} mm / {:.3f} deg", stations[b].id,
+              r.target_from_source.translation().norm() * 1e3,
               LogSO3(r.target_from_source.linear()).norm() / kDeg);
   }
 

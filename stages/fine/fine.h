@@ -47,10 +47,10 @@ struct Gimbal {
 };
 
 struct ScanIn {
-  int station = 0;                       // index into the station list
-  int state = 0;                         // gimbal state id
-  double pitch_deg = 0, yaw_deg = 0;     // encoder readings [deg]
-  std::vector<Eigen::Vector3d> points;   // lidar frame, already voxel-downsampled [m]
+  int station = 0;                      // index into the station list
+  int state = 0;                        // gimbal state id
+  double pitch_deg = 0, yaw_deg = 0;    // encoder readings [deg]
+  std::vector<Eigen::Vector3d> points;  // lidar frame, already voxel-downsampled [m]
 };
 
 struct StationIn {

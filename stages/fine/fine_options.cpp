@@ -25,8 +25,7 @@ void FineOptions::Bind(OptionBinder& b) {
                                             : RobustKernel::kNone;
   b.Double("gicp_robust_kernel_width_m", &gicp.robust_kernel_width_m, "m",
            "Scale of the GICP kernel", 0, 10);
-  b.Int("gicp_min_inliers", &gicp.min_inliers, "", "Fewer GICP pairs: not converged", 6,
-        100000000);
+  b.Int("gicp_min_inliers", &gicp.min_inliers, "", "Fewer GICP pairs: not converged", 6, 100000000);
   b.Int("num_threads", &gicp.num_threads, "", "OpenMP threads of GICP and Ceres", 1, 256);
   b.Double("voxel_m", &voxel_m, "m", "Voxel edge of the clouds registered", 0.005, 1);
   b.Doubles("map_correspondence_m", &map_correspondence_m, "m",
@@ -58,8 +57,8 @@ void FineOptions::Bind(OptionBinder& b) {
         20);
   b.Int("max_solver_iterations", &max_solver_iterations, "", "Ceres iterations per solve", 1,
         10000);
-  b.Double("slice_z_m", &slice_z_m, "m", "Height (map z) of the slice drawn in the pictures",
-           -1000, 1000);
+  b.Double("slice_z_m", &slice_z_m, "m", "Height (map z) of the slice drawn in the pictures", -1000,
+           1000);
   b.Double("slice_thickness_m", &slice_thickness_m, "m", "Thickness of that slice", 0.001, 10);
 }
 

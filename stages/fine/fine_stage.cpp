@@ -80,8 +80,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   ctx.AddInput(map_path);
   ctx.AddInput(ctx.WorkPath("coarse/manifest.json"));
   const std::vector<Eigen::Vector3d> coarse_ds = VoxelDownsample(coarse.cloud.xyz, opt.voxel_m);
-  ctx.log().info("coarse map: {} points ({} after the {:.3f} m voxel grid)",
-                 coarse.cloud.size(), coarse_ds.size(), opt.voxel_m);
+  ctx.log().info("coarse map: {} points ({} after the {:.3f} m voxel grid)", coarse.cloud.size(),
+                 coarse_ds.size(), opt.voxel_m);
 
   const FineResult r = RunFine(stations, scans, g, coarse_ds, opt, &ctx.log());
 
@@ -146,9 +146,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
         "vs truth: scans max {:.4f} deg / {:.2f} mm (initial {:.3f} deg / {:.1f} mm); "
         "stations max {:.4f} deg / {:.2f} mm",
         pe["max_scan_rot_deg"].get<double>(), pe["max_scan_trans_mm"].get<double>(),
-        pe["max_initial_scan_rot_deg"].get<double>(),
-        pe["max_initial_scan_trans_mm"].get<double>(), pe["max_station_rot_deg"].get<double>(),
-        pe["max_station_trans_mm"].get<double>());
+        pe["max_initial_scan_rot_deg"].get<double>(), pe["max_initial_scan_trans_mm"].get<double>(),
+        pe["max_station_rot_deg"].get<double>(), pe["max_station_trans_mm"].get<double>());
   }
   if (!r.converged) throw DataError("fine: the pose graph did not converge (see log.txt)");
 }
@@ -159,7 +158,8 @@ const StageDef& FineStage() {
   static const StageDef def = [] {
     StageDef d;
     d.info.name = "fine";
-    d.info.summary = "Stationary scans: gimbal pre-registration, GICP pose graph with the coarse map";
+    d.info.summary =
+        "Stationary scans: gimbal pre-registration, GICP pose graph with the coarse map";
     d.info.doc =
         "Places each gimbal-state scan by station.yaml x gimbal(encoder angles), chains "
         "neighbouring states by GICP, aligns each station cloud to W/coarse/map.ply, then "

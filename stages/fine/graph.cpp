@@ -160,8 +160,7 @@ struct LevelCost {
   }
 };
 
-void Residual(const Edge& e, const std::vector<Eigen::Isometry3d>& poses, double* deg,
-              double* m) {
+void Residual(const Edge& e, const std::vector<Eigen::Isometry3d>& poses, double* deg, double* m) {
   const Eigen::Isometry3d target =
       e.target < 0 ? Eigen::Isometry3d::Identity() : poses[static_cast<size_t>(e.target)];
   const Eigen::Isometry3d err =
@@ -190,10 +189,9 @@ GraphResult SolveGraph(GraphInput* in, const Gimbal& g, const FineOptions& opt) 
                                nullptr, xs[s].data());
     } else {
       const auto t = static_cast<size_t>(e.target);
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PairCost, 6, 6, 6>(new PairCost{
-              in->scan_poses[t], in->scan_poses[s], e.target_from_source, u}),
-          nullptr, xs[t].data(), xs[s].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PairCost, 6, 6, 6>(new PairCost{
+                                   in->scan_poses[t], in->scan_poses[s], e.target_from_source, u}),
+                               nullptr, xs[t].data(), xs[s].data());
     }
   }
   const double deg = M_PI / 180.0;

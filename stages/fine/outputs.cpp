@@ -97,21 +97,23 @@ nlohmann::json PoseErrors(const std::string& truth_path, const std::vector<Stati
   double max_scan_deg = 0, max_scan_mm = 0, max_st_deg = 0, max_st_mm = 0;
   double max_init_deg = 0, max_init_mm = 0;
   for (const auto& st : root["stations"]) {
-    const std::string id = formats::YamlString(st, truth_path, "id");
+    const std::string id = formats::YamlString(st["id"], truth_path, "id");
     size_t b = 0;
     while (b < stations.size() && stations[b].id != id) ++b;
     if (b == stations.size()) continue;
-    const Eigen::Isometry3d tb = formats::YamlRigid(st, truth_path, "map_from_base");
+    const Eigen::Isometry3d tb =
+        formats::YamlRigid(st["map_from_base"], truth_path, "map_from_base");
     const double sd = RotationAngle(tb, r.map_from_base[b]) * 180 / M_PI;
     const double sm = TranslationDistance(tb, r.map_from_base[b]) * 1e3;
     per_station.push_back({{"id", id}, {"rot_deg", sd}, {"trans_mm", sm}});
     max_st_deg = std::max(max_st_deg, sd);
     max_st_mm = std::max(max_st_mm, sm);
     for (const auto& s : st["states"]) {
-      const int state = static_cast<int>(formats::YamlInt(s, truth_path, "state"));
+      const int state = static_cast<int>(formats::YamlInt(s["state"], truth_path, "state"));
       for (size_t k = 0; k < scans.size(); ++k) {
         if (scans[k].station != static_cast<int>(b) || scans[k].state != state) continue;
-        const Eigen::Isometry3d tl = formats::YamlRigid(s, truth_path, "map_from_lidar");
+        const Eigen::Isometry3d tl =
+            formats::YamlRigid(s["map_from_lidar"], truth_path, "map_from_lidar");
         const double d = RotationAngle(tl, r.map_from_lidar[k]) * 180 / M_PI;
         const double m = TranslationDistance(tl, r.map_from_lidar[k]) * 1e3;
         const double d0 = RotationAngle(tl, r.map_from_lidar_init[k]) * 180 / M_PI;

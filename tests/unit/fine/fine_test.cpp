@@ -1,6 +1,8 @@
 // RunFine on a ray-cast room (tests/support/gicp_fixtures.h): two stations of five gimbal
 // states with encoder errors up to 1° and station priors 20 cm / 3° off, a coarse-map fixture
 // ray-cast from the true positions. The options are configs/defaults.yaml's.
+#include "stages/fine/fine.h"
+
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
@@ -8,7 +10,6 @@
 #include <cmath>
 
 #include "stages/common/geometry.h"
-#include "stages/fine/fine.h"
 #include "tests/support/gicp_fixtures.h"
 
 namespace hm::fine {
@@ -29,8 +30,8 @@ std::vector<Eigen::Vector3d> Mid360Scan(const std::vector<test::SceneBox>& scene
   for (int i = 0; i < rays; ++i) {
     const double z = z_lo + (z_hi - z_lo) * uni(rng), phi = 2 * kPi * uni(rng);
     const double rxy = std::sqrt(1 - z * z);
-    const Eigen::Vector3d d = world_from_lidar.linear() *
-                              Eigen::Vector3d(rxy * std::cos(phi), rxy * std::sin(phi), z);
+    const Eigen::Vector3d d =
+        world_from_lidar.linear() * Eigen::Vector3d(rxy * std::cos(phi), rxy * std::sin(phi), z);
     double range = std::numeric_limits<double>::infinity();
     for (const auto& b : scene) range = std::min(range, test::RayBox(b, o, d));
     if (!std::isfinite(range) || range > 40) continue;
@@ -63,9 +64,9 @@ Fixture MakeFixture(double encoder_err_deg, double prior_m, double prior_deg) {
   for (size_t b = 0; b < bases.size(); ++b) {
     const double sign = b == 0 ? 1.0 : -1.0;
     f.true_base.push_back(bases[b]);
-    f.stations.push_back({"S0" + std::to_string(b + 1),
-                          bases[b] * test::PoseYpr(sign * prior_m * 0.8, prior_m * 0.6, 0,
-                                                   sign * prior_deg, 0, 0)});
+    f.stations.push_back(
+        {"S0" + std::to_string(b + 1),
+         bases[b] * test::PoseYpr(sign * prior_m * 0.8, prior_m * 0.6, 0, sign * prior_deg, 0, 0)});
     for (int k = 0; k < 5; ++k) {
       ScanIn s;
       s.station = static_cast<int>(b);
@@ -86,8 +87,8 @@ Fixture MakeFixture(double encoder_err_deg, double prior_m, double prior_deg) {
   }
   // Coarse-map fixture: dense scans from the true positions (and one more), in the map frame.
   for (unsigned i = 0; i < 3; ++i) {
-    const Eigen::Isometry3d at = i < 2 ? bases[i] * test::PoseYpr(0, 0, 0.7, 0, 0, 0)
-                                       : test::PoseYpr(0, -3, 0.7, 0, 0, 0);
+    const Eigen::Isometry3d at =
+        i < 2 ? bases[i] * test::PoseYpr(0, 0, 0.7, 0, 0, 0) : test::PoseYpr(0, -3, 0.7, 0, 0, 0);
     for (const auto& p : test::SimulateStationScan(scene, at, 120000, 0.01, 100 + i)) {
       f.coarse_map.push_back(at * p);
     }
@@ -103,7 +104,8 @@ FineOptions Options() {
 }
 
 std::shared_ptr<spdlog::logger> Log() {
-  return std::make_shared<spdlog::logger>("fine_test", std::make_shared<spdlog::sinks::null_sink_mt>());
+  return std::make_shared<spdlog::logger>("fine_test",
+                                          std::make_shared<spdlog::sinks::null_sink_mt>());
 }
 
 TEST(FineTest, RecoversScanPosesDespiteEncoderAndPriorErrors) {
@@ -118,8 +120,8 @@ TEST(FineTest, RecoversScanPosesDespiteEncoderAndPriorErrors) {
     max_deg = std::max(max_deg, deg);
     max_mm = std::max(max_mm, mm);
   }
-  std::printf("initial max %.3f deg; final max %.4f deg, %.2f mm\n", init_deg * 180 / kPi,
-              max_deg, max_mm);
+  std::printf("initial max %.3f deg; final max %.4f deg, %.2f mm\n", init_deg * 180 / kPi, max_deg,
+              max_mm);
   EXPECT_GT(init_deg * 180 / kPi, 2.0);  // the fixture really starts far off
   EXPECT_LT(max_deg, 0.05);
   EXPECT_LT(max_mm, 5.0);
@@ -132,8 +134,8 @@ TEST(FineTest, RecoversScanPosesDespiteEncoderAndPriorErrors) {
     for (size_t k = 0; k < f.scans.size(); ++k) {
       if (f.scans[k].station == static_cast<int>(b)) mean_yaw_err += f.true_yaw_err_deg[k] / 5;
     }
-    std::printf("station %zu: %.4f deg (mean yaw error %.4f deg), %.2f mm\n", b, deg,
-                mean_yaw_err, mm);
+    std::printf("station %zu: %.4f deg (mean yaw error %.4f deg), %.2f mm\n", b, deg, mean_yaw_err,
+                mm);
     EXPECT_LT(mm, 5.0);
     EXPECT_LT(deg, std::abs(mean_yaw_err) + 0.05);
   }
