@@ -10,8 +10,11 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/coarse/coarse.h"
+#include "stages/export/export.h"
 #include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
+#include "stages/metrics/metrics.h"
+#include "stages/register/register.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
 #endif
@@ -134,10 +137,9 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                          &coarse::CoarseStage(),
-                                                          &fine::FineStage(),
-                                                          &reports::ReportStage()};
+  static const std::vector<const StageDef*> kStages = {
+      &ingest::IngestStage(),   &coarse::CoarseStage(), &fine::FineStage(), &reg::RegisterStage(),
+      &metrics::MetricsStage(), &exporter::ExportStage(), &reports::ReportStage()};
   return kStages;
 }
 

@@ -7,3 +7,15 @@ target_link_libraries(coarse_stage_test PRIVATE hm_formats hm_test_support GTest
                       hm_warnings)
 add_dependencies(coarse_stage_test hybridmap)
 gtest_discover_tests(coarse_stage_test DISCOVERY_TIMEOUT 60)
+
+add_executable(register_stage_test register_test.cpp)
+target_link_libraries(register_stage_test PRIVATE hm_stage_register hm_test_support
+                      GTest::gtest_main hm_warnings)
+add_dependencies(register_stage_test hybridmap)
+gtest_discover_tests(register_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+add_executable(export_stage_test export_test.cpp)
+target_link_libraries(export_stage_test PRIVATE hm_stage_export hm_test_scene hm_test_support
+  ${OpenCV_LIBS} GTest::gtest_main hm_warnings)
+target_include_directories(export_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(export_stage_test hybridmap)
+gtest_discover_tests(export_stage_test DISCOVERY_TIMEOUT 60)

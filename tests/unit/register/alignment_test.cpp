@@ -1,0 +1,109 @@
+// register's closed-form parts: Umeyama, residual statistics, quantiles, voxel downsampling.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "formats/ply.h"
+#include "stages/common/geometry.h"
+#include "stages/register/register.h"
+#include "stages/register/tls_input.h"
+
+namespace hm::reg {
+namespace {
+
+TEST(Umeyama, RecoversAKnownTransformFromNoisyPairs) {
+  const Isometry3d truth =
+      MakeIsometry(Eigen::Vector3d(0.01, -0.02, 2.5), Eigen::Vector3d(-8, 27, 3));
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n(0, 0.001);
+  Points map, tls;
+  for (const auto& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, 0, 0.5),
+                        Eigen::Vector3d(0, 7, 2.5), Eigen::Vector3d(4, 6, 0)}) {
+    map.push_back(p);
+    tls.push_back(truth * p + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+  }
+  const Isometry3d T = UmeyamaRigid(map, tls);
+  EXPECT_LT(TranslationDistance(T, truth), 0.003);
+  EXPECT_LT(RotationAngle(T, truth), 0.001);
+}
+
+TEST(Umeyama, RejectsTooFewOrCollinearPairs) {
+  Points a = {{0, 0, 0}, {1, 0, 0}};
+  EXPECT_THROW(UmeyamaRigid(a, a), DataError);
+  a.push_back({2, 0, 0});
+  EXPECT_THROW(UmeyamaRigid(a, a), DataError);
+}
+
+TEST(Residuals, StatisticsOverTheOverlappingPointsOnly) {
+  const ResidualStats r = Residuals({0.001, 0.002, 0.003, 0.004, 5.0}, 0.1);
+  EXPECT_EQ(r.points, 5u);
+  EXPECT_EQ(r.overlapping, 4u);
+  EXPECT_DOUBLE_EQ(r.overlap, 0.8);
+  EXPECT_NEAR(r.mean_m, 0.0025, 1e-12);
+  EXPECT_NEAR(r.median_m, 0.0025, 1e-12);
+  EXPECT_NEAR(r.rmse_m, std::sqrt(30e-6 / 4), 1e-12);
+  EXPECT_NEAR(r.max_m, 0.004, 1e-12);
+  EXPECT_DOUBLE_EQ(Quantile({3, 1, 2}, 0.25), 1.5);
+}
+
+TEST(NearestDistances, FarAwayCoordinatesKeepMicrometres) {
+  // A grid 10 km from the origin: float would quantize to ~1 mm there.
+  Points target;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) target.push_back({1e4 + 0.1 * i, 2e4 + 0.1 * j, 50});
+  }
+  const Points source = {{1e4 + 0.5, 2e4 + 0.5, 50.000123}};
+  const auto d = NearestDistances(target, source, 1);
+  EXPECT_NEAR(d[0], 0.000123, 1e-7);
+}
+
+TEST(Downsample, OneCentroidPerVoxel) {
+  const Points p = {{0.01, 0.01, 0.01}, {0.03, 0.03, 0.03}, {0.51, 0.01, 0.01}};
+  const Points d = Downsample(p, 0.1);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_NEAR(d[0].x(), 0.02, 1e-12);
+  EXPECT_NEAR(d[1].x(), 0.51, 1e-12);
+}
+
+TEST(TlsInput, ControlPointsAndScansFromTlsYaml) {
+  const std::string dir = testing::TempDir() + "/tls_input_test";
+  std::filesystem::create_directories(dir);
+  const Isometry3d truth = MakeIsometry(Eigen::Vector3d(0, 0, 0.7), Eigen::Vector3d(3, -2, 0.5));
+  const Points map = {{0, 0, 0}, {4, 0, 1}, {0, 5, 2}, {3, 3, 0}};
+  std::ofstream y(dir + "/tls.yaml");
+  y << "scans:\n  - {file: s.ply, format: ply}\n  - {file: s.e57, format: e57}\ncontrol_points:\n";
+  for (const auto& p : map) {
+    const Eigen::Vector3d q = truth * p;
+    y << "  - {map: [" << p.x() << ", " << p.y() << ", " << p.z() << "], tls: [" << q.x() << ", "
+      << q.y() << ", " << q.z() << "]}\n";
+  }
+  y.close();
+  formats::PointCloud c;
+  c.xyz = {{1, 2, 3}, {4, 5, 6}};
+  formats::WritePly(dir + "/s.ply", c);
+  formats::IndexedTls tls;
+  tls.present = true;
+  tls.yaml_path = dir + "/tls.yaml";
+  tls.scan_paths = {dir + "/s.ply"};
+  tls.scan_formats = {"ply"};
+  const TlsReference ref = ReadTlsReference(tls);
+  EXPECT_EQ(ref.points.size(), 2u);
+  EXPECT_FALSE(ref.guess_tls_from_map.has_value());
+  ASSERT_EQ(ref.cp_map.size(), 4u);
+  const Isometry3d T = UmeyamaRigid(ref.cp_map, ref.cp_tls);
+  EXPECT_LT(TranslationDistance(T, truth), 1e-4);  // the YAML holds 6 significant digits
+  // An E57 scan is a clear error naming the file.
+  tls.scan_paths.push_back(dir + "/s.e57");
+  tls.scan_formats.push_back("e57");
+  try {
+    ReadTlsReference(tls);
+    ADD_FAILURE() << "E57 accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.e57: E57"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hm::reg
