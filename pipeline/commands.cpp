@@ -138,7 +138,8 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(),   &coarse::CoarseStage(), &fine::FineStage(), &reg::RegisterStage(),
+      &ingest::IngestStage(),   &coarse::CoarseStage(),   &fine::FineStage(),
+      &reg::RegisterStage(),
       &metrics::MetricsStage(), &exporter::ExportStage(), &reports::ReportStage()};
   return kStages;
 }
