@@ -11,6 +11,7 @@
 #include "reports/report.h"
 #include "stages/coarse/coarse.h"
 #include "stages/export/export.h"
+#include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
 #include "stages/register/register.h"
@@ -137,7 +138,8 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(),   &coarse::CoarseStage(), &reg::RegisterStage(),
+      &ingest::IngestStage(),   &coarse::CoarseStage(),   &fine::FineStage(),
+      &reg::RegisterStage(),
       &metrics::MetricsStage(), &exporter::ExportStage(), &reports::ReportStage()};
   return kStages;
 }

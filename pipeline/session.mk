@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest coarse report
+ALL_STAGES := ingest coarse fine report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -43,6 +43,10 @@ $(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifes
 
 $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
 	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/fine/manifest.json: $(WORK)/.config/fine.yaml $(WORK)/ingest/manifest.json \
+    $(WORK)/coarse/manifest.json | $(HM)
+	$(HM) fine --work $(WORK) $(HM_CONFIG_ARGS)
 
 # register aligns the best map there is (fine, else coarse; register.map_path overrides) to the
 # TLS scans; metrics measures the maps against the registered TLS. Their maps come from coarse

@@ -1,6 +1,7 @@
 add_subdirectory(common)
 add_subdirectory(ingest)
 add_subdirectory(coarse)
+add_subdirectory(fine)
 add_subdirectory(register)
 add_subdirectory(metrics)
 add_subdirectory(export)
