@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest coarse fine report
+ALL_STAGES := ingest coarse report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
