@@ -23,6 +23,62 @@ ingest:
   # Read every image header to check size and bit depth [true|false].
   check_images: true
 
+plan:
+  # Occupancy voxel edge [m]. Free space is carved along the mobile run's rays.
+  voxel_m: 0.1
+  # Coarse-map points that make a voxel occupied [points].
+  min_hits: 1
+  # Rays carve free space up to this distance before their point [m] (range noise, the
+  # sensor's motion during a frame).
+  carve_stop_m: 0.15
+  # Obstacles lower than this above the floor are ignored (thresholds, cables) [m].
+  step_height_m: 0.1
+  # The robot with its mast needs free space up to this height above the floor [m].
+  mast_height_m: 1.0
+  # Radius of the robot's footprint disc [m]; a viewpoint keeps this clear of obstacles.
+  footprint_radius_m: 0.5
+  # ROI polygon x0, y0, x1, y1, ... in the map frame [m]; [] = the roi of session.yaml.
+  roi_polygon: []
+  # ROI height range [z_min, z_max] [m]; [] = the roi of session.yaml.
+  roi_z: []
+  # ROI surface sampling cell [m]: one sample per cell that holds coarse-map points.
+  sample_spacing_m: 0.2
+  # Coarse-map points a sampling cell needs to become a sample [points].
+  sample_min_points: 3
+  # Radius of the neighbourhood whose PCA gives a sample's normal [m].
+  normal_radius_m: 0.25
+  # Nearest usable range of the scanner [m] (Mid-360: 0.1 m blind zone, plus the robot).
+  range_min_m: 0.5
+  # Farthest usable range [m] (well inside 40 m at 10 % reflectivity).
+  range_max_m: 15
+  # Half angle of the unseen cone about straight down [deg]: 360 x 300 deg FoV -> 30.
+  blind_cone_half_angle_deg: 30
+  # Largest incidence angle (ray vs surface normal) that counts as covered [deg].
+  max_incidence_deg: 70
+  # Angular spacing of a stationary scan's points [deg] (2 s per gimbal state fills 0.1 deg).
+  angular_step_deg: 0.1
+  # Required point spacing on the surface [m]: range * step / cos(incidence) must not exceed it.
+  max_point_spacing_m: 0.03
+  # Occupied voxels within margin / cos(incidence) of a sample do not occlude it [m].
+  occlusion_margin_m: 0.15
+  # Spacing of the candidate viewpoint lattice on the reachable floor [m].
+  candidate_spacing_m: 0.5
+  # Candidates lie within this distance of the ROI polygon [m].
+  candidate_margin_m: 2.0
+  # Stop adding viewpoints once this share of the ROI samples is covered [0..1].
+  target_coverage: 0.97
+  # Stop when the best viewpoint would add less than this share of the samples [0..1].
+  min_gain_share: 0.002
+  # Each new viewpoint shares at least this share (of the smaller scan's samples) with a
+  # chosen one, so that the scans can be registered [0..1].
+  min_overlap: 0.3
+  # Hard limit on the number of viewpoints [-].
+  max_viewpoints: 30
+  # Local improvement moves (drop a redundant viewpoint, swap one for a better candidate) [-].
+  improvement_rounds: 50
+  # Coarsest uniform grid tried for the baseline, in candidate lattice cells [cells].
+  max_grid_step: 12
+
 report:
   # Calibration passes when the projection error (paper eq. 10) is at most this [px].
   max_projection_error_px: 3.0

@@ -10,6 +10,7 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/ingest/ingest.h"
+#include "stages/plan/plan.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
 #endif
@@ -132,8 +133,8 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                      &reports::ReportStage()};
+  static const std::vector<const StageDef*> kStages = {
+      &ingest::IngestStage(), &plan::PlanStage(), &reports::ReportStage()};
   return kStages;
 }
 

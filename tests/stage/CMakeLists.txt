@@ -2,3 +2,12 @@ add_executable(ingest_stage_test ingest_test.cpp broken_sessions_test.cpp)
 target_link_libraries(ingest_stage_test PRIVATE hm_stage_ingest hm_test_support GTest::gtest_main hm_warnings)
 add_dependencies(ingest_stage_test hybridmap)
 gtest_discover_tests(ingest_stage_test DISCOVERY_TIMEOUT 60)
+
+if(TARGET hm_sim)
+  # plan on a simulated tiny session (the true mesh is the brute-force reference).
+  add_executable(plan_stage_test plan_test.cpp plan_fixture.cpp)
+  target_link_libraries(plan_stage_test PRIVATE hm_stage_plan hm_sim hm_test_support
+                        GTest::gtest_main hm_warnings)
+  add_dependencies(plan_stage_test hybridmap)
+  gtest_discover_tests(plan_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endif()

@@ -1,5 +1,6 @@
 add_subdirectory(formats)
 add_subdirectory(common)
+add_subdirectory(plan)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt AND TARGET hm_sim)
   add_subdirectory(sim)
 endif()

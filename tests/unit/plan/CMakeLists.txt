@@ -1,0 +1,3 @@
+add_executable(plan_core_test plan_core_test.cpp)
+target_link_libraries(plan_core_test PRIVATE hm_stage_plan GTest::gtest_main hm_warnings)
+gtest_discover_tests(plan_core_test DISCOVERY_TIMEOUT 60)
