@@ -34,6 +34,11 @@ $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(H
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
 
+# plan reads the coarse map and trajectory (and W/ingest/session.yaml through coarse's inputs).
+# Not yet in ALL_STAGES: add it (after coarse) once coarse's rule is merged.
+$(WORK)/plan/manifest.json: $(WORK)/.config/plan.yaml $(WORK)/coarse/manifest.json | $(HM)
+	$(HM) plan --work $(WORK) $(HM_CONFIG_ARGS)
+
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
     $(foreach s,$(filter-out report,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
