@@ -26,8 +26,9 @@ ingest:
 plan:
   # Occupancy voxel edge [m]. Free space is carved along the mobile run's rays.
   voxel_m: 0.1
-  # Coarse-map points that make a voxel occupied [points].
-  min_hits: 1
+  # Coarse-map points that make a voxel occupied [points]; 2 ignores isolated stray returns
+  # (mixed returns at depth edges).
+  min_hits: 2
   # Rays carve free space up to this distance before their point [m] (range noise, the
   # sensor's motion during a frame).
   carve_stop_m: 0.15

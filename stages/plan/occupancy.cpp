@@ -54,7 +54,8 @@ VoxelGrid BuildOccupancy(const std::vector<Eigen::Vector3d>& points,
     lo = lo.cwiseMin(points[k]).cwiseMin(origins[k]);
     hi = hi.cwiseMax(points[k]).cwiseMax(origins[k]);
   }
-  lo.array() -= o.margin_m;
+  // Voxel edges on multiples of the voxel size (a level floor at z = 0 lies on an edge).
+  lo = ((lo.array() - o.margin_m) / o.voxel_m).floor() * o.voxel_m;
   hi.array() += o.margin_m;
   const Eigen::Vector3i dims = ((hi - lo) / o.voxel_m).array().ceil().cast<int>().max(1);
   VoxelGrid g(lo, dims, o.voxel_m);
@@ -102,9 +103,11 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
   const size_t n = size_t(f.nx) * size_t(f.ny);
   // Per column: blocked (an occupied voxel in the robot's height band) and seen (a free voxel).
   std::vector<uint8_t> blocked(n, 0), seen(n, 0);
-  const int z0 = std::max(0, grid.IndexOf(Eigen::Vector3d(0, 0, o.floor_z_m + o.step_height_m)).z());
+  // The band: voxels wholly above step height, up to the one holding the mast's top.
+  const double zmin = grid.min_corner().z(), vox = grid.voxel();
+  const int z0 = std::max(0, int(std::ceil((o.floor_z_m + o.step_height_m - zmin) / vox - 1e-9)));
   const int z1 = std::min(grid.dims().z() - 1,
-                          grid.IndexOf(Eigen::Vector3d(0, 0, o.floor_z_m + o.mast_height_m)).z());
+                          int(std::floor((o.floor_z_m + o.mast_height_m - zmin) / vox)));
   for (int iy = 0; iy < f.ny; ++iy) {
     for (int ix = 0; ix < f.nx; ++ix) {
       for (int iz = z0; iz <= z1; ++iz) {
@@ -114,6 +117,8 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
       }
     }
   }
+  f.blocked_columns = int(std::count(blocked.begin(), blocked.end(), 1));
+  f.seen_columns = int(std::count(seen.begin(), seen.end(), 1));
   // The footprint disc: every column within the radius must be unblocked and seen.
   const int r = int(std::ceil(o.footprint_radius_m / f.cell_m));
   std::vector<Eigen::Vector2i> disc;
@@ -136,6 +141,7 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
         }
       }
       f.traversable[size_t(f.Id(ix, iy))] = ok;
+      f.traversable_cells += ok;
     }
   }
   // Breadth-first search from the trajectory's cells.

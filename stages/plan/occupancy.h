@@ -74,7 +74,10 @@ struct FloorGrid {
   int nx = 0, ny = 0;
   double floor_z_m = 0;                                  // [m]
   std::vector<uint8_t> traversable, reachable;           // nx*ny, row-major in y
-  int seeds = 0;                                         // trajectory cells that were traversable
+  int seeds = 0;              // trajectory cells that were traversable
+  int blocked_columns = 0;    // columns with an occupied voxel in the robot's height band
+  int seen_columns = 0;       // columns with a free voxel in that band
+  int traversable_cells = 0;
 
   int Id(int ix, int iy) const { return iy * nx + ix; }
   bool Valid(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < nx && iy < ny; }

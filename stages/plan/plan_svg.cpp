@@ -29,16 +29,6 @@ std::string PlanSvg(const PlanInput& in, const PlanResult& r) {
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
     << "\" viewBox=\"0 0 " << w << " " << h << "\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  // Reachable floor.
-  const double cs = r.floor.cell_m * scale;
-  s << "<g fill=\"#dcebfa\" stroke=\"none\">\n";
-  for (size_t c = 0; c < r.floor.reachable.size(); ++c) {
-    if (!r.floor.reachable[c]) continue;
-    const Eigen::Vector2d q = r.floor.CenterOf(int(c));
-    s << "<rect x=\"" << X(q.x()) - cs / 2 << "\" y=\"" << Y(q.y()) - cs / 2 << "\" width=\""
-      << cs << "\" height=\"" << cs << "\"/>\n";
-  }
-  s << "</g>\n";
   // Coarse map density per 10 cm cell (ordered map: deterministic output).
   const double cell = 0.1;
   std::map<std::pair<long, long>, int> counts;
@@ -53,6 +43,16 @@ std::string PlanSvg(const PlanInput& in, const PlanResult& r) {
     s << "<rect x=\"" << X(key.first * cell) << "\" y=\"" << Y((key.second + 1) * cell)
       << "\" width=\"" << cell * scale << "\" height=\"" << cell * scale << "\" fill=\"rgb("
       << shade << "," << shade << "," << shade << ")\"/>\n";
+  }
+  s << "</g>\n";
+  // Reachable floor.
+  const double cs = r.floor.cell_m * scale;
+  s << "<g fill=\"#6baed6\" fill-opacity=\"0.35\" stroke=\"none\">\n";
+  for (size_t c = 0; c < r.floor.reachable.size(); ++c) {
+    if (!r.floor.reachable[c]) continue;
+    const Eigen::Vector2d q = r.floor.CenterOf(int(c));
+    s << "<rect x=\"" << X(q.x()) - cs / 2 << "\" y=\"" << Y(q.y()) - cs / 2 << "\" width=\""
+      << cs << "\" height=\"" << cs << "\"/>\n";
   }
   s << "</g>\n";
   // Coverage heat map of the ROI samples.

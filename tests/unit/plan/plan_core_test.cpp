@@ -66,7 +66,7 @@ ScannerModel Model() { return {0.5, 15, 30, 70, 0.1, 0.03, 0.15}; }
 TEST(Scanner, RangeBlindConeIncidenceAndSpacing) {
   const ScannerModel m = Model();
   const Eigen::Vector3d o(0, 0, 1.0), up(0, 0, 1);
-  EXPECT_TRUE(GeometryCovers(m, o, {3, 0, 0}, up));  // floor 3 m away: 18° below horizontal
+  EXPECT_TRUE(GeometryCovers(m, o, {2, 0, 0}, up));  // floor 2 m away: 63° from straight down
   EXPECT_FALSE(GeometryCovers(m, o, {0.3, 0, 0}, up));  // 17° from straight down: blind cone
   EXPECT_FALSE(GeometryCovers(m, o, {0, 0, 0.7}, up));  // nearer than range_min
   // Incidence on the floor: atan(x / 1) ≤ 70° ⇒ x ≤ 2.75 m.
