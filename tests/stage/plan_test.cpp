@@ -5,14 +5,17 @@
 
 #include <filesystem>
 #include <memory>
+#include <random>
 #include <nlohmann/json.hpp>
 
 #include "formats/manifest.h"
 #include "formats/ply.h"
 #include "formats/session.h"
+#include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "sim/ray_caster.h"
 #include "sim/stations.h"
+#include "stages/common/geometry.h"
 #include "stages/plan/plan.h"
 #include "tests/stage/plan_fixture.h"
 #include "tests/support/test_support.h"
@@ -160,6 +163,99 @@ TEST(PlanTiny, CoverageAgreesWithBruteForceRayCastOnTheTrueMesh) {
   EXPECT_LT(off_surface, n / 50);  // samples lie on the true surface (coarse-map fixture)
   EXPECT_NEAR(share_plan, share_truth, 0.03);
   EXPECT_GE(double(agree) / n, 0.92);
+}
+
+// Coverage of the ROI's true surface by area: points drawn uniformly on the mesh inside the
+// ROI prism, kept when the mobile run saw them (some trajectory pose within the Mid-360's
+// -7°..52° elevation, 40 m, unoccluded; surfaces no run could see, e.g. the bottoms of boxes
+// on the floor or wall ends inside other walls, cannot be in any coarse map), then covered by
+// the plan when one planned scan meets the scanner model with an exact mesh ray.
+TEST(PlanTiny, TrueSurfaceCoverageByAreaMatchesThePlannedShare) {
+  Planned& p = Shared();
+  ASSERT_EQ(p.plan_exit, 0) << p.plan_output;
+  const sim::Scene scene = TrueScene(p.work);
+  const sim::RayCaster caster(scene);
+  const formats::SessionMeta meta = Meta(p.work);
+  const auto& g = meta.gimbal;
+  const double centre = (g.base_from_yaw * g.yaw_from_pitch).translation().z();
+  const Isometry3d base_from_lidar =
+      BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch, g.pitch_from_lidar, 0, 0);
+  const plan::ScannerModel model = DefaultOptions<plan::PlanOptions>("plan").ToPlanner(centre).scanner;
+  plan::RoiPrism roi{meta.roi.polygon, meta.roi.z_min, meta.roi.z_max};
+  std::vector<Eigen::Vector3d> run;  // mobile-run sensor positions every ~0.5 m
+  for (const auto& q : formats::ReadTum(p.work + "/../S/truth/trajectory.tum")) {
+    const Eigen::Vector3d o = (q.pose * base_from_lidar).translation();
+    if (run.empty() || (o - run.back()).norm() > 0.5) run.push_back(o);
+  }
+  const auto vps = ReadVps(p.work + "/plan/viewpoints.yaml");
+  const auto cov = nlohmann::json::parse(test::ReadText(p.work + "/plan/coverage.json"));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double per_m2 = 100;
+  auto visible = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& q) {
+    sim::Hit h;
+    return caster.Cast(o, q - o, &h) && h.range >= (q - o).norm() - 0.02;
+  };
+  double seen_area = 0, covered_area = 0;
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    const Eigen::Vector3d a = scene.vertices[size_t(scene.faces[f][0])];
+    const Eigen::Vector3d e1 = scene.vertices[size_t(scene.faces[f][1])] - a;
+    const Eigen::Vector3d e2 = scene.vertices[size_t(scene.faces[f][2])] - a;
+    const double area = 0.5 * e1.cross(e2).norm();
+    const int m = int(std::ceil(area * per_m2));
+    const Eigen::Vector3d nrm = scene.FaceNormal(int(f));
+    for (int i = 0; i < m; ++i) {
+      double s = u(rng), t = u(rng);
+      if (s + t > 1) s = 1 - s, t = 1 - t;
+      const Eigen::Vector3d q = a + s * e1 + t * e2 + 1e-4 * nrm;
+      if (!roi.Contains(q)) continue;
+      bool seen = false;
+      for (const auto& o : run) {
+        const Eigen::Vector3d d = q - o;
+        const double el = std::asin(d.z() / d.norm()) * 180 / M_PI;
+        if (el < -7 || el > 52 || d.norm() > 40) continue;
+        if (visible(o, q)) {
+          seen = true;
+          break;
+        }
+      }
+      if (!seen) continue;
+      seen_area += area / m;
+      for (const auto& v : vps) {
+        const Eigen::Vector3d o = v.base + Eigen::Vector3d(0, 0, centre);
+        if (plan::GeometryCovers(model, o, q, nrm) && visible(o, q)) {
+          covered_area += area / m;
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GT(seen_area, 50.0);  // m²: the room's walls, floor, ceiling and furniture
+  const double share = covered_area / seen_area;
+  std::printf("ROI surface seen by the run %.1f m2, covered by the plan %.1f m2 (%.4f), planned "
+              "share of samples %.4f\n", seen_area, covered_area, share,
+              cov["coverage"].get<double>());
+  EXPECT_NEAR(share, cov["coverage"].get<double>(), 0.05);
+}
+
+// The loop coarse → plan → stationary scans: the simulator takes the plan's viewpoints as its
+// stations (short states to keep the test quick; the scan content is not what is tested).
+TEST(PlanTiny, SimulatorAcceptsThePlannedViewpoints) {
+  Planned& p = Shared();
+  ASSERT_EQ(p.plan_exit, 0) << p.plan_output;
+  const std::string out = *p.dir / "S2";
+  auto r = test::RunHybridmap("simulate --preset tiny --seed 11 --out " + out +
+                              " --stations " + p.work + "/plan/viewpoints.yaml" +
+                              " --set station.state_s=0.2 --set tls.count=0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto vps = ReadVps(p.work + "/plan/viewpoints.yaml");
+  const YAML::Node st = formats::LoadYamlFile(out + "/truth/stations.yaml");
+  ASSERT_EQ(st["stations"].size(), vps.size());
+  for (size_t i = 0; i < vps.size(); ++i) {
+    const auto m = st["stations"][i]["map_from_base"]["matrix"];
+    EXPECT_NEAR(m[3].as<double>(), vps[i].base.x(), 1e-6);
+    EXPECT_NEAR(m[7].as<double>(), vps[i].base.y(), 1e-6);
+  }
 }
 
 }  // namespace
