@@ -32,14 +32,14 @@ int main(int argc, char** argv) {
   const size_t n = hm::test::WriteCoarseFromTruth(inv.work_dir, {frame_step, 0.05});
   const double fixture_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("fixture: %zu map points (every %d-th frame, 5 cm voxels) in %.1f s\n", n,
-              frame_step, fixture_s);
+  std::printf("fixture: %zu map points (every %d-th frame, 5 cm voxels) in %.1f s\n", n, frame_step,
+              fixture_s);
   const int rc = hm::RunStageImpl(hm::plan::PlanStage(), inv);
   if (rc != 0) return rc;
-  const auto cov = nlohmann::json::parse(
-      hm::formats::ReadFile(inv.work_dir + "/plan/coverage.json"));
-  const auto man = nlohmann::json::parse(
-      hm::formats::ReadFile(inv.work_dir + "/plan/manifest.json"));
+  const auto cov =
+      nlohmann::json::parse(hm::formats::ReadFile(inv.work_dir + "/plan/coverage.json"));
+  const auto man =
+      nlohmann::json::parse(hm::formats::ReadFile(inv.work_dir + "/plan/manifest.json"));
   std::printf("samples %d, coverable %.4f, plan: %d viewpoints -> coverage %.4f, route %.1f m\n",
               cov["samples"].get<int>(), cov["coverable_share"].get<double>(),
               cov["viewpoints"].get<int>(), cov["coverage"].get<double>(),

@@ -7,8 +7,7 @@
 
 namespace hm::plan {
 
-VoxelGrid::VoxelGrid(const Eigen::Vector3d& min_corner, const Eigen::Vector3i& dims,
-                     double voxel_m)
+VoxelGrid::VoxelGrid(const Eigen::Vector3d& min_corner, const Eigen::Vector3i& dims, double voxel_m)
     : min_(min_corner), dims_(dims), voxel_(voxel_m) {
   cells_.assign(size_t(dims.x()) * size_t(dims.y()) * size_t(dims.z()), Voxel::kUnknown);
 }
@@ -43,7 +42,9 @@ bool VoxelGrid::Blocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b, doub
   return blocked;
 }
 
-size_t VoxelGrid::Count(Voxel v) const { return size_t(std::count(cells_.begin(), cells_.end(), v)); }
+size_t VoxelGrid::Count(Voxel v) const {
+  return size_t(std::count(cells_.begin(), cells_.end(), v));
+}
 
 VoxelGrid BuildOccupancy(const std::vector<Eigen::Vector3d>& points,
                          const std::vector<Eigen::Vector3d>& origins, const OccupancyOptions& o) {
@@ -106,8 +107,8 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
   // The band: voxels wholly above step height, up to the one holding the mast's top.
   const double zmin = grid.min_corner().z(), vox = grid.voxel();
   const int z0 = std::max(0, int(std::ceil((o.floor_z_m + o.step_height_m - zmin) / vox - 1e-9)));
-  const int z1 = std::min(grid.dims().z() - 1,
-                          int(std::floor((o.floor_z_m + o.mast_height_m - zmin) / vox)));
+  const int z1 =
+      std::min(grid.dims().z() - 1, int(std::floor((o.floor_z_m + o.mast_height_m - zmin) / vox)));
   for (int iy = 0; iy < f.ny; ++iy) {
     for (int ix = 0; ix < f.nx; ++ix) {
       for (int iz = z0; iz <= z1; ++iz) {

@@ -13,10 +13,10 @@ namespace hm::plan {
 enum class Voxel : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
 
 struct OccupancyOptions {
-  double voxel_m;          // edge of a voxel [m]
-  int min_hits;            // map points needed to call a voxel occupied [-]
-  double carve_stop_m;     // rays carve free space up to this distance before their point [m]
-  double margin_m;         // the grid extends this far beyond the map's bounding box [m]
+  double voxel_m;       // edge of a voxel [m]
+  int min_hits;         // map points needed to call a voxel occupied [-]
+  double carve_stop_m;  // rays carve free space up to this distance before their point [m]
+  double margin_m;      // the grid extends this far beyond the map's bounding box [m]
 };
 
 class VoxelGrid {
@@ -72,11 +72,11 @@ struct FloorGrid {
   Eigen::Vector2d min_corner = Eigen::Vector2d::Zero();  // [m]
   double cell_m = 1;                                     // [m]
   int nx = 0, ny = 0;
-  double floor_z_m = 0;                                  // [m]
-  std::vector<uint8_t> traversable, reachable;           // nx*ny, row-major in y
-  int seeds = 0;              // trajectory cells that were traversable
-  int blocked_columns = 0;    // columns with an occupied voxel in the robot's height band
-  int seen_columns = 0;       // columns with a free voxel in that band
+  double floor_z_m = 0;                         // [m]
+  std::vector<uint8_t> traversable, reachable;  // nx*ny, row-major in y
+  int seeds = 0;                                // trajectory cells that were traversable
+  int blocked_columns = 0;  // columns with an occupied voxel in the robot's height band
+  int seen_columns = 0;     // columns with a free voxel in that band
   int traversable_cells = 0;
 
   int Id(int ix, int iy) const { return iy * nx + ix; }

@@ -15,9 +15,9 @@ namespace hm::plan {
 std::vector<double> FloorDistances(const FloorGrid& f, int source, std::vector<int>* parent);
 
 struct Route {
-  std::vector<int> order;  // indices into the stops, in driving order
-  std::vector<double> leg_m;  // path length into each stop of `order` [m]
-  double length_m = 0;     // start → last stop [m]
+  std::vector<int> order;          // indices into the stops, in driving order
+  std::vector<double> leg_m;       // path length into each stop of `order` [m]
+  double length_m = 0;             // start → last stop [m]
   double nearest_neighbour_m = 0;  // length before 2-opt [m]
   int two_opt_moves = 0;
   std::vector<std::vector<Eigen::Vector2d>> legs;  // cell centres of each leg (for the SVG)

@@ -10,10 +10,10 @@ void PlanOptions::Bind(OptionBinder& b) {
            "Rays carve free space up to this distance before their point", 0, 2);
   b.Double("step_height_m", &step_height_m, "m",
            "Obstacles lower than this above the floor are ignored", 0, 1);
-  b.Double("mast_height_m", &mast_height_m, "m", "Free space the robot needs above the floor",
-           0.1, 5);
-  b.Double("footprint_radius_m", &footprint_radius_m, "m", "Radius of the robot's footprint",
-           0.05, 3);
+  b.Double("mast_height_m", &mast_height_m, "m", "Free space the robot needs above the floor", 0.1,
+           5);
+  b.Double("footprint_radius_m", &footprint_radius_m, "m", "Radius of the robot's footprint", 0.05,
+           3);
   b.Doubles("roi_polygon", &roi_polygon, "m",
             "ROI polygon x0, y0, x1, y1, ... in the map frame; [] = session.yaml's roi");
   b.Doubles("roi_z", &roi_z, "m", "ROI [z_min, z_max]; [] = session.yaml's roi", 0, 2);

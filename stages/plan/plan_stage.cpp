@@ -70,16 +70,16 @@ Inputs ReadInputs(const PlanOptions& opt, RunContext& ctx) {
   for (size_t k = 0; k < in.plan.points.size(); ++k) {
     const double f = frame->values[k];
     if (!(f >= 0 && f < double(traj.size())) || f != std::floor(f)) {
-      throw DataError(map_path + ": vertex " + std::to_string(k) + ": frame " +
-                      std::to_string(f) + " is not a row of " + tum_path);
+      throw DataError(map_path + ": vertex " + std::to_string(k) + ": frame " + std::to_string(f) +
+                      " is not a row of " + tum_path);
     }
     in.plan.origins.push_back((traj[size_t(f)].pose * base_from_lidar0).translation());
   }
   ctx.AddInput(tum_path);
   ctx.AddInput(map_path);
   ctx.log().info("coarse map: {} points, trajectory: {} poses, ROI: {} vertices, z {}..{} m",
-                 in.plan.points.size(), traj.size(), in.plan.roi.polygon.size(),
-                 in.plan.roi.z_min, in.plan.roi.z_max);
+                 in.plan.points.size(), traj.size(), in.plan.roi.polygon.size(), in.plan.roi.z_min,
+                 in.plan.roi.z_max);
   return in;
 }
 
@@ -96,7 +96,8 @@ std::string ViewpointsYaml(const PlanResult& r) {
     e["y"] = formats::YamlNum(std::round(v.base.y() * 1e3) / 1e3);
     e["z"] = formats::YamlNum(std::round(v.base.z() * 1e3) / 1e3);
     e["yaw_deg"] = formats::YamlNum(std::round(v.yaw_deg * 10) / 10);
-    e["expected_coverage"] = formats::YamlNum(std::round(1e4 * v.covered / double(r.samples.size())) / 1e4);
+    e["expected_coverage"] =
+        formats::YamlNum(std::round(1e4 * v.covered / double(r.samples.size())) / 1e4);
     e["cumulative_coverage"] = formats::YamlNum(std::round(v.cumulative * 1e4) / 1e4);
     e["overlap_with_previous"] = formats::YamlNum(std::round(v.overlap_prev * 1e4) / 1e4);
     e["path_from_previous_m"] = formats::YamlNum(std::round(v.leg_m * 100) / 100);
@@ -177,7 +178,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   } catch (const std::invalid_argument& e) {
     throw DataError(e.what());
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.selection.converged) {
     ctx.log().warn("target coverage {:.1f} % not reached: {:.1f} % with {} viewpoints",
                    100 * opt.target_coverage, 100 * r.coverage, r.viewpoints.size());

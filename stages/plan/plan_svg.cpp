@@ -3,8 +3,8 @@
 // them (red 0, orange 1, green 2+), the route and the numbered viewpoints.
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 #include "stages/plan/plan.h"
@@ -51,8 +51,8 @@ std::string PlanSvg(const PlanInput& in, const PlanResult& r) {
   for (size_t c = 0; c < r.floor.reachable.size(); ++c) {
     if (!r.floor.reachable[c]) continue;
     const Eigen::Vector2d q = r.floor.CenterOf(int(c));
-    s << "<rect x=\"" << X(q.x()) - cs / 2 << "\" y=\"" << Y(q.y()) - cs / 2 << "\" width=\""
-      << cs << "\" height=\"" << cs << "\"/>\n";
+    s << "<rect x=\"" << X(q.x()) - cs / 2 << "\" y=\"" << Y(q.y()) - cs / 2 << "\" width=\"" << cs
+      << "\" height=\"" << cs << "\"/>\n";
   }
   s << "</g>\n";
   // Coverage heat map of the ROI samples.
@@ -88,8 +88,8 @@ std::string PlanSvg(const PlanInput& in, const PlanResult& r) {
       << "text-anchor=\"middle\">" << i + 1 << "</text></g>\n";
   }
   // Legend and a 1 m scale bar.
-  s << "<g font-family=\"sans-serif\" font-size=\"14\"><text x=\"10\" y=\"20\">" << "coverage "
-    << std::setprecision(1) << 100 * r.coverage << " % of " << r.samples.size()
+  s << "<g font-family=\"sans-serif\" font-size=\"14\"><text x=\"10\" y=\"20\">"
+    << "coverage " << std::setprecision(1) << 100 * r.coverage << " % of " << r.samples.size()
     << " ROI samples, " << r.viewpoints.size() << " viewpoints, route " << r.route.length_m
     << " m (red 0 scans, orange 1, green 2+)</text>"
     << "<line x1=\"10\" y1=\"" << h - 15 << "\" x2=\"" << 10 + scale << "\" y2=\"" << h - 15

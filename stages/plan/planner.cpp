@@ -28,8 +28,8 @@ PlanResult Plan(const PlanInput& in, const PlannerOptions& opt,
   fo.floor_z_m = Median(zs);  // the base origin stands on the floor
   r.floor = BuildFloor(r.grid, in.trajectory, fo);
   const long reach = std::count(r.floor.reachable.begin(), r.floor.reachable.end(), 1);
-  progress("floor at z = " + std::to_string(fo.floor_z_m) + " m: " +
-           std::to_string(r.floor.blocked_columns) + " blocked, " +
+  progress("floor at z = " + std::to_string(fo.floor_z_m) +
+           " m: " + std::to_string(r.floor.blocked_columns) + " blocked, " +
            std::to_string(r.floor.seen_columns) + " seen-free columns, " +
            std::to_string(r.floor.traversable_cells) + " traversable cells, " +
            std::to_string(reach) + " reachable from " + std::to_string(r.floor.seeds) +

@@ -20,12 +20,12 @@ struct SelectionOptions {
 };
 
 struct Selection {
-  std::vector<int> chosen;  // candidate indices, in selection order
-  int covered = 0;          // samples covered by the chosen set
-  int greedy_viewpoints = 0;  // how many the greedy pass chose before local improvement
-  int evaluations = 0;      // gain evaluations of the lazy greedy (vs candidates × rounds)
+  std::vector<int> chosen;       // candidate indices, in selection order
+  int covered = 0;               // samples covered by the chosen set
+  int greedy_viewpoints = 0;     // how many the greedy pass chose before local improvement
+  int evaluations = 0;           // gain evaluations of the lazy greedy (vs candidates × rounds)
   int dropped = 0, swapped = 0;  // local improvement moves
-  bool converged = false;   // target_coverage reached
+  bool converged = false;        // target_coverage reached
 };
 
 // Shared samples over the smaller of the two sets [0..1]; both inputs sorted.

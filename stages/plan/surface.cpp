@@ -44,7 +44,8 @@ double DistanceToPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::
   double best = 1e300;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const Eigen::Vector2d ab = poly[i] - poly[j];
-    const double s = std::clamp((p - poly[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+    const double s =
+        std::clamp((p - poly[j]).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
     best = std::min(best, (poly[j] + s * ab - p).norm());
   }
   return best;

@@ -57,9 +57,9 @@ size_t WriteCoarseFromTruth(const std::string& work_dir, const CoarseFixtureOpti
     for (size_t k = 0; k < pcd.size(); ++k) {
       const Eigen::Vector3d p =
           PoseAt(truth, fr.stamp + t->values[k]) * (base_from_lidar * pcd.xyz[k]);
-      const auto key = std::make_tuple(long(std::floor(p.x() / o.voxel_m)),
-                                       long(std::floor(p.y() / o.voxel_m)),
-                                       long(std::floor(p.z() / o.voxel_m)));
+      const auto key =
+          std::make_tuple(long(std::floor(p.x() / o.voxel_m)), long(std::floor(p.y() / o.voxel_m)),
+                          long(std::floor(p.z() / o.voxel_m)));
       if (!seen.emplace(key, true).second) continue;
       map.xyz.push_back(p);
       intensity.push_back(in ? in->values[k] : 0.0);

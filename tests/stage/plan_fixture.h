@@ -9,8 +9,8 @@
 namespace hm::test {
 
 struct CoarseFixtureOptions {
-  int frame_step;   // use every n-th frame [-]
-  double voxel_m;   // first point per voxel, as coarse's output map [m]
+  int frame_step;  // use every n-th frame [-]
+  double voxel_m;  // first point per voxel, as coarse's output map [m]
 };
 
 // Returns the number of map points written.

@@ -1,12 +1,14 @@
 // The plan stage on a simulated tiny session. W/coarse/ is the truth-based TEST FIXTURE of
 // plan_fixture.h (not coarse's odometry). The coverage the planner computes in its voxel grid
 // is checked against a brute-force ray cast on the true mesh (sim/ray_caster.h, CGAL AABB).
+#include "stages/plan/plan.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <memory>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "formats/manifest.h"
 #include "formats/ply.h"
@@ -16,7 +18,6 @@
 #include "sim/ray_caster.h"
 #include "sim/stations.h"
 #include "stages/common/geometry.h"
-#include "stages/plan/plan.h"
 #include "tests/stage/plan_fixture.h"
 #include "tests/support/test_support.h"
 
@@ -75,7 +76,8 @@ std::vector<Vp> ReadVps(const std::string& path) {
   const YAML::Node root = formats::LoadYamlFile(path);
   for (const auto& e : root["viewpoints"]) {
     out.push_back({{e["x"].as<double>(), e["y"].as<double>(), e["z"].as<double>()},
-                   e["overlap_with_previous"].as<double>(), e["expected_coverage"].as<double>()});
+                   e["overlap_with_previous"].as<double>(),
+                   e["expected_coverage"].as<double>()});
   }
   return out;
 }
@@ -140,7 +142,8 @@ TEST(PlanTiny, CoverageAgreesWithBruteForceRayCastOnTheTrueMesh) {
     const double d = caster.Distance(s, &face);
     off_surface += d > 0.1;
     const Eigen::Vector3d nrm = scene.FaceNormal(face);
-    const Eigen::Vector3d q = s - (s - scene.vertices[size_t(scene.faces[size_t(face)][0])]).dot(nrm) * nrm;
+    const Eigen::Vector3d q =
+        s - (s - scene.vertices[size_t(scene.faces[size_t(face)][0])]).dot(nrm) * nrm;
     bool seen = false;
     for (const auto& v : vps) {
       const Eigen::Vector3d o = v.base + Eigen::Vector3d(0, 0, centre);
@@ -158,8 +161,10 @@ TEST(PlanTiny, CoverageAgreesWithBruteForceRayCastOnTheTrueMesh) {
     agree += mine == seen;
   }
   const double share_plan = double(planned) / n, share_truth = double(truth) / n;
-  std::printf("samples %d, planned coverage %.4f, brute force %.4f, agreement %.4f, "
-              "off surface %d\n", n, share_plan, share_truth, double(agree) / n, off_surface);
+  std::printf(
+      "samples %d, planned coverage %.4f, brute force %.4f, agreement %.4f, "
+      "off surface %d\n",
+      n, share_plan, share_truth, double(agree) / n, off_surface);
   EXPECT_LT(off_surface, n / 50);  // samples lie on the true surface (coarse-map fixture)
   EXPECT_NEAR(share_plan, share_truth, 0.03);
   EXPECT_GE(double(agree) / n, 0.92);
@@ -180,7 +185,8 @@ TEST(PlanTiny, TrueSurfaceCoverageByAreaMatchesThePlannedShare) {
   const double centre = (g.base_from_yaw * g.yaw_from_pitch).translation().z();
   const Isometry3d base_from_lidar =
       BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch, g.pitch_from_lidar, 0, 0);
-  const plan::ScannerModel model = DefaultOptions<plan::PlanOptions>("plan").ToPlanner(centre).scanner;
+  const plan::ScannerModel model =
+      DefaultOptions<plan::PlanOptions>("plan").ToPlanner(centre).scanner;
   plan::RoiPrism roi{meta.roi.polygon, meta.roi.z_min, meta.roi.z_max};
   std::vector<Eigen::Vector3d> run;  // mobile-run sensor positions every ~0.5 m
   for (const auto& q : formats::ReadTum(p.work + "/../S/truth/trajectory.tum")) {
@@ -232,9 +238,10 @@ TEST(PlanTiny, TrueSurfaceCoverageByAreaMatchesThePlannedShare) {
   }
   ASSERT_GT(seen_area, 50.0);  // m²: the room's walls, floor, ceiling and furniture
   const double share = covered_area / seen_area;
-  std::printf("ROI surface seen by the run %.1f m2, covered by the plan %.1f m2 (%.4f), planned "
-              "share of samples %.4f\n", seen_area, covered_area, share,
-              cov["coverage"].get<double>());
+  std::printf(
+      "ROI surface seen by the run %.1f m2, covered by the plan %.1f m2 (%.4f), planned "
+      "share of samples %.4f\n",
+      seen_area, covered_area, share, cov["coverage"].get<double>());
   EXPECT_NEAR(share, cov["coverage"].get<double>(), 0.05);
 }
 
@@ -244,9 +251,9 @@ TEST(PlanTiny, SimulatorAcceptsThePlannedViewpoints) {
   Planned& p = Shared();
   ASSERT_EQ(p.plan_exit, 0) << p.plan_output;
   const std::string out = *p.dir / "S2";
-  auto r = test::RunHybridmap("simulate --preset tiny --seed 11 --out " + out +
-                              " --stations " + p.work + "/plan/viewpoints.yaml" +
-                              " --set station.state_s=0.2 --set tls.count=0");
+  auto r =
+      test::RunHybridmap("simulate --preset tiny --seed 11 --out " + out + " --stations " + p.work +
+                         "/plan/viewpoints.yaml" + " --set station.state_s=0.2 --set tls.count=0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto vps = ReadVps(p.work + "/plan/viewpoints.yaml");
   const YAML::Node st = formats::LoadYamlFile(out + "/truth/stations.yaml");

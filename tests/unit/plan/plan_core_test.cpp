@@ -55,7 +55,7 @@ TEST(Floor, WallSplitsTheFloorAndFootprintKeepsClear) {
   const FloorGrid f = BuildFloor(g, {{1.0, 2.5, 0.0}}, {0.0, 0.1, 1.0, 0.3});
   EXPECT_EQ(f.seeds, 1);
   EXPECT_TRUE(f.Reachable({1.0, 1.0}));
-  EXPECT_FALSE(f.Reachable({4.0, 2.5}));  // other side of the wall
+  EXPECT_FALSE(f.Reachable({4.0, 2.5}));   // other side of the wall
   EXPECT_FALSE(f.Reachable({2.35, 2.5}));  // closer than the footprint to the wall
   EXPECT_TRUE(f.Reachable({2.0, 2.5}));
   EXPECT_FALSE(f.Reachable({0.1, 2.5}));  // the grid's edge: columns beyond are unseen
@@ -66,7 +66,7 @@ ScannerModel Model() { return {0.5, 15, 30, 70, 0.1, 0.03, 0.15}; }
 TEST(Scanner, RangeBlindConeIncidenceAndSpacing) {
   const ScannerModel m = Model();
   const Eigen::Vector3d o(0, 0, 1.0), up(0, 0, 1);
-  EXPECT_TRUE(GeometryCovers(m, o, {2, 0, 0}, up));  // floor 2 m away: 63° from straight down
+  EXPECT_TRUE(GeometryCovers(m, o, {2, 0, 0}, up));     // floor 2 m away: 63° from straight down
   EXPECT_FALSE(GeometryCovers(m, o, {0.3, 0, 0}, up));  // 17° from straight down: blind cone
   EXPECT_FALSE(GeometryCovers(m, o, {0, 0, 0.7}, up));  // nearer than range_min
   // Incidence on the floor: atan(x / 1) ≤ 70° ⇒ x ≤ 2.75 m.
@@ -145,7 +145,8 @@ TEST(Selection, EveryNewViewpointOverlapsAChosenOne) {
   ASSERT_GE(s.chosen.size(), 3u);
   for (size_t i = 1; i < s.chosen.size(); ++i) {
     double best = 0;
-    for (size_t j = 0; j < i; ++j) best = std::max(best, Overlap(vis[size_t(s.chosen[i])], vis[size_t(s.chosen[j])]));
+    for (size_t j = 0; j < i; ++j)
+      best = std::max(best, Overlap(vis[size_t(s.chosen[i])], vis[size_t(s.chosen[j])]));
     EXPECT_GE(best, 0.3) << "viewpoint " << i;
   }
   EXPECT_TRUE(OverlapConnected(vis, s.chosen, 0.3));
@@ -154,8 +155,7 @@ TEST(Selection, EveryNewViewpointOverlapsAChosenOne) {
 TEST(Selection, LocalImprovementDropsAViewpointMadeRedundant) {
   // Greedy takes the big middle set first; the two ends taken next make it redundant.
   const int n = 10;
-  const std::vector<std::vector<int>> vis = {
-      {2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4}, {5, 6, 7, 8, 9}};
+  const std::vector<std::vector<int>> vis = {{2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4}, {5, 6, 7, 8, 9}};
   const Selection plain = SelectViewpoints(vis, n, {1.0, 0.0, 0.0, 10, 0});
   const Selection improved = SelectViewpoints(vis, n, {1.0, 0.0, 0.0, 10, 20});
   EXPECT_EQ(plain.chosen, std::vector<int>({0, 1, 2}));
