@@ -9,6 +9,7 @@
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
 #include "stages/plan/plan.h"
 #if HM_HAVE_SIM
@@ -134,7 +135,7 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(), &plan::PlanStage(), &reports::ReportStage()};
+      &ingest::IngestStage(), &coarse::CoarseStage(), &plan::PlanStage(), &reports::ReportStage()};
   return kStages;
 }
 

@@ -13,7 +13,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest report
+ALL_STAGES := ingest coarse report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -34,8 +34,10 @@ $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(H
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
 
+$(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
+	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
+
 # plan reads the coarse map and trajectory (and W/ingest/session.yaml through coarse's inputs).
-# Not yet in ALL_STAGES: add it (after coarse) once coarse's rule is merged.
 $(WORK)/plan/manifest.json: $(WORK)/.config/plan.yaml $(WORK)/coarse/manifest.json | $(HM)
 	$(HM) plan --work $(WORK) $(HM_CONFIG_ARGS)
 
