@@ -145,16 +145,26 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
       f.traversable_cells += ok;
     }
   }
-  // Breadth-first search from the trajectory's cells.
+  // The trajectory's own cells (its segments rasterised at half a cell): the robot drove
+  // there, so they connect the floor even where the footprint test is too strict (doors).
+  std::vector<uint8_t> on_path(n, 0);
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const Eigen::Vector2d b = trajectory[i].head<2>();
+    const Eigen::Vector2d a = i > 0 ? Eigen::Vector2d(trajectory[i - 1].head<2>()) : b;
+    const int steps = std::max(1, int(std::ceil((b - a).norm() / (0.5 * f.cell_m))));
+    for (int k = 0; k <= steps; ++k) {
+      const int c = f.CellOf(a + (b - a) * (double(k) / steps));
+      if (c >= 0) on_path[size_t(c)] = 1;
+    }
+  }
+  // Breadth-first search from the trajectory over traversable or driven cells.
   f.reachable.assign(n, 0);
   std::deque<int> queue;
-  for (const auto& p : trajectory) {
-    const int c = f.CellOf(p.head<2>());
-    if (c >= 0 && f.traversable[size_t(c)] && !f.reachable[size_t(c)]) {
-      f.reachable[size_t(c)] = 1;
-      ++f.seeds;
-      queue.push_back(c);
-    }
+  for (size_t c = 0; c < n; ++c) {
+    if (!on_path[c]) continue;
+    f.reachable[c] = 1;
+    ++f.seeds;
+    queue.push_back(int(c));
   }
   while (!queue.empty()) {
     const int c = queue.front();
@@ -165,7 +175,7 @@ FloorGrid BuildFloor(const VoxelGrid& grid, const std::vector<Eigen::Vector3d>& 
         const int jx = cx + dx, jy = cy + dy;
         if (!f.Valid(jx, jy)) continue;
         const size_t j = size_t(f.Id(jx, jy));
-        if (f.traversable[j] && !f.reachable[j]) {
+        if ((f.traversable[j] || on_path[j]) && !f.reachable[j]) {
           f.reachable[j] = 1;
           queue.push_back(int(j));
         }

@@ -66,8 +66,10 @@ struct FloorOptions {
 
 // Cells of the voxel grid's xy layout. A cell is traversable when the disc of the footprint
 // around it has no occupied voxel between step height and mast height and every column of
-// the disc was seen free by some ray; reachable cells are connected (8-neighbourhood) to a
-// traversable cell under the trajectory.
+// the disc was seen free by some ray; reachable cells are connected (8-neighbourhood) to the
+// trajectory through traversable cells or cells the trajectory itself crossed (the robot
+// drove there: doors narrower than the footprint test stay passable). A viewpoint needs a
+// cell that is both reachable and traversable (StandOn).
 struct FloorGrid {
   Eigen::Vector2d min_corner = Eigen::Vector2d::Zero();  // [m]
   double cell_m = 1;                                     // [m]
@@ -87,6 +89,11 @@ struct FloorGrid {
   bool Reachable(const Eigen::Vector2d& p) const {
     const int c = CellOf(p);
     return c >= 0 && reachable[size_t(c)] != 0;
+  }
+  // Reachable and traversable: the robot can drive there and stand with its footprint.
+  bool StandOn(const Eigen::Vector2d& p) const {
+    const int c = CellOf(p);
+    return c >= 0 && reachable[size_t(c)] != 0 && traversable[size_t(c)] != 0;
   }
 };
 

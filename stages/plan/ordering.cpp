@@ -69,7 +69,15 @@ Route PlanRoute(const FloorGrid& f, const Eigen::Vector2d& start,
   std::vector<std::vector<int>> parents(n);
   for (size_t i = 0; i < n; ++i) {
     const std::vector<double> d = FloorDistances(f, cells[i], &parents[i]);
-    for (size_t j = 0; j < n; ++j) D[i][j] = d[size_t(cells[j])];
+    for (size_t j = 0; j < n; ++j) {
+      D[i][j] = d[size_t(cells[j])];
+      if (!std::isfinite(D[i][j])) {
+        throw std::invalid_argument(
+            "route: stop " + std::to_string(j) + " is not connected to " +
+            (i == 0 ? std::string("the start") : "stop " + std::to_string(i - 1)) +
+            " on the floor grid");
+      }
+    }
   }
   Route r;
   // Nearest neighbour from the start.

@@ -44,7 +44,7 @@ PlanResult Plan(const PlanInput& in, const PlannerOptions& opt,
   for (int iy = 0; iy < r.floor.ny; iy += k) {
     for (int ix = 0; ix < r.floor.nx; ix += k) {
       const int c = r.floor.Id(ix, iy);
-      if (!r.floor.reachable[size_t(c)]) continue;
+      if (!r.floor.reachable[size_t(c)] || !r.floor.traversable[size_t(c)]) continue;
       const Eigen::Vector2d xy = r.floor.CenterOf(c);
       if (DistanceToPolygon(in.roi.polygon, xy) > opt.candidate_margin_m) continue;
       r.candidates.emplace_back(xy.x(), xy.y(), fo.floor_z_m);

@@ -61,6 +61,27 @@ TEST(Floor, WallSplitsTheFloorAndFootprintKeepsClear) {
   EXPECT_FALSE(f.Reachable({0.1, 2.5}));  // the grid's edge: columns beyond are unseen
 }
 
+TEST(Floor, ADoorNarrowerThanTheFootprintIsPassableWhereTheRunDroveThrough) {
+  // A wall at x ≈ 2.5 with a 0.5 m gap at y 2.3..2.8; footprint radius 0.3 m (0.6 m wide).
+  VoxelGrid g = EmptyGrid();
+  for (int z = 0; z < 20; ++z) {
+    for (int y = 0; y < 50; ++y) {
+      for (int x = 0; x < 50; ++x) {
+        const bool wall = x == 25 && (y < 23 || y >= 28);
+        g.Set({x, y, z}, wall ? Voxel::kOccupied : Voxel::kFree);
+      }
+    }
+  }
+  const FloorOptions o{0.0, 0.1, 1.0, 0.3};
+  const FloorGrid parked = BuildFloor(g, {{1.0, 2.5, 0.0}}, o);
+  EXPECT_FALSE(parked.Reachable({4.0, 2.5}));  // the footprint does not fit the gap
+  const FloorGrid driven = BuildFloor(g, {{1.0, 2.55, 0.0}, {4.0, 2.55, 0.0}}, o);
+  EXPECT_TRUE(driven.Reachable({4.0, 1.0}));    // the run went through: the far side connects
+  EXPECT_TRUE(driven.Reachable({2.55, 2.55}));  // the doorway itself, driven
+  EXPECT_FALSE(driven.StandOn({2.55, 2.55}));   // but no viewpoint in it
+  EXPECT_TRUE(driven.StandOn({4.0, 1.0}));
+}
+
 ScannerModel Model() { return {0.5, 15, 30, 70, 0.1, 0.03, 0.15}; }
 
 TEST(Scanner, RangeBlindConeIncidenceAndSpacing) {
