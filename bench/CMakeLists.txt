@@ -21,3 +21,9 @@ target_link_libraries(coarse_bench PRIVATE hm_stage_coarse hm_warnings)
 # plan on a truth-built coarse map (tests/stage/plan_fixture.cpp).
 add_executable(plan_bench plan_bench.cpp ${HM_ROOT}/tests/stage/plan_fixture.cpp)
 target_link_libraries(plan_bench PRIVATE hm_stage_plan hm_warnings)
+
+if(TARGET hm_test_scene)
+  add_executable(export_bench export_bench.cpp)
+  target_link_libraries(export_bench PRIVATE hm_stage_export hm_test_scene OpenMP::OpenMP_CXX
+                        hm_warnings)
+endif()

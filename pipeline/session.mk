@@ -33,6 +33,13 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+# export: fine's outputs are used when fine has run (its manifest is then a prerequisite).
+# Not in ALL_STAGES until the calibrate rule is merged.
+$(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifest.json \
+    $(WORK)/calibrate/manifest.json $(WORK)/coarse/manifest.json \
+    $(wildcard $(WORK)/fine/manifest.json) | $(HM)
+	$(HM) export --work $(WORK) $(HM_CONFIG_ARGS)
+
 
 $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
 	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
@@ -40,6 +47,19 @@ $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifes
 # plan reads the coarse map and trajectory (and W/ingest/session.yaml through coarse's inputs).
 $(WORK)/plan/manifest.json: $(WORK)/.config/plan.yaml $(WORK)/coarse/manifest.json | $(HM)
 	$(HM) plan --work $(WORK) $(HM_CONFIG_ARGS)
+
+# register aligns the best map there is (fine, else coarse; register.map_path overrides) to the
+# TLS scans; metrics measures the maps against the registered TLS. Their maps come from coarse
+# and fine, whose rules add the manifests as prerequisites once those stages are in the chain.
+MAP_MANIFESTS = $(foreach s,$(filter coarse fine,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json)
+
+$(WORK)/register/manifest.json: $(WORK)/.config/register.yaml $(WORK)/ingest/manifest.json \
+    $(MAP_MANIFESTS) | $(HM)
+	$(HM) register --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/metrics/manifest.json: $(WORK)/.config/metrics.yaml $(WORK)/register/manifest.json \
+    $(MAP_MANIFESTS) $(wildcard $(WORK)/calibrate/manifest.json) | $(HM)
+	$(HM) metrics --work $(WORK) $(HM_CONFIG_ARGS)
 
 # The report reads every other stage's manifest of the chain.
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
