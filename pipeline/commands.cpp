@@ -14,6 +14,7 @@
 #include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
+#include "stages/plan/plan.h"
 #include "stages/register/register.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -138,9 +139,9 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(),   &coarse::CoarseStage(),   &fine::FineStage(),
-      &reg::RegisterStage(),
-      &metrics::MetricsStage(), &exporter::ExportStage(), &reports::ReportStage()};
+      &ingest::IngestStage(),   &coarse::CoarseStage(),   &plan::PlanStage(),
+      &fine::FineStage(),       &reg::RegisterStage(),    &metrics::MetricsStage(),
+      &exporter::ExportStage(), &reports::ReportStage()};
   return kStages;
 }
 

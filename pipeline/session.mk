@@ -47,6 +47,9 @@ $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifes
 $(WORK)/fine/manifest.json: $(WORK)/.config/fine.yaml $(WORK)/ingest/manifest.json \
     $(WORK)/coarse/manifest.json | $(HM)
 	$(HM) fine --work $(WORK) $(HM_CONFIG_ARGS)
+# plan reads the coarse map and trajectory (and W/ingest/session.yaml through coarse's inputs).
+$(WORK)/plan/manifest.json: $(WORK)/.config/plan.yaml $(WORK)/coarse/manifest.json | $(HM)
+	$(HM) plan --work $(WORK) $(HM_CONFIG_ARGS)
 
 # register aligns the best map there is (fine, else coarse; register.map_path overrides) to the
 # TLS scans; metrics measures the maps against the registered TLS. Their maps come from coarse

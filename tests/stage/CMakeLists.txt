@@ -8,6 +8,15 @@ target_link_libraries(coarse_stage_test PRIVATE hm_formats hm_test_support GTest
 add_dependencies(coarse_stage_test hybridmap)
 gtest_discover_tests(coarse_stage_test DISCOVERY_TIMEOUT 60)
 
+if(TARGET hm_sim)
+  # plan on a simulated tiny session (the true mesh is the brute-force reference).
+  add_executable(plan_stage_test plan_test.cpp plan_fixture.cpp)
+  target_link_libraries(plan_stage_test PRIVATE hm_stage_plan hm_sim hm_test_support
+                        GTest::gtest_main hm_warnings)
+  add_dependencies(plan_stage_test hybridmap)
+  gtest_discover_tests(plan_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endif()
+
 add_executable(register_stage_test register_test.cpp)
 target_link_libraries(register_stage_test PRIVATE hm_stage_register hm_test_support
                       GTest::gtest_main hm_warnings)
