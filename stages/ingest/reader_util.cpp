@@ -6,6 +6,7 @@
 #include "formats/atomic_file.h"
 #include "formats/csv.h"
 #include "formats/error.h"
+#include "formats/image_header.h"
 #include "formats/pcd.h"
 
 namespace hm::ingest::internal {
@@ -116,6 +117,24 @@ CloudStats CheckPcd(const Ctx& c, const std::string& abs, double t_min, double t
     problems->push_back(e.message());
   }
   return st;
+}
+
+void CheckImage(const Ctx& c, const std::string& abs, const formats::ImageGeometry& g,
+                const std::string& where, int line) {
+  if (!c.opt->check_images) return;
+  const std::string rel = fs::relative(abs, c.root).string();
+  try {
+    const formats::ImageInfo info = formats::ReadImageInfo(abs);
+    if (info.bit_depth != 8) c.rep->Add(where, line, "image '" + rel + "' is not 8-bit");
+    if (info.rows != g.rows || info.cols != g.cols) {
+      c.rep->Add(where, line,
+                 "image '" + rel + "' is " + std::to_string(info.rows) + "x" +
+                     std::to_string(info.cols) + ", rig.camera.image says " +
+                     std::to_string(g.rows) + "x" + std::to_string(g.cols));
+    }
+  } catch (const formats::FormatError& e) {
+    c.rep->Add(where, line, e.message() + " ('" + rel + "')");
+  }
 }
 
 }  // namespace hm::ingest::internal

@@ -54,6 +54,10 @@ int IntCell(const Ctx& c, const formats::CsvTable& t, size_t row, int col, const
 // Reports row problems; rows maps the checked vector's index to the table row.
 void ReportRowProblems(const Ctx& c, const formats::CsvTable& t, const std::string& where,
                        const std::vector<size_t>& rows, const std::vector<RowProblem>& probs);
+// Reads an image's header once and checks it is 8-bit and of the rig's size (skipped when
+// ingest.check_images is false).
+void CheckImage(const Ctx& c, const std::string& abs, const formats::ImageGeometry& g,
+                const std::string& where, int line);
 // Parses and checks one cloud (per-point t must lie in [t_min, t_max]).
 CloudStats CheckPcd(const Ctx& c, const std::string& abs, double t_min, double t_max,
                     std::vector<std::string>* problems);

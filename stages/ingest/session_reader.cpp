@@ -144,35 +144,6 @@ void ReadImu(const Ctx& c, SessionReadResult* r) {
   }
 }
 
-void CheckImage(const Ctx& c, const std::string& abs, const std::string& where, int line) {
-  if (!c.opt->check_images) return;
-  try {
-    formats::ImageInfo info = formats::ReadImageInfo(abs);
-    if (info.bit_depth != 8) {
-      c.rep->Add(where, line, "image '" + Rel(c, abs) + "' is not 8-bit");
-    }
-  } catch (const formats::FormatError& e) {
-    c.rep->Add(where, line, e.message() + " ('" + Rel(c, abs) + "')");
-  }
-}
-
-void CheckImageSize(const Ctx& c, const SessionReadResult& r, const std::string& abs,
-                    const std::string& where, int line) {
-  if (!c.opt->check_images) return;
-  try {
-    formats::ImageInfo info = formats::ReadImageInfo(abs);
-    const auto& g = r.meta.camera.image;
-    if (info.rows != g.rows || info.cols != g.cols) {
-      c.rep->Add(where, line,
-                 "image '" + Rel(c, abs) + "' is " + std::to_string(info.rows) + "x" +
-                     std::to_string(info.cols) + ", rig.camera.image says " +
-                     std::to_string(g.rows) + "x" + std::to_string(g.cols));
-    }
-  } catch (const formats::FormatError&) {
-    // Already reported by CheckImage.
-  }
-}
-
 void ReadCamera(const Ctx& c, SessionReadResult* r) {
   const std::string where = "camera/images.csv";
   formats::CsvTable t;
@@ -197,8 +168,7 @@ void ReadCamera(const Ctx& c, SessionReadResult* r) {
     }
     std::string abs = SafePath(c, "camera", t.rows[i][1], where, t.lines[i]);
     if (!ok || abs.empty()) continue;
-    CheckImage(c, abs, where, t.lines[i]);
-    CheckImageSize(c, *r, abs, where, t.lines[i]);
+    CheckImage(c, abs, r->meta.camera.image, where, t.lines[i]);
     r->index.images.push_back({stamp, abs, exposure});
   }
   ReportRowProblems(c, t, where, rows, CheckStamps(stamps));

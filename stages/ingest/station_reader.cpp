@@ -108,19 +108,7 @@ void ReadStationImages(const Ctx& c, const std::string& sid, const formats::Sess
     if (ok && im.exposure_us <= 0) c.rep->Add(where, t.lines[i], "exposure_us must be > 0");
     im.path = SafePath(c, "stations/" + sid + "/images", t.rows[i][1], where, t.lines[i]);
     if (!ok || im.path.empty()) continue;
-    if (c.opt->check_images) {
-      try {
-        formats::ImageInfo info = formats::ReadImageInfo(im.path);
-        if (info.rows != meta.camera.image.rows || info.cols != meta.camera.image.cols) {
-          c.rep->Add(where, t.lines[i],
-                     "image '" + t.rows[i][1] + "' size differs from rig.camera.image");
-        }
-        if (info.bit_depth != 8)
-          c.rep->Add(where, t.lines[i], "image '" + t.rows[i][1] + "' is not 8-bit");
-      } catch (const formats::FormatError& e) {
-        c.rep->Add(where, t.lines[i], e.message());
-      }
-    }
+    CheckImage(c, im.path, meta.camera.image, where, t.lines[i]);
     st->images.push_back(im);
   }
 }
