@@ -73,14 +73,18 @@ ImuInit StaticInit(const std::vector<formats::ImuSample>& imu, const CoarseOptio
   return r;
 }
 
-bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, double max_flatness,
+bool FitPlane(const std::vector<const MapPoint*>& pts, double max_residual, double max_flatness,
               Eigen::Vector3d* normal, double* d) {
   if (pts.size() < 3) return false;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) c += p;
+  Eigen::Vector3d view = Eigen::Vector3d::Zero();
+  for (const MapPoint* p : pts) {
+    c += p->p;
+    view += p->view.cast<double>();
+  }
   c /= static_cast<double>(pts.size());
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) C += (p - c) * (p - c).transpose();
+  for (const MapPoint* p : pts) C += (p->p - c) * (p->p - c).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);
   // Collinear neighbours do not define a plane.
@@ -88,10 +92,12 @@ bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, doub
   // Neighbours from two surfaces (room edges) fit a tilted plane within max_residual; their
   // smallest variance is large against the in-plane spread, clean patches have it ≈ noise.
   if (es.eigenvalues()(0) > max_flatness * es.eigenvalues()(1)) return false;
-  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  // The side of the surface the neighbours were seen from (a surface is not seen from behind).
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.dot(view) < 0) n = -n;
   const double dd = -n.dot(c);
-  for (const auto& p : pts) {
-    if (std::abs(n.dot(p) + dd) > max_residual) return false;
+  for (const MapPoint* p : pts) {
+    if (std::abs(n.dot(p->p) + dd) > max_residual) return false;
   }
   *normal = n;
   *d = dd;
@@ -125,7 +131,8 @@ void Ieskf::Propagate(const Eigen::Vector3d& gyro, const Eigen::Vector3d& acc, d
   x_.R = x_.R * ExpSO3(w * dt);
 }
 
-UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const VoxelMap& map,
+UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu,
+                          const Eigen::Vector3d& sensor_imu, const VoxelMap& map,
                           const CoarseOptions& o) {
   UpdateStats st;
   const NavState prior = x_;
@@ -138,6 +145,7 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
   for (int it = 0; it < o.max_iterations; ++it) {
     const Eigen::Matrix3d R = x_.R;
     const Eigen::Vector3d t = x_.p;
+    const Eigen::Vector3d sensor = R * sensor_imu + t;
     // Neighbours and planes are searched again while the pose still moves; the last
     // iterations keep the planes and only re-evaluate the residuals (as FAST-LIO2 does).
     const bool search = it < o.research_iterations || !converging;
@@ -145,15 +153,21 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu, const Vox
     // threads; the sums below run serially in point order.
 #pragma omp parallel
     {
-      std::vector<Eigen::Vector3d> nb;
+      std::vector<const MapPoint*> nb;
 #pragma omp for schedule(static)
       for (long i = 0; i < n; ++i) {
         PlaneMatch& m = matches[static_cast<size_t>(i)];
         const Eigen::Vector3d& pb = pts_imu[static_cast<size_t>(i)];
         const Eigen::Vector3d q = R * pb + t;
         if (search) {
+          // The point must see the plane from the side its points were seen from: the two
+          // faces of a wall are a wall thickness apart (15 cm in the demo building), within
+          // the neighbour radius, and a room entered for the first time would otherwise lock
+          // its walls onto the neighbouring room's faces of the same walls.
           m.has_plane = map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) == o.knn &&
-                        FitPlane(nb, o.plane_max_residual_m, o.plane_max_flatness, &m.normal, &m.d);
+                        FitPlane(nb, o.plane_max_residual_m, o.plane_max_flatness, &m.normal,
+                                 &m.d) &&
+                        m.normal.dot(sensor - q) > 0;
         }
         m.valid = false;
         if (!m.has_plane) continue;

@@ -53,10 +53,11 @@ struct PlaneMatch {
   double residual = 0;  // signed distance of the transformed point [m]
 };
 
-// Fits the plane through neighbours (PCA: normal = least-variance direction); false when the
-// points are collinear, when the smallest variance exceeds max_flatness × the middle one, or
-// when a neighbour is farther than max_residual from the plane.
-bool FitPlane(const std::vector<Eigen::Vector3d>& pts, double max_residual, double max_flatness,
+// Fits the plane through neighbours (PCA: normal = least-variance direction), its normal
+// turned towards the side the neighbours were seen from; false when the points are collinear,
+// when the smallest variance exceeds max_flatness × the middle one, or when a neighbour is
+// farther than max_residual from the plane.
+bool FitPlane(const std::vector<const MapPoint*>& pts, double max_residual, double max_flatness,
               Eigen::Vector3d* normal, double* d);
 
 struct UpdateStats {
@@ -85,9 +86,10 @@ class Ieskf {
   void Propagate(const Eigen::Vector3d& gyro, const Eigen::Vector3d& acc, double dt,
                  const CoarseOptions& o);
 
-  // Iterated update with points given in the IMU frame at the state's time (undistorted).
-  UpdateStats Update(const std::vector<Eigen::Vector3d>& pts_imu, const VoxelMap& map,
-                     const CoarseOptions& o);
+  // Iterated update with points given in the IMU frame at the state's time (undistorted),
+  // measured from sensor_imu (the LiDAR origin in the IMU frame).
+  UpdateStats Update(const std::vector<Eigen::Vector3d>& pts_imu, const Eigen::Vector3d& sensor_imu,
+                     const VoxelMap& map, const CoarseOptions& o);
 
  private:
   NavState x_;

@@ -206,7 +206,7 @@ FrameResult Odometry::Process(const LidarFrame& f) {
   r.points_in = static_cast<int>(body.size());
   r.points_used = static_cast<int>(sparse.size());
   if (!map_.empty() && !sparse.empty()) {
-    const UpdateStats st = filter_.Update(sparse, map_, o_);
+    const UpdateStats st = filter_.Update(sparse, imu_from_lidar_.translation(), map_, o_);
     r.matched = st.matched;
     r.iterations = st.iterations;
     r.converged = st.converged;
@@ -220,7 +220,7 @@ FrameResult Odometry::Process(const LidarFrame& f) {
   // Every registered point is offered to the map; the voxel capacity and the min spacing
   // bound its density (FAST-LIO2 adds the downsampled scan only, which leaves the map too
   // sparse for plane fits during the first frames of a sparse Mid-360 run).
-  map_.Insert(r.map_points);
+  map_.Insert(r.map_points, map_from_imu * imu_from_lidar_.translation());
   map_.RemoveFar(map_from_imu.translation(), o_.map_max_distance_m);
   history_.emplace_back(t_end, map_from_imu);
   if (history_.size() > 2) history_.erase(history_.begin());

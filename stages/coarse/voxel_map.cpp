@@ -17,21 +17,22 @@ VoxelMap::VoxelMap(double voxel, int max_points, double min_spacing)
       max_points_(static_cast<size_t>(std::max(1, max_points))),
       min_spacing2_(min_spacing * min_spacing) {}
 
-size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points) {
+size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points,
+                        const Eigen::Vector3d& sensor) {
   size_t kept = 0;
   for (const auto& p : points) {
     auto& cell = map_[KeyOf(p, voxel_)];
     if (cell.size() >= max_points_) continue;
     bool close = false;
     for (const auto& q : cell) {
-      if ((q - p).squaredNorm() < min_spacing2_) {
+      if ((q.p - p).squaredNorm() < min_spacing2_) {
         close = true;
         break;
       }
     }
     if (close) continue;
     if (cell.empty()) cell.reserve(max_points_);
-    cell.push_back(p);
+    cell.push_back({p, (sensor - p).normalized().cast<float>()});
     ++kept;
   }
   points_ += kept;
@@ -53,20 +54,20 @@ void VoxelMap::RemoveFar(const Eigen::Vector3d& center, double max_distance) {
 }
 
 int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
-                      std::vector<Eigen::Vector3d>* out) const {
+                      std::vector<const MapPoint*>* out) const {
   out->clear();
   if (k <= 0) return 0;
   // (squared distance, point) kept sorted; k is small (≈5), so insertion is cheapest. Equal
   // distances are ordered by coordinates so that hash order never matters.
   struct Cand {
     double d2;
-    const Eigen::Vector3d* p;
+    const MapPoint* p;
   };
   auto less = [](const Cand& a, const Cand& b) {
     if (a.d2 != b.d2) return a.d2 < b.d2;
-    if (a.p->x() != b.p->x()) return a.p->x() < b.p->x();
-    if (a.p->y() != b.p->y()) return a.p->y() < b.p->y();
-    return a.p->z() < b.p->z();
+    if (a.p->p.x() != b.p->p.x()) return a.p->p.x() < b.p->p.x();
+    if (a.p->p.y() != b.p->p.y()) return a.p->p.y() < b.p->p.y();
+    return a.p->p.z() < b.p->p.z();
   };
   const size_t kk = static_cast<size_t>(k);
   std::vector<Cand> best;
@@ -81,7 +82,7 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
         auto it = map_.find(VoxelKey{x, y, z});
         if (it == map_.end()) continue;
         for (const auto& p : it->second) {
-          const double d2 = (p - q).squaredNorm();
+          const double d2 = (p.p - q).squaredNorm();
           if (d2 > worst) continue;
           const Cand c{d2, &p};
           if (best.size() == kk && !less(c, best.back())) continue;
@@ -92,7 +93,7 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
       }
     }
   }
-  for (const auto& c : best) out->push_back(*c.p);
+  for (const auto& c : best) out->push_back(c.p);
   return static_cast<int>(out->size());
 }
 

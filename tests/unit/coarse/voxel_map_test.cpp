@@ -19,8 +19,8 @@ TEST(VoxelMap, NearestMatchesBruteForce) {
   std::vector<Eigen::Vector3d> pts(3000);
   for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
   VoxelMap map(0.5, 1000, 0.0);
-  ASSERT_EQ(map.Insert(pts), pts.size());
-  std::vector<Eigen::Vector3d> out;
+  ASSERT_EQ(map.Insert(pts, Eigen::Vector3d(0, 0, 10)), pts.size());
+  std::vector<const MapPoint*> out;
   for (int q = 0; q < 200; ++q) {
     const Eigen::Vector3d x(u(rng), u(rng), u(rng));
     std::vector<double> d2;
@@ -30,7 +30,7 @@ TEST(VoxelMap, NearestMatchesBruteForce) {
     std::sort(d2.begin(), d2.end());
     const int n = map.Nearest(x, 5, 0.5, &out);
     ASSERT_EQ(n, static_cast<int>(std::min<size_t>(5, d2.size())));
-    for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ((out[i] - x).squaredNorm(), d2[i]);
+    for (int i = 0; i < n; ++i) EXPECT_DOUBLE_EQ((out[i]->p - x).squaredNorm(), d2[i]);
   }
 }
 
@@ -38,10 +38,11 @@ TEST(VoxelMap, BoundsDensityAndMemory) {
   VoxelMap map(1.0, 4, 0.2);
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < 100; ++i) pts.emplace_back(0.5 + 0.001 * i, 0.5, 0.5);  // one voxel
-  EXPECT_EQ(map.Insert(pts), 1u);  // all within 0.2 m of the first
-  EXPECT_EQ(map.Insert({{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.9}}), 3u);
+  const Eigen::Vector3d s(0, 0, 5);
+  EXPECT_EQ(map.Insert(pts, s), 1u);  // all within 0.2 m of the first
+  EXPECT_EQ(map.Insert({{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.9}}, s), 3u);
   EXPECT_EQ(map.points(), 4u);
-  map.Insert({{50.5, 0.5, 0.5}, {-50.5, 0.5, 0.5}});
+  map.Insert({{50.5, 0.5, 0.5}, {-50.5, 0.5, 0.5}}, s);
   EXPECT_EQ(map.voxels(), 3u);
   map.RemoveFar(Eigen::Vector3d(50, 0, 0), 10);
   EXPECT_EQ(map.voxels(), 1u);
@@ -57,18 +58,73 @@ TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
   EXPECT_EQ(kept[1], 2u);
 }
 
+// Map points seen from straight below (a ceiling seen from the floor).
+std::vector<MapPoint> SeenFromBelow(const std::vector<Eigen::Vector3d>& pts) {
+  std::vector<MapPoint> out;
+  for (const auto& p : pts) out.push_back({p, -Eigen::Vector3f::UnitZ()});
+  return out;
+}
+
+std::vector<const MapPoint*> Pointers(const std::vector<MapPoint>& pts) {
+  std::vector<const MapPoint*> out;
+  for (const auto& p : pts) out.push_back(&p);
+  return out;
+}
+
 TEST(FitPlane, FitsAndRejects) {
-  std::vector<Eigen::Vector3d> pts = {{0, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 1, 2}, {0.5, 0.5, 2}};
+  std::vector<MapPoint> pts =
+      SeenFromBelow({{0, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 1, 2}, {0.5, 0.5, 2}});
   Eigen::Vector3d n;
   double d;
-  ASSERT_TRUE(FitPlane(pts, 0.01, 0.01, &n, &d));
-  EXPECT_NEAR(std::abs(n.z()), 1.0, 1e-9);
+  ASSERT_TRUE(FitPlane(Pointers(pts), 0.01, 0.01, &n, &d));
+  EXPECT_NEAR(n.z(), -1.0, 1e-9);  // towards the side the points were seen from
   EXPECT_NEAR(n.dot(Eigen::Vector3d(3, 4, 2)) + d, 0.0, 1e-9);
-  pts[4].z() = 2.3;
-  EXPECT_FALSE(FitPlane(pts, 0.1, 1.0, &n, &d));  // a neighbour 0.24 m off the plane
-  pts[4].z() = 2.04;                              // within 0.05 m of a tilted fit, but not flat
-  EXPECT_TRUE(FitPlane(pts, 0.05, 1.0, &n, &d));
-  EXPECT_FALSE(FitPlane(pts, 0.05, 0.001, &n, &d));
+  pts[4].p.z() = 2.3;
+  EXPECT_FALSE(FitPlane(Pointers(pts), 0.1, 1.0, &n, &d));  // a neighbour 0.24 m off the plane
+  pts[4].p.z() = 2.04;  // within 0.05 m of a tilted fit, but not flat
+  EXPECT_TRUE(FitPlane(Pointers(pts), 0.05, 1.0, &n, &d));
+  EXPECT_FALSE(FitPlane(Pointers(pts), 0.05, 0.001, &n, &d));
+}
+
+TEST(VoxelMap, KeepsTheDirectionEachPointWasSeenFrom) {
+  VoxelMap map(1.0, 20, 0.0);
+  map.Insert({{2, 0, 0}, {2, 0.3, 0}}, Eigen::Vector3d(0, 0, 0));
+  std::vector<const MapPoint*> out;
+  ASSERT_EQ(map.Nearest(Eigen::Vector3d(2, 0, 0), 2, 0.5, &out), 2);
+  EXPECT_NEAR((out[0]->view.cast<double>() - Eigen::Vector3d(-1, 0, 0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(out[1]->view.norm(), 1.0f, 1e-6f);
+}
+
+// A thin wall: its far face (x = 2.06, mapped from a room beyond it) and a scan of its near
+// face (x = 2.0) seen from the origin. 6 cm apart, the faces are within every residual gate;
+// only the side the map points were seen from tells them apart.
+TEST(Ieskf, DoesNotMatchTheBackFaceOfAWall) {
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  std::vector<Eigen::Vector3d> far_face, near_face, scan;
+  for (double y = -1.5; y <= 1.5; y += 0.1) {
+    for (double z = -0.5; z <= 1.5; z += 0.1) {
+      far_face.emplace_back(2.06, y, z);
+      near_face.emplace_back(2.0, y, z);
+      scan.emplace_back(2.0, y + 0.05, z + 0.05);
+    }
+  }
+  NavState x0;
+  Matrix18d P = Matrix18d::Identity() * 1e-2;
+  // Seen from beyond the wall: no plane for the scan's points of the near face.
+  VoxelMap behind(o.map_voxel_m, o.map_max_points_per_voxel, 0.0);
+  behind.Insert(far_face, Eigen::Vector3d(4, 0, 0.5));
+  Ieskf f;
+  f.Reset(x0, P);
+  const UpdateStats st = f.Update(scan, Eigen::Vector3d::Zero(), behind, o);
+  EXPECT_EQ(st.matched, 0);
+  EXPECT_LT(std::abs(f.state().p.x()), 1e-9) << "pulled onto the wall's far face";
+  // The same scan against the near face seen from this side matches every wall point.
+  VoxelMap front(o.map_voxel_m, o.map_max_points_per_voxel, 0.0);
+  front.Insert(near_face, Eigen::Vector3d(0, 0, 0.5));
+  f.Reset(x0, P);
+  EXPECT_GT(f.Update(scan, Eigen::Vector3d::Zero(), front, o).matched,
+            static_cast<int>(near_face.size()) / 2);
+  EXPECT_LT(std::abs(f.state().p.x()), 0.005);
 }
 
 TEST(StaticInit, RecoversGyroBiasAndGravity) {
