@@ -164,10 +164,10 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu,
           // faces of a wall are a wall thickness apart (15 cm in the demo building), within
           // the neighbour radius, and a room entered for the first time would otherwise lock
           // its walls onto the neighbouring room's faces of the same walls.
-          m.has_plane = map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) == o.knn &&
-                        FitPlane(nb, o.plane_max_residual_m, o.plane_max_flatness, &m.normal,
-                                 &m.d) &&
-                        m.normal.dot(sensor - q) > 0;
+          m.has_plane =
+              map.Nearest(q, o.knn, o.max_neighbor_dist_m, &nb) == o.knn &&
+              FitPlane(nb, o.plane_max_residual_m, o.plane_max_flatness, &m.normal, &m.d) &&
+              m.normal.dot(sensor - q) > 0;
         }
         m.valid = false;
         if (!m.has_plane) continue;

@@ -17,8 +17,7 @@ VoxelMap::VoxelMap(double voxel, int max_points, double min_spacing)
       max_points_(static_cast<size_t>(std::max(1, max_points))),
       min_spacing2_(min_spacing * min_spacing) {}
 
-size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points,
-                        const Eigen::Vector3d& sensor) {
+size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& sensor) {
   size_t kept = 0;
   for (const auto& p : points) {
     auto& cell = map_[KeyOf(p, voxel_)];

@@ -40,7 +40,8 @@ TEST(VoxelMap, BoundsDensityAndMemory) {
   for (int i = 0; i < 100; ++i) pts.emplace_back(0.5 + 0.001 * i, 0.5, 0.5);  // one voxel
   const Eigen::Vector3d s(0, 0, 5);
   EXPECT_EQ(map.Insert(pts, s), 1u);  // all within 0.2 m of the first
-  EXPECT_EQ(map.Insert({{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.9}}, s), 3u);
+  EXPECT_EQ(map.Insert({{0.1, 0.1, 0.1}, {0.9, 0.1, 0.1}, {0.1, 0.9, 0.1}, {0.9, 0.9, 0.9}}, s),
+            3u);
   EXPECT_EQ(map.points(), 4u);
   map.Insert({{50.5, 0.5, 0.5}, {-50.5, 0.5, 0.5}}, s);
   EXPECT_EQ(map.voxels(), 3u);
