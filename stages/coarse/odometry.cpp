@@ -28,15 +28,41 @@ double FrameEnd(const LidarFrame& f) {
   return f.stamp + static_cast<double>(t_max);
 }
 
+// Exp of a small rotation vector (Rodrigues: R = I + a [w]x + b [w]x²). Undistortion runs
+// once per point, and within an IMU interval the angle is ~1e-3 rad: Taylor coefficients
+// there (truncation < 1e-15) spare the sin/cos and the axis normalization of the general form.
+void ExpCoefficients(double th2, double* a, double* b) {
+  if (th2 < 1e-4) {
+    *a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
+    *b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  } else {
+    const double th = std::sqrt(th2);
+    *a = std::sin(th) / th;
+    *b = (1.0 - std::cos(th)) / th2;
+  }
+}
+
+Eigen::Matrix3d ExpSmall(const Eigen::Vector3d& w) {
+  double a, b;
+  ExpCoefficients(w.squaredNorm(), &a, &b);
+  const Eigen::Matrix3d W = Skew(w);
+  return Eigen::Matrix3d::Identity() + a * W + b * W * W;
+}
+
+// The motion sample in force at tau (the latest at or before it, or the first).
+const MotionSample& SampleAt(const std::vector<MotionSample>& motion, double tau) {
+  auto it = std::upper_bound(motion.begin(), motion.end(), tau,
+                             [](double v, const MotionSample& s) { return v < s.t; });
+  return it == motion.begin() ? motion.front() : *(it - 1);
+}
+
 }  // namespace
 
 Eigen::Isometry3d PoseAt(const std::vector<MotionSample>& motion, double tau) {
-  auto it = std::upper_bound(motion.begin(), motion.end(), tau,
-                             [](double v, const MotionSample& s) { return v < s.t; });
-  const MotionSample& s = it == motion.begin() ? motion.front() : *(it - 1);
+  const MotionSample& s = SampleAt(motion, tau);
   const double dt = tau - s.t;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = s.R * ExpSO3(s.w * dt);
+  T.linear() = s.R * ExpSmall(s.w * dt);
   T.translation() = s.p + s.v * dt + 0.5 * s.a * dt * dt;
   return T;
 }
@@ -52,7 +78,17 @@ std::vector<Eigen::Vector3d> Undistort(const std::vector<Eigen::Vector3d>& pts_l
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
     const size_t k = static_cast<size_t>(i);
-    out[k] = end_from_map * (PoseAt(motion, times[k]) * (imu_from_lidar * pts_lidar[k]));
+    // PoseAt(motion, tau) * x, without forming the pose.
+    const MotionSample& s = SampleAt(motion, times[k]);
+    const double dt = times[k] - s.t;
+    const Eigen::Vector3d x = imu_from_lidar * pts_lidar[k];
+    const Eigen::Vector3d w = s.w * dt;
+    double a, b;
+    ExpCoefficients(w.squaredNorm(), &a, &b);
+    const Eigen::Vector3d wx = w.cross(x);
+    const Eigen::Vector3d y =
+        s.R * (x + a * wx + b * w.cross(wx)) + s.p + s.v * dt + 0.5 * s.a * dt * dt;
+    out[k] = end_from_map * y;
   }
   return out;
 }

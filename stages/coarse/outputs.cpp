@@ -6,27 +6,42 @@
 #include <sstream>
 
 namespace hm::coarse {
+namespace {
 
-OutputMap::OutputMap(double voxel) : voxel_(voxel) { index_.reserve(size_t{1} << 20); }
+// Floor division by 2^bits, also for negative indices (>> of a negative int is
+// implementation-defined before C++20).
+int64_t FloorShift(int32_t v, int bits) {
+  const int64_t x = v;
+  return x >= 0 ? x >> bits : ~((~x) >> bits);
+}
+
+}  // namespace
+
+OutputMap::OutputMap(double voxel) : voxel_(voxel) {}
 
 void OutputMap::Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
                     int frame_index) {
-  const int64_t offset = int64_t{1} << 20, mask = (int64_t{1} << 21) - 1;
-  // The frame's voxels first (sorted, first point of each), then one map look-up per voxel:
-  // far cheaper than a hash look-up per point, same result.
-  std::vector<std::pair<uint64_t, uint32_t>> keys(pts.size());
+  const int32_t inner = (1 << kBlockBits) - 1;
+  uint64_t last_key = ~uint64_t{0};
+  Block* block = nullptr;
   for (size_t i = 0; i < pts.size(); ++i) {
     const VoxelKey k = KeyOf(pts[i], voxel_);
-    keys[i] = {static_cast<uint64_t>(((k.x + offset) & mask) | (((k.y + offset) & mask) << 21) |
-                                     (((k.z + offset) & mask) << 42)),
-               static_cast<uint32_t>(i)};
-  }
-  std::sort(keys.begin(), keys.end());
-  for (size_t j = 0; j < keys.size(); ++j) {
-    if (j > 0 && keys[j].first == keys[j - 1].first) continue;
-    const size_t i = keys[j].second;
-    auto [it, inserted] = index_.try_emplace(keys[j].first, static_cast<uint32_t>(xyz_.size()));
-    if (!inserted) continue;
+    const int64_t bx = FloorShift(k.x, kBlockBits), by = FloorShift(k.y, kBlockBits),
+                  bz = FloorShift(k.z, kBlockBits);
+    const uint64_t key = PackKey(bx, by, bz);
+    if (key != last_key) {
+      const auto [slot, inserted] =
+          block_index_.TryEmplace(key, static_cast<uint32_t>(blocks_.size()));
+      if (inserted) blocks_.emplace_back().fill(0);
+      block = &blocks_[*slot];
+      last_key = key;
+    }
+    const uint32_t bit = static_cast<uint32_t>((k.x & inner) | ((k.y & inner) << kBlockBits) |
+                                               ((k.z & inner) << (2 * kBlockBits)));
+    uint64_t& word = (*block)[bit >> 6];
+    const uint64_t m = uint64_t{1} << (bit & 63);
+    if (word & m) continue;
+    word |= m;
     xyz_.push_back(pts[i]);
     intensity_.push_back(i < intensity.size() ? intensity[i] : 0.0f);
     frame_.push_back(frame_index);

@@ -3,12 +3,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "formats/point_cloud.h"
+#include "stages/coarse/flat_index.h"
 #include "stages/coarse/voxel_map.h"
 
 namespace hm::coarse {
@@ -16,7 +17,8 @@ namespace hm::coarse {
 class OutputMap {
  public:
   explicit OutputMap(double voxel);
-  // Keeps the first point that falls into each voxel (deterministic: frames in order).
+  // Keeps the first point that falls into each voxel, in the order given (deterministic:
+  // frames in order, points in frame order).
   void Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
            int frame_index);
   size_t size() const { return xyz_.size(); }
@@ -25,9 +27,15 @@ class OutputMap {
   formats::PointCloud ToCloud() const;
 
  private:
+  // Occupancy of 16³ voxels (one bit each). A frame's points come in scan lines, so
+  // consecutive points mostly fall into the same block: one hash look-up per block change
+  // instead of one per point into a table of a million voxels.
+  static constexpr int kBlockBits = 4;  // 16 voxels per block edge
+  using Block = std::array<uint64_t, (1 << (3 * kBlockBits)) / 64>;
   double voxel_;
-  // Voxel key packed into 64 bits (21 bits per axis, ±52 km at 5 cm) → point index.
-  std::unordered_map<uint64_t, uint32_t> index_;
+  // Packed block key (PackKey of the block indices) → index into blocks_.
+  FlatIndex block_index_;
+  std::vector<Block> blocks_;
   std::vector<Eigen::Vector3d> xyz_;
   std::vector<float> intensity_;
   std::vector<int> frame_;

@@ -4,12 +4,15 @@
 #include <cmath>
 #include <utility>
 
+#include "stages/coarse/flat_index.h"
+
 namespace hm::coarse {
 
 VoxelKey KeyOf(const Eigen::Vector3d& p, double voxel) {
-  return VoxelKey{static_cast<int32_t>(std::floor(p.x() / voxel)),
-                  static_cast<int32_t>(std::floor(p.y() / voxel)),
-                  static_cast<int32_t>(std::floor(p.z() / voxel))};
+  const double inv = 1.0 / voxel;  // one division per point instead of three
+  return VoxelKey{static_cast<int32_t>(std::floor(p.x() * inv)),
+                  static_cast<int32_t>(std::floor(p.y() * inv)),
+                  static_cast<int32_t>(std::floor(p.z() * inv))};
 }
 
 VoxelMap::VoxelMap(double voxel, int max_points, double min_spacing)
@@ -56,59 +59,74 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
                       std::vector<const MapPoint*>* out) const {
   out->clear();
   if (k <= 0) return 0;
-  // (squared distance, point) kept sorted; k is small (≈5), so insertion is cheapest. Equal
-  // distances are ordered by coordinates so that hash order never matters.
-  struct Cand {
-    double d2;
-    const MapPoint* p;
-  };
-  auto less = [](const Cand& a, const Cand& b) {
-    if (a.d2 != b.d2) return a.d2 < b.d2;
-    if (a.p->p.x() != b.p->p.x()) return a.p->p.x() < b.p->p.x();
-    if (a.p->p.y() != b.p->p.y()) return a.p->p.y() < b.p->p.y();
-    return a.p->p.z() < b.p->p.z();
+  // `out` is kept sorted by distance (k is small, ≈5: insertion is cheapest, and no scratch
+  // memory is needed). Equal distances are ordered by coordinates so that the hash order, and
+  // the order in which voxels are visited, never matter.
+  auto less = [&q](const MapPoint* a, double da, const MapPoint* b) {
+    const double db = (b->p - q).squaredNorm();
+    if (da != db) return da < db;
+    if (a->p.x() != b->p.x()) return a->p.x() < b->p.x();
+    if (a->p.y() != b->p.y()) return a->p.y() < b->p.y();
+    return a->p.z() < b->p.z();
   };
   const size_t kk = static_cast<size_t>(k);
-  std::vector<Cand> best;
-  best.reserve(kk + 1);
   double worst = max_dist * max_dist;  // admission bound: max_dist until k are found
-  // Only the voxels that the ball of radius max_dist around q overlaps.
+  auto scan = [&](const std::vector<MapPoint>& cell) {
+    for (const MapPoint& p : cell) {
+      const double d2 = (p.p - q).squaredNorm();
+      if (d2 > worst) continue;
+      if (out->size() == kk && !less(&p, d2, out->back())) continue;
+      auto pos = out->end();
+      while (pos != out->begin() && less(&p, d2, *(pos - 1))) --pos;
+      out->insert(pos, &p);
+      if (out->size() > kk) out->pop_back();
+      if (out->size() == kk) worst = (out->back()->p - q).squaredNorm();
+    }
+  };
+  // The voxel holding q first: its points tighten the bound, so that most of the other
+  // voxels the search ball overlaps are skipped by their distance from q.
+  const VoxelKey home = KeyOf(q, voxel_);
+  if (auto it = map_.find(home); it != map_.end()) scan(it->second);
   const VoxelKey lo = KeyOf(q - Eigen::Vector3d::Constant(max_dist), voxel_);
   const VoxelKey hi = KeyOf(q + Eigen::Vector3d::Constant(max_dist), voxel_);
+  // Squared distance from q to the slab [i, i + 1) · voxel along one axis.
+  auto gap2 = [this](double c, int32_t i) {
+    const double g = std::max({0.0, i * voxel_ - c, c - (i + 1) * voxel_});
+    return g * g;
+  };
   for (int32_t x = lo.x; x <= hi.x; ++x) {
+    const double gx = gap2(q.x(), x);
     for (int32_t y = lo.y; y <= hi.y; ++y) {
+      const double gxy = gx + gap2(q.y(), y);
       for (int32_t z = lo.z; z <= hi.z; ++z) {
+        if (x == home.x && y == home.y && z == home.z) continue;
+        if (gxy + gap2(q.z(), z) > worst) continue;
         auto it = map_.find(VoxelKey{x, y, z});
-        if (it == map_.end()) continue;
-        for (const auto& p : it->second) {
-          const double d2 = (p.p - q).squaredNorm();
-          if (d2 > worst) continue;
-          const Cand c{d2, &p};
-          if (best.size() == kk && !less(c, best.back())) continue;
-          best.insert(std::upper_bound(best.begin(), best.end(), c, less), c);
-          if (best.size() > kk) best.pop_back();
-          if (best.size() == kk) worst = best.back().d2;
-        }
+        if (it != map_.end()) scan(it->second);
       }
     }
   }
-  for (const auto& c : best) out->push_back(c.p);
   return static_cast<int>(out->size());
 }
 
 std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, double voxel) {
-  std::unordered_map<VoxelKey, std::pair<size_t, double>, VoxelKeyHash> cells;
-  cells.reserve(points.size());
+  FlatIndex index(points.size() / 8);
+  std::vector<std::pair<size_t, double>> cells;  // per voxel: nearest point so far, its d²
   for (size_t i = 0; i < points.size(); ++i) {
     const VoxelKey k = KeyOf(points[i], voxel);
     const Eigen::Vector3d c((k.x + 0.5) * voxel, (k.y + 0.5) * voxel, (k.z + 0.5) * voxel);
     const double d2 = (points[i] - c).squaredNorm();
-    auto [it, inserted] = cells.try_emplace(k, i, d2);
-    if (!inserted && d2 < it->second.second) it->second = {i, d2};
+    const auto [slot, inserted] =
+        index.TryEmplace(PackKey(k.x, k.y, k.z), static_cast<uint32_t>(cells.size()));
+    if (inserted) {
+      cells.emplace_back(i, d2);
+    } else if (d2 < cells[*slot].second) {
+      cells[*slot] = {i, d2};
+    }
   }
   std::vector<size_t> kept;
   kept.reserve(cells.size());
-  for (const auto& kv : cells) kept.push_back(kv.second.first);
+  for (const auto& c : cells) kept.push_back(c.first);
   std::sort(kept.begin(), kept.end());
   return kept;
 }
