@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -74,6 +75,14 @@ double CpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// The 1-minute load average (the machine is shared: wall times depend on it).
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string a;
+  in >> a;
+  return a.empty() ? "?" : a;
+}
+
 int Main(int argc, char** argv) {
   std::string work;
   std::vector<std::string> sets;
@@ -111,8 +120,9 @@ int Main(int argc, char** argv) {
   }
   size_t points = 0;
   for (const auto& f : d.frames) points += f.xyz.size();
-  std::printf("data: %s, %zu frames, %.0f points/frame\n", synthetic ? "synthetic" : work.c_str(),
-              d.frames.size(), double(points) / d.frames.size());
+  std::printf("data: %s, %zu frames, %.0f points/frame; load average %s\n",
+              synthetic ? "synthetic" : work.c_str(), d.frames.size(),
+              double(points) / d.frames.size(), LoadAverage().c_str());
   std::printf(
       "| mode | frames | duration s | wall s | CPU s | x real time (wall) | ATE m | "
       "RPE %%/10m | RPE deg/10m |\n|---|---|---|---|---|---|---|---|---|\n");
@@ -132,6 +142,8 @@ int Main(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = CpuSeconds() - c0;
     const double dur = traj.back().stamp - traj.front().stamp;
+    std::printf("(mode %s: %d threads, load average %s)\n", mode.c_str(), o.num_threads,
+                LoadAverage().c_str());
     const TrajectoryErrors e = EvaluateTrajectory(traj, d.truth, o.rpe_distance_m);
     std::printf("| %s | %zu | %.1f | %.2f | %.2f | %.1f | %.4f | %.3f | %.3f |\n", mode.c_str(),
                 traj.size(), dur, wall, cpu, dur / wall, e.ate_rmse_m, e.rpe_trans_pct,

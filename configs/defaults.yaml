@@ -30,6 +30,9 @@ coarse:
   mode: lio
   # TUM file (map_from_base) used by mode external, relative to the working directory [path].
   external_trajectory: ""
+  # Threads of the per-frame undistortion and correspondence search; the trajectory does not
+  # depend on it. Idle threads sleep (no spinning), so a loaded machine loses nothing [count].
+  num_threads: 2
   # Static window at the start of the IMU for gravity and gyro bias [s].
   init_duration_s: 1.0
   # Fewest IMU samples in the static window; fewer is an error naming imu.csv [samples].

@@ -14,6 +14,7 @@ namespace hm::coarse {
 struct CoarseOptions : StageOptions {
   std::string mode;                 // lio | lidar_only | external [-]
   std::string external_trajectory;  // TUM file of map_from_base for mode external [-]
+  int num_threads;                  // threads of undistortion and correspondence search [-]
   // Static initialization (gravity direction and gyro bias from the first IMU samples).
   double init_duration_s;          // length of the static window at the IMU start [s]
   int init_min_samples;            // fewer IMU samples in the window is an error [-]

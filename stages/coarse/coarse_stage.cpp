@@ -31,6 +31,9 @@ void CoarseOptions::Bind(OptionBinder& b) {
            {"lio", "lidar_only", "external"});
   b.String("external_trajectory", &external_trajectory,
            "TUM file of map_from_base for mode external (relative to the working directory)");
+  b.Int("num_threads", &num_threads, "",
+        "Threads of the undistortion and correspondence search (results do not depend on it)", 1,
+        64);
   b.Double("init_duration_s", &init_duration_s, "s", "Static window at the IMU start", 0.05, 30);
   b.Int("init_min_samples", &init_min_samples, "", "Fewest IMU samples in the static window", 5,
         100000);

@@ -133,7 +133,7 @@ void Ieskf::Propagate(const Eigen::Vector3d& gyro, const Eigen::Vector3d& acc, d
 
 UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu,
                           const Eigen::Vector3d& sensor_imu, const VoxelMap& map,
-                          const CoarseOptions& o) {
+                          const CoarseOptions& o, WorkerPool* pool) {
   UpdateStats st;
   const NavState prior = x_;
   const Matrix18d P_inv = P_.ldlt().solve(Matrix18d::Identity());
@@ -151,13 +151,12 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu,
     const bool search = it < o.research_iterations || !converging;
     // Correspondences: independent per point, so the result does not depend on the number of
     // threads; the sums below run serially in point order.
-#pragma omp parallel
-    {
+    auto match = [&](size_t begin, size_t end) {
       std::vector<const MapPoint*> nb;
-#pragma omp for schedule(static)
-      for (long i = 0; i < n; ++i) {
-        PlaneMatch& m = matches[static_cast<size_t>(i)];
-        const Eigen::Vector3d& pb = pts_imu[static_cast<size_t>(i)];
+      nb.reserve(static_cast<size_t>(o.knn) + 1);
+      for (size_t i = begin; i < end; ++i) {
+        PlaneMatch& m = matches[i];
+        const Eigen::Vector3d& pb = pts_imu[i];
         const Eigen::Vector3d q = R * pb + t;
         if (search) {
           // The point must see the plane from the side its points were seen from: the two
@@ -176,6 +175,11 @@ UpdateStats Ieskf::Update(const std::vector<Eigen::Vector3d>& pts_imu,
         const double score = 1.0 - 0.9 * std::abs(m.residual) / std::sqrt(pb.norm());
         m.valid = score > 0.9 && std::abs(m.residual) <= o.outlier_residual_m;
       }
+    };
+    if (pool) {
+      pool->For(pts_imu.size(), 128, match);
+    } else {
+      match(0, pts_imu.size());
     }
     Eigen::Matrix<double, 6, 6> HtH = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> Htz = Eigen::Matrix<double, 6, 1>::Zero();

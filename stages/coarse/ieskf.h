@@ -12,6 +12,7 @@
 #include "formats/session.h"
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/voxel_map.h"
+#include "stages/coarse/worker_pool.h"
 
 namespace hm::coarse {
 
@@ -87,9 +88,10 @@ class Ieskf {
                  const CoarseOptions& o);
 
   // Iterated update with points given in the IMU frame at the state's time (undistorted),
-  // measured from sensor_imu (the LiDAR origin in the IMU frame).
+  // measured from sensor_imu (the LiDAR origin in the IMU frame). The correspondence search
+  // runs on the pool's threads when one is given.
   UpdateStats Update(const std::vector<Eigen::Vector3d>& pts_imu, const Eigen::Vector3d& sensor_imu,
-                     const VoxelMap& map, const CoarseOptions& o);
+                     const VoxelMap& map, const CoarseOptions& o, WorkerPool* pool = nullptr);
 
  private:
   NavState x_;

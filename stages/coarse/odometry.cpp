@@ -71,24 +71,29 @@ std::vector<Eigen::Vector3d> Undistort(const std::vector<Eigen::Vector3d>& pts_l
                                        const std::vector<double>& times,
                                        const std::vector<MotionSample>& motion,
                                        const Eigen::Isometry3d& imu_from_lidar,
-                                       const Eigen::Isometry3d& map_from_imu_end) {
+                                       const Eigen::Isometry3d& map_from_imu_end,
+                                       WorkerPool* pool) {
   std::vector<Eigen::Vector3d> out(pts_lidar.size());
   const Eigen::Isometry3d end_from_map = map_from_imu_end.inverse();
-  const long n = static_cast<long>(pts_lidar.size());
-#pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) {
-    const size_t k = static_cast<size_t>(i);
-    // PoseAt(motion, tau) * x, without forming the pose.
-    const MotionSample& s = SampleAt(motion, times[k]);
-    const double dt = times[k] - s.t;
-    const Eigen::Vector3d x = imu_from_lidar * pts_lidar[k];
-    const Eigen::Vector3d w = s.w * dt;
-    double a, b;
-    ExpCoefficients(w.squaredNorm(), &a, &b);
-    const Eigen::Vector3d wx = w.cross(x);
-    const Eigen::Vector3d y =
-        s.R * (x + a * wx + b * w.cross(wx)) + s.p + s.v * dt + 0.5 * s.a * dt * dt;
-    out[k] = end_from_map * y;
+  auto body = [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      // PoseAt(motion, tau) * x, without forming the pose.
+      const MotionSample& s = SampleAt(motion, times[k]);
+      const double dt = times[k] - s.t;
+      const Eigen::Vector3d x = imu_from_lidar * pts_lidar[k];
+      const Eigen::Vector3d w = s.w * dt;
+      double a, b;
+      ExpCoefficients(w.squaredNorm(), &a, &b);
+      const Eigen::Vector3d wx = w.cross(x);
+      const Eigen::Vector3d y =
+          s.R * (x + a * wx + b * w.cross(wx)) + s.p + s.v * dt + 0.5 * s.a * dt * dt;
+      out[k] = end_from_map * y;
+    }
+  };
+  if (pool) {
+    pool->For(pts_lidar.size(), 2048, body);
+  } else {
+    body(0, pts_lidar.size());
   }
   return out;
 }
@@ -100,7 +105,8 @@ Odometry::Odometry(const CoarseOptions& o, const Eigen::Isometry3d& base_from_li
       base_from_imu_(base_from_lidar * lidar_from_imu),
       imu_from_lidar_(lidar_from_imu.inverse()),
       imu_(std::move(imu)),
-      map_(o.map_voxel_m, o.map_max_points_per_voxel, o.map_min_spacing_m) {
+      map_(o.map_voxel_m, o.map_max_points_per_voxel, o.map_min_spacing_m),
+      pool_(o.num_threads) {
   if (use_imu_) init_ = StaticInit(imu_, o_);
 }
 
@@ -236,13 +242,13 @@ FrameResult Odometry::Process(const LidarFrame& f) {
     r.intensity[i] = f.intensity.empty() ? 0.0f : f.intensity[keep[i]];
   }
   const std::vector<Eigen::Vector3d> body =
-      Undistort(pts, times, motion, imu_from_lidar_, MapFromImu());
+      Undistort(pts, times, motion, imu_from_lidar_, MapFromImu(), &pool_);
   std::vector<Eigen::Vector3d> sparse;
   for (size_t i : VoxelDownsample(body, o_.scan_voxel_m)) sparse.push_back(body[i]);
   r.points_in = static_cast<int>(body.size());
   r.points_used = static_cast<int>(sparse.size());
   if (!map_.empty() && !sparse.empty()) {
-    const UpdateStats st = filter_.Update(sparse, imu_from_lidar_.translation(), map_, o_);
+    const UpdateStats st = filter_.Update(sparse, imu_from_lidar_.translation(), map_, o_, &pool_);
     r.matched = st.matched;
     r.iterations = st.iterations;
     r.converged = st.converged;

@@ -13,6 +13,7 @@
 #include "stages/coarse/coarse.h"
 #include "stages/coarse/ieskf.h"
 #include "stages/coarse/voxel_map.h"
+#include "stages/coarse/worker_pool.h"
 
 namespace hm::coarse {
 
@@ -53,12 +54,14 @@ struct MotionSample {
 // map_from_imu at time tau from the latest sample at or before tau (or the first one).
 Eigen::Isometry3d PoseAt(const std::vector<MotionSample>& motion, double tau);
 
-// Undistorts points (lidar frame, times stamp + t) into the IMU frame at `end` (map_from_imu).
+// Undistorts points (lidar frame, times stamp + t) into the IMU frame at `end` (map_from_imu),
+// on the pool's threads when one is given.
 std::vector<Eigen::Vector3d> Undistort(const std::vector<Eigen::Vector3d>& pts_lidar,
                                        const std::vector<double>& times,
                                        const std::vector<MotionSample>& motion,
                                        const Eigen::Isometry3d& imu_from_lidar,
-                                       const Eigen::Isometry3d& map_from_imu_end);
+                                       const Eigen::Isometry3d& map_from_imu_end,
+                                       WorkerPool* pool = nullptr);
 
 class Odometry {
  public:
@@ -86,6 +89,7 @@ class Odometry {
   ImuInit init_;
   Ieskf filter_;
   VoxelMap map_;
+  WorkerPool pool_;
   bool started_ = false;
   double t_state_ = 0;   // time of the filter state [s]
   size_t imu_next_ = 0;  // first IMU sample after t_state_

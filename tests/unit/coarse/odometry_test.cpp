@@ -3,7 +3,6 @@
 #include "stages/coarse/odometry.h"
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <cmath>
 #include <iostream>
@@ -93,13 +92,8 @@ TEST(Odometry, DeterministicForAnyThreadCount) {
   test::SyntheticRunOptions so;
   so.duration_s = 6;
   const test::SyntheticRun run = test::MakeSyntheticRun(so);
-  const auto o = DefaultOptions<CoarseOptions>("coarse");
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  const RunOut a = RunOdometry(run, o);
-  omp_set_num_threads(3);
-  const RunOut b = RunOdometry(run, o);
-  omp_set_num_threads(threads);
+  const RunOut a = RunOdometry(run, DefaultOptions<CoarseOptions>("coarse", {"num_threads=1"}));
+  const RunOut b = RunOdometry(run, DefaultOptions<CoarseOptions>("coarse", {"num_threads=3"}));
   ASSERT_EQ(a.traj.size(), b.traj.size());
   for (size_t i = 0; i < a.traj.size(); ++i) {
     EXPECT_TRUE(a.traj[i].pose.matrix() == b.traj[i].pose.matrix()) << i;
