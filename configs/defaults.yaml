@@ -41,6 +41,9 @@ coarse:
   init_max_gyro_std_radps: 0.1
   # Largest per-axis accelerometer spread in the static window [m/s^2].
   init_max_acc_std_mps2: 0.6
+  # A longer gap between two IMU samples during the run is an error naming imu.csv: the
+  # propagation would have to invent the motion in it (10 samples at 200 Hz) [s].
+  imu_max_gap_s: 0.05
   # Gyro white noise of one sample (density × sqrt(rate)) [rad/s].
   gyro_noise_radps: 0.03
   # Accelerometer white noise of one sample [m/s^2].

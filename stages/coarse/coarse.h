@@ -20,6 +20,7 @@ struct CoarseOptions : StageOptions {
   int init_min_samples;            // fewer IMU samples in the window is an error [-]
   double init_max_gyro_std_radps;  // larger gyro spread means "not static" [rad/s]
   double init_max_acc_std_mps2;    // larger accelerometer spread means "not static" [m/s^2]
+  double imu_max_gap_s;            // a longer gap between IMU samples is an error [s]
   // IMU noise model (per sample, FAST-LIO2 style discrete process noise).
   double gyro_noise_radps;      // white noise σ of one gyro sample [rad/s]
   double acc_noise_mps2;        // white noise σ of one accelerometer sample [m/s^2]

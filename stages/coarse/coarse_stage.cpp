@@ -41,6 +41,8 @@ void CoarseOptions::Bind(OptionBinder& b) {
            "Largest gyro spread in the static window", 0, 1);
   b.Double("init_max_acc_std_mps2", &init_max_acc_std_mps2, "m/s^2",
            "Largest accelerometer spread in the static window", 0, 5);
+  b.Double("imu_max_gap_s", &imu_max_gap_s, "s",
+           "Longest gap between two IMU samples that propagation bridges", 1e-3, 10);
   b.Double("gyro_noise_radps", &gyro_noise_radps, "rad/s", "Gyro white noise per sample", 1e-6, 1);
   b.Double("acc_noise_mps2", &acc_noise_mps2, "m/s^2", "Accelerometer white noise per sample", 1e-6,
            10);

@@ -142,6 +142,13 @@ void Odometry::PropagateTo(double t_end, std::vector<MotionSample>* motion) {
   motion->clear();
   while (t_state_ < t_end) {
     while (imu_next_ < imu_.size() && imu_[imu_next_].stamp <= t_state_) ++imu_next_;
+    if (imu_next_ > 0 && imu_next_ < imu_.size() &&
+        imu_[imu_next_].stamp - imu_[imu_next_ - 1].stamp > o_.imu_max_gap_s) {
+      throw DataError("gap of " +
+                      std::to_string(imu_[imu_next_].stamp - imu_[imu_next_ - 1].stamp) +
+                      " s in the IMU after " + std::to_string(imu_[imu_next_ - 1].stamp) +
+                      " s (coarse.imu_max_gap_s " + std::to_string(o_.imu_max_gap_s) + ")");
+    }
     const double t1 = imu_next_ < imu_.size() ? std::min(imu_[imu_next_].stamp, t_end) : t_end;
     Eigen::Vector3d g0, a0, g1, a1;
     reading(t_state_, imu_next_, &g0, &a0);

@@ -145,8 +145,10 @@ TEST(Odometry, CorridorIsBridgedByTheImu) {
   std::cout << "corridor over " << e.path_length_m << " m: LIO ATE " << e.ate_rmse_m
             << " m, LiDAR-only ATE " << b.ate_rmse_m << " m\n";
   EXPECT_GT(e.path_length_m, 15.0);
-  // Along the axis LIO dead-reckons on the IMU for ~18 s (measured 0.19 m); the LiDAR-only
-  // baseline has nothing but its constant-velocity guess (measured 6.1 m).
+  // Along the axis LIO dead-reckons on the IMU for ~18 s (measured 0.37 m; 0.19 m before the
+  // plane side check, which drops a few grazing matches: 0.5·Δb_a·t² over 18 s is 0.2 m for an
+  // accelerometer bias estimate 1 mm/s² off); the LiDAR-only baseline has nothing but its
+  // constant-velocity guess (measured 6.1 m).
   EXPECT_LT(e.ate_rmse_m, 0.4);
   EXPECT_GT(b.ate_rmse_m, 5 * e.ate_rmse_m);
 }
@@ -184,6 +186,26 @@ TEST(Odometry, ImuThatEndsEarlyIsADataError) {
         for (const auto& f : run.frames) odo.Process(f);
       },
       DataError);
+}
+
+TEST(Odometry, GapInTheImuIsADataError) {
+  test::SyntheticRunOptions so;
+  so.duration_s = 5;
+  test::SyntheticRun run = test::MakeSyntheticRun(so);
+  // 0.3 s without IMU in the middle of the run (after the static window).
+  const double t0 = run.imu.front().stamp + 3.0;
+  std::vector<formats::ImuSample> imu;
+  for (const auto& s : run.imu) {
+    if (s.stamp < t0 || s.stamp > t0 + 0.3) imu.push_back(s);
+  }
+  const auto o = DefaultOptions<CoarseOptions>("coarse");
+  Odometry odo(o, run.base_from_lidar, run.lidar_from_imu, imu);
+  try {
+    for (const auto& f : run.frames) odo.Process(f);
+    FAIL() << "a 0.3 s IMU gap was bridged silently";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("gap"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
