@@ -13,7 +13,8 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest coarse report
+# calibrate and export join once the calibrate stage lands on main.
+ALL_STAGES := ingest coarse plan fine register metrics report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
