@@ -290,6 +290,11 @@ metrics:
   surface_neighbors: 10
   # Accuracy: map points farther than this from the reference are outside the overlap [m].
   max_distance_m: 0.1
+  # Cell of the top-view grid of the signed point-to-plane error vs TLS
+  # (error_grid_<map>.csv, drawn as the report's heat map) [m].
+  error_grid_cell_m: 0.25
+  # Bin of the histogram of that error over +-max_distance_m (error_histogram_<map>.csv) [m].
+  error_histogram_bin_m: 0.001
   # Threads [-].
   num_threads: 2
 export:

@@ -29,6 +29,8 @@ struct MetricsOptions : StageOptions {
   int surface_neighbors;        // reference points for the local surface (point-to-plane) [count]
   double max_distance_m;        // accuracy: map points farther from the reference are outside
                                 // the overlap and excluded [m]
+  double error_grid_cell_m;     // cell of the top-view error grid for the report [m]
+  double error_histogram_bin_m; // bin of the signed error histogram for the report [m]
   int num_threads;              // threads [count]
 
   void Bind(OptionBinder& b) override;
@@ -65,6 +67,12 @@ Accuracy MeasureAccuracy(const Points& map, const Points& reference, const Metri
 // Unsigned distances of points to a triangle mesh (CGAL AABB tree) [m].
 std::vector<double> MeshDistances(const Points& vertices, const std::vector<Eigen::Vector3i>& faces,
                                   const Points& points, int threads);
+
+// Report tables of the signed point-to-plane error of `map` (points `inside` only): a top-view
+// grid (x_m, y_m, cell_m, n, mean_mm, mean_abs_mm) and a histogram over ±limit_m (lo_mm,
+// hi_mm, count; the outer bins hold the tails).
+std::string ErrorGridCsv(const Points& map, const Accuracy& a, double cell_m);
+std::string ErrorHistogramCsv(const Accuracy& a, double limit_m, double bin_m);
 
 // The stage definition for the command table.
 const StageDef& MetricsStage();

@@ -33,6 +33,11 @@ void MetricsOptions::Bind(OptionBinder& b) {
         "Reference points fitted to the local surface for point-to-plane", 3, 1000);
   b.Double("max_distance_m", &max_distance_m, "m",
            "Accuracy: map points farther than this from the reference are excluded", 1e-4, 100);
+  b.Double("error_grid_cell_m", &error_grid_cell_m, "m",
+           "Cell of the top-view error grid (error_grid_<map>.csv, the report's heat map)", 0.01,
+           100);
+  b.Double("error_histogram_bin_m", &error_histogram_bin_m, "m",
+           "Bin of the signed error histogram (error_histogram_<map>.csv)", 1e-5, 1);
   b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
 }
 
@@ -186,7 +191,16 @@ void Run(const StageOptions& base, RunContext& ctx) {
   for (const auto& m : maps) {
     if (!tls.empty()) {
       std::ostringstream rows;
-      const nlohmann::json j = AccuracyJson(MeasureAccuracy(m.points, tls, o), &rows, "tls");
+      const Accuracy a = MeasureAccuracy(m.points, tls, o);
+      const nlohmann::json j = AccuracyJson(a, &rows, "tls");
+      for (const auto& [file, text] :
+           {std::pair<std::string, std::string>{"error_grid_" + m.name + ".csv",
+                                                ErrorGridCsv(m.points, a, o.error_grid_cell_m)},
+            {"error_histogram_" + m.name + ".csv",
+             ErrorHistogramCsv(a, o.max_distance_m, o.error_histogram_bin_m)}}) {
+        formats::WriteFileAtomic(ctx.StagePath(file), text);
+        ctx.AddOutput(ctx.StagePath(file));
+      }
       out["accuracy"][m.name]["tls"] = j;
       std::istringstream in(rows.str());
       for (std::string line; std::getline(in, line);) acc << m.name << "," << line << "\n";
