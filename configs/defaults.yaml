@@ -290,10 +290,10 @@ metrics:
   surface_neighbors: 10
   # Accuracy: map points farther than this from the reference are outside the overlap [m].
   max_distance_m: 0.1
-  # Cell of the top-view grid of the signed point-to-plane error vs TLS
-  # (error_grid_<map>.csv, drawn as the report's heat map) [m].
+  # Cell of the top-view grid of the point-to-plane error vs TLS (error_grid_<map>.csv,
+  # drawn as the report's heat map of mean |d|) [m].
   error_grid_cell_m: 0.25
-  # Bin of the histogram of that error over +-max_distance_m (error_histogram_<map>.csv) [m].
+  # Bin of the histogram of |d| over [0, max_distance_m] (error_histogram_<map>.csv) [m].
   error_histogram_bin_m: 0.001
   # Threads [-].
   num_threads: 2
@@ -361,3 +361,6 @@ report:
   max_accuracy_mm: 3
   # Export passes when at least this share of the points has a colour [0..1].
   min_colour_coverage: 0.9
+  # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
+  # many pixels on their longest side, to keep the page small [px].
+  thumbnail_px: 900

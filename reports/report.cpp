@@ -9,6 +9,8 @@
 #include "formats/session.h"
 #include "formats/yaml_util.h"
 #include "reports/html.h"
+#include "reports/sections.h"
+#include <spdlog/spdlog.h>
 
 namespace hm::reports {
 namespace fs = std::filesystem;
@@ -24,6 +26,8 @@ void ReportOptions::Bind(OptionBinder& b) {
            "Fine map passes when the mean |distance| to the TLS reference is at most this", 0, 1000);
   b.Double("min_colour_coverage", &min_colour_coverage, "",
            "Export passes when at least this share of points has a colour", 0, 1);
+  b.Int("thumbnail_px", &thumbnail_px, "px",
+        "Longest side of the JPEG thumbnails of inlined raster pictures", 64, 8192);
 }
 
 const std::vector<std::string>& ChainStages() {
@@ -56,25 +60,6 @@ Check MakeCheck(const std::string& name, bool have, double value, double thresho
   return c;
 }
 
-void FlattenMetrics(const nlohmann::json& j, const std::string& prefix,
-                    std::vector<std::vector<std::string>>* rows) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      FlattenMetrics(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), rows);
-    }
-  } else if (j.is_array()) {
-    rows->push_back({prefix, "[" + std::to_string(j.size()) + " values]"});
-  } else {
-    std::string v = j.is_string() ? j.get<std::string>() : j.dump();
-    if (j.is_number_float()) {
-      char buf[32];
-      std::snprintf(buf, sizeof(buf), "%.6g", j.get<double>());
-      v = buf;
-    }
-    rows->push_back({prefix, v});
-  }
-}
-
 }  // namespace
 
 std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& m) {
@@ -93,7 +78,8 @@ std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& 
   return out;
 }
 
-std::string RenderReport(const ReportOptions& o, const std::string& work_dir) {
+std::string RenderReport(const ReportOptions& o, const std::string& work_dir,
+                         spdlog::logger* log) {
   nlohmann::json metrics = nlohmann::json::object();
   std::vector<std::vector<std::string>> run_rows;
   std::vector<std::pair<std::string, double>> times;
@@ -132,22 +118,24 @@ std::string RenderReport(const ReportOptions& o, const std::string& work_dir) {
       << "</td><td>" << HtmlEscape(c.threshold) << "</td><td class=\"" << cls << "\">"
       << HtmlEscape(c.verdict) << "</td></tr>\n";
   }
-  h << "</table></section>\n";
-  for (const std::string& st : ChainStages()) {
-    h << "<section id=\"" << st << "\"><h2>" << HtmlEscape(st) << "</h2>\n";
-    if (!metrics.contains(st)) {
-      h << "<p class=\"na\">Stage not run for this session.</p></section>\n";
-      continue;
+  h << "</table>\n";
+  if (metrics.contains("ingest")) h << "<p>Session input (ingest):</p>" << MetricsDetails(metrics["ingest"]);
+  h << "</section>\n";
+  const SectionInput in{work_dir, metrics, o.thumbnail_px};
+  // A section whose files cannot be read says so in its place; the rest of the page stands.
+  const std::vector<std::pair<const char*, std::string (*)(const SectionInput&)>> sections = {
+      {"calibration", CalibrationSection}, {"coarse", CoarseSection},
+      {"plan", PlanSection},               {"fine", FineSection},
+      {"precision", PrecisionSection},     {"accuracy", AccuracySection},
+      {"deliverables", DeliverablesSection}};
+  for (const auto& [id, section] : sections) {
+    try {
+      h << section(in);
+    } catch (const std::exception& e) {
+      if (log) log->warn("report: section {}: {}", id, e.what());
+      h << SectionStart(id, id) << "<p class=\"fail\">This section could not be drawn: "
+        << HtmlEscape(e.what()) << "</p></section>\n";
     }
-    for (const char* fig : {"topview.svg", "overlay_after.png", "coverage.svg"}) {
-      const std::string p = work_dir + "/" + st + "/" + fig;
-      if (!fs::exists(p)) continue;
-      const std::string mime = std::string(fig).find(".svg") != std::string::npos ? "image/svg+xml" : "image/png";
-      h << InlineImage(p, mime, st + " " + fig) << "\n";
-    }
-    std::vector<std::vector<std::string>> rows;
-    FlattenMetrics(metrics[st], "", &rows);
-    h << Table({"metric", "value"}, rows) << "</section>\n";
   }
   h << "<section id=\"run\"><h2>Run</h2>\n"
     << Table({"stage", "wall time (s)", "peak RSS (MiB)", "software", "config hash", "finished"},
@@ -167,7 +155,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     if (fs::exists(p)) ctx.AddInput(p);
   }
   const std::string out = ctx.StagePath("index.html");
-  formats::WriteFileAtomic(out, RenderReport(o, ctx.work_dir()));
+  formats::WriteFileAtomic(out, RenderReport(o, ctx.work_dir(), &ctx.log()));
   ctx.AddOutput(out);
   ctx.log().info("report: {}", fs::absolute(out).string());
 }

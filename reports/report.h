@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace spdlog {
+class logger;
+}
+
 #include "stages/common/stage.h"
 
 namespace hm::reports {
@@ -17,6 +21,7 @@ struct ReportOptions : StageOptions {
   double max_fine_precision_mm;    // fine-map plane thickness (median 4√λ3) threshold [mm]
   double max_accuracy_mm;          // fine-map mean |d| vs TLS threshold [mm]
   double min_colour_coverage;      // share of exported points with a colour [0..1]
+  int thumbnail_px;                // longest side of inlined raster pictures [px]
 
   void Bind(OptionBinder& b) override;
 };
@@ -35,7 +40,9 @@ struct Check {
 std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& metrics_by_stage);
 
 // Renders the whole page; `work_dir` is where figures are read from.
-std::string RenderReport(const ReportOptions& o, const std::string& work_dir);
+// A section that cannot be drawn is replaced by its error (and logged to `log` when given).
+std::string RenderReport(const ReportOptions& o, const std::string& work_dir,
+                         spdlog::logger* log = nullptr);
 
 const StageDef& ReportStage();
 

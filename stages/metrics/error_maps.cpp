@@ -1,5 +1,7 @@
 // Tables behind the report's accuracy plots (the paper's Fig. 11c): a top-view grid of the
-// point-to-plane error against the registered TLS and a histogram of it. Pure: points and
+// point-to-plane error against the registered TLS and a histogram of its magnitude. The
+// reference's PCA normals are not oriented, so only |d| and per-cell mean |d| carry meaning
+// across surfaces (the signed per-cell mean is kept for a surface seen from one side). Pure: points and
 // distances in, CSV text out; metrics_stage.cpp writes the files.
 #include <algorithm>
 #include <cmath>
@@ -36,18 +38,17 @@ std::string ErrorGridCsv(const Points& map, const Accuracy& a, double cell_m) {
 }
 
 std::string ErrorHistogramCsv(const Accuracy& a, double limit_m, double bin_m) {
-  const int bins = std::max(1, static_cast<int>(std::ceil(2 * limit_m / bin_m)));
+  const int bins = std::max(1, static_cast<int>(std::ceil(limit_m / bin_m)));
   std::vector<size_t> count(bins, 0);
   for (size_t i = 0; i < a.point_to_plane.size(); ++i) {
     if (!a.inside[i]) continue;
-    const int b = static_cast<int>(std::floor((a.point_to_plane[i] + limit_m) / bin_m));
-    ++count[std::clamp(b, 0, bins - 1)];  // the outermost bins hold the tails
+    const int b = static_cast<int>(std::floor(std::abs(a.point_to_plane[i]) / bin_m));
+    ++count[std::min(b, bins - 1)];  // the last bin holds the tail
   }
   std::ostringstream out;
   out << "lo_mm,hi_mm,count\n";
   for (int b = 0; b < bins; ++b) {
-    out << 1000 * (-limit_m + b * bin_m) << "," << 1000 * (-limit_m + (b + 1) * bin_m) << ","
-        << count[b] << "\n";
+    out << 1000 * b * bin_m << "," << 1000 * (b + 1) * bin_m << "," << count[b] << "\n";
   }
   return out.str();
 }

@@ -30,7 +30,7 @@ struct MetricsOptions : StageOptions {
   double max_distance_m;        // accuracy: map points farther from the reference are outside
                                 // the overlap and excluded [m]
   double error_grid_cell_m;     // cell of the top-view error grid for the report [m]
-  double error_histogram_bin_m; // bin of the signed error histogram for the report [m]
+  double error_histogram_bin_m; // bin of the |error| histogram for the report [m]
   int num_threads;              // threads [count]
 
   void Bind(OptionBinder& b) override;
@@ -68,9 +68,10 @@ Accuracy MeasureAccuracy(const Points& map, const Points& reference, const Metri
 std::vector<double> MeshDistances(const Points& vertices, const std::vector<Eigen::Vector3i>& faces,
                                   const Points& points, int threads);
 
-// Report tables of the signed point-to-plane error of `map` (points `inside` only): a top-view
-// grid (x_m, y_m, cell_m, n, mean_mm, mean_abs_mm) and a histogram over ±limit_m (lo_mm,
-// hi_mm, count; the outer bins hold the tails).
+// Report tables of the point-to-plane error of `map` (points `inside` only): a top-view grid
+// (x_m, y_m, cell_m, n, mean_mm, mean_abs_mm; the sign follows the reference's unoriented PCA
+// normal) and a histogram of |d| over [0, limit_m] (lo_mm, hi_mm, count; the last bin holds
+// the tail).
 std::string ErrorGridCsv(const Points& map, const Accuracy& a, double cell_m);
 std::string ErrorHistogramCsv(const Accuracy& a, double limit_m, double bin_m);
 

@@ -37,7 +37,7 @@ void MetricsOptions::Bind(OptionBinder& b) {
            "Cell of the top-view error grid (error_grid_<map>.csv, the report's heat map)", 0.01,
            100);
   b.Double("error_histogram_bin_m", &error_histogram_bin_m, "m",
-           "Bin of the signed error histogram (error_histogram_<map>.csv)", 1e-5, 1);
+           "Bin of the |error| histogram (error_histogram_<map>.csv)", 1e-5, 1);
   b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
 }
 

@@ -25,7 +25,7 @@ TEST(ReportBrowser, OpensCleanlyWithEverySection) {
   fs::create_directories(out_dir);
   const std::string shot = out_dir + "/report.png";
   r = test::RunCommand("node '" + support + "/report_check.mjs' '" + (d / "W/report/index.html") +
-                       "' '" + shot + "' summary ingest calibrate coarse plan fine register metrics export run");
+                       "' '" + shot + "' summary calibration coarse plan fine precision accuracy deliverables run");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
   EXPECT_TRUE(j["console_errors"].empty()) << j.dump(2);

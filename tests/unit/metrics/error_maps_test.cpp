@@ -40,22 +40,17 @@ TEST(ErrorMaps, GridAveragesThePointsOfEachCell) {
   EXPECT_NEAR(rows[1][4], 10.0, 1e-9);
 }
 
-TEST(ErrorMaps, HistogramCountsEveryInsidePointOnceTailsInTheOuterBins) {
+TEST(ErrorMaps, HistogramCountsEveryInsidePointOnceByMagnitudeTailInTheLastBin) {
   Accuracy a;
-  a.point_to_plane = {-0.2, -0.0005, 0.0004, 0.0015, 0.2, 0.0};
+  a.point_to_plane = {-0.2, -0.0005, 0.0004, 0.0015, -0.0025, 0.0};
   a.inside = {1, 1, 1, 1, 1, 0};
   const auto rows = Rows(ErrorHistogramCsv(a, 0.003, 0.001));
-  ASSERT_EQ(rows.size(), 6u);
-  EXPECT_DOUBLE_EQ(rows.front()[0], -3.0);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_DOUBLE_EQ(rows.front()[0], 0.0);
   EXPECT_DOUBLE_EQ(rows.back()[1], 3.0);
-  double total = 0;
-  for (const auto& r : rows) total += r[2];
-  EXPECT_EQ(total, 5);
-  EXPECT_EQ(rows[0][2], 1);  // −0.2 m clamped into the first bin
-  EXPECT_EQ(rows[2][2], 1);  // −0.5 mm in [−1, 0)
-  EXPECT_EQ(rows[3][2], 1);  // 0.4 mm in [0, 1)
-  EXPECT_EQ(rows[4][2], 1);  // 1.5 mm in [1, 2)
-  EXPECT_EQ(rows[5][2], 1);  // +0.2 m clamped into the last bin
+  EXPECT_EQ(rows[0][2], 2);  // |−0.5| and 0.4 mm in [0, 1)
+  EXPECT_EQ(rows[1][2], 1);  // 1.5 mm in [1, 2)
+  EXPECT_EQ(rows[2][2], 2);  // 2.5 mm, and 200 mm clamped into the last bin
 }
 
 }  // namespace
