@@ -64,7 +64,13 @@ void Run(const StageOptions& base, RunContext& ctx) {
       ctx.log().error("{}",
                       formats::FormatError::Compose(session + "/" + p.file, p.line, p.message));
     }
-    throw DataError("ingest: " + std::to_string(diag.size()) + " problem(s) in session " + session);
+    // The first problem goes into the message too: it is what status.json and the nightly
+    // summary show an operator.
+    const auto& first = diag.problems().front();
+    throw DataError("ingest: " + std::to_string(diag.size()) + " problem(s) in session " +
+                    session + "; first: " +
+                    formats::FormatError::Compose(session + "/" + first.file, first.line,
+                                                  first.message));
   }
   // The canonical copy: session.yaml with every key explicit, the IMU in SI units, the index.
   r.index.session_yaml = fs::absolute(ctx.StagePath("session.yaml")).string();

@@ -12,3 +12,24 @@ if(TARGET hm_sim)
   add_dependencies(simulate_export_test hybridmap)
   gtest_discover_tests(simulate_export_test DISCOVERY_TIMEOUT 60)
 endif()
+
+# The whole chain on a simulated tiny session (issue 10). Two ctest fixtures run once per ctest
+# run: e2e_tiny simulates the session, e2e_chain runs `make run` over every stage; the tests of
+# chain_test then read the results (figures against truth, the report in a browser, a second
+# run doing nothing) and run the nightly batch over copies of the session.
+set(HM_E2E_DIR ${CMAKE_BINARY_DIR}/e2e-data)
+add_test(NAME E2ESetup.SimulateTiny
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/setup_tiny.sh $<TARGET_FILE:hybridmap>
+                 ${HM_E2E_DIR}/tiny7)
+set_tests_properties(E2ESetup.SimulateTiny PROPERTIES FIXTURES_SETUP e2e_tiny TIMEOUT 900)
+add_test(NAME E2ESetup.ChainOnTiny
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/setup_chain.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:hybridmap> ${HM_E2E_DIR}/tiny7 ${HM_E2E_DIR}/work7)
+set_tests_properties(E2ESetup.ChainOnTiny PROPERTIES FIXTURES_REQUIRED e2e_tiny
+                     FIXTURES_SETUP e2e_chain TIMEOUT 1800)
+add_executable(chain_test chain_test.cpp)
+target_link_libraries(chain_test PRIVATE hm_formats hm_test_support GTest::gtest_main hm_warnings)
+add_dependencies(chain_test hybridmap)
+gtest_discover_tests(chain_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES FIXTURES_REQUIRED e2e_chain
+                                ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 1800)

@@ -1,0 +1,156 @@
+// The whole Make chain on a simulated tiny session (issue 10): the figures of every stage
+// against the simulator's truth, the report in a real browser, a second run that does nothing,
+// and the nightly batch over three tiny sessions, one broken. The session and the chain's work
+// dir come from the ctest fixtures E2ESetup.SimulateTiny and E2ESetup.ChainOnTiny
+// (tests/e2e/CMakeLists.txt); HM_E2E_DIR names their folder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "formats/yaml_util.h"
+#include "tests/support/test_support.h"
+
+namespace hm {
+namespace {
+namespace fs = std::filesystem;
+
+std::string E2EDir() {
+  const char* d = std::getenv("HM_E2E_DIR");
+  return d ? d : "";
+}
+std::string Session() { return E2EDir() + "/tiny7"; }
+std::string Work() { return E2EDir() + "/work7"; }
+
+nlohmann::json Metrics(const std::string& stage) {
+  const std::string p = Work() + "/" + stage + "/manifest.json";
+  if (!fs::exists(p)) return nullptr;
+  return nlohmann::json::parse(test::ReadText(p))["metrics"];
+}
+
+class Chain : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (E2EDir().empty()) GTEST_SKIP() << "HM_E2E_DIR unset: run through ctest (fixtures)";
+    ASSERT_TRUE(fs::exists(Work() + "/report/manifest.json"))
+        << "the chain fixture did not finish: see E2ESetup.ChainOnTiny's output";
+  }
+};
+
+TEST_F(Chain, CoarseTrajectoryAgainstTruth) {
+  const auto t = Metrics("coarse")["truth"];
+  EXPECT_LT(t["ate_rmse_m"].get<double>(), 0.025);  // as tests/stage/coarse_sim_test.cpp
+  EXPECT_LT(t["rpe_trans_pct"].get<double>(), 0.5);
+}
+
+TEST_F(Chain, FineScanAndStationPosesAgainstTruth) {
+  const auto e = Metrics("fine")["pose_errors"];
+  // Issue 6's figures for every scan pose and for the station positions.
+  EXPECT_LE(e["max_scan_rot_deg"].get<double>(), 0.05);
+  EXPECT_LE(e["max_scan_trans_mm"].get<double>(), 5.0);
+  EXPECT_LE(e["max_station_trans_mm"].get<double>(), 5.0);
+  // A station's heading is observable only through its yaw readings (docs/fine.md,
+  // "Observability"): its error is about the mean of n encoder errors, σ_enc/√n; 3σ bound.
+  const YAML::Node s = formats::LoadYamlFile(Work() + "/ingest/session.yaml");
+  const double sigma = s["rig"]["gimbal"]["encoder_sigma_deg"].as<double>();
+  std::map<std::string, int> states;
+  for (const auto& scan : e["scans"]) ++states[scan["station"].get<std::string>()];
+  ASSERT_FALSE(states.empty());
+  for (const auto& st : e["stations"]) {
+    const int n = states[st["id"].get<std::string>()];
+    EXPECT_LE(st["rot_deg"].get<double>(), 3 * sigma / std::sqrt(n)) << st.dump();
+  }
+}
+
+TEST_F(Chain, RegistrationToTlsAgainstTruth) {
+  const auto r = Metrics("register");
+  EXPECT_LT(r["truth_translation_error_mm"].get<double>(), 5.0);  // issue 8's figures
+  EXPECT_LT(r["truth_rotation_error_deg"].get<double>(), 0.05);
+}
+
+TEST_F(Chain, FineMapIsMorePreciseAndMoreAccurateThanTheCoarseMap) {
+  const auto m = Metrics("metrics");
+  EXPECT_GE(m["fine_precision_planes"].get<int>(), 10);
+  EXPECT_EQ(m["fine_precision_planes"], m["coarse_precision_planes"]);  // the same planes
+  EXPECT_LT(m["fine_precision_median_mm"].get<double>(), m["coarse_precision_median_mm"].get<double>());
+  EXPECT_LT(m["fine_accuracy_mean_abs_mm"].get<double>(), m["coarse_accuracy_mean_abs_mm"].get<double>());
+  EXPECT_LT(m["fine_truth_mesh_mean_mm"].get<double>(), m["coarse_truth_mesh_mean_mm"].get<double>());
+}
+
+TEST_F(Chain, ReportOpensInABrowserWithEverySection) {
+  const std::string support = test::SourceDir() + "/tests/support";
+  ASSERT_TRUE(fs::exists(support + "/node_modules/playwright-core"))
+      << "npm packages missing: run `make deps` (npm ci in tests/support)";
+  const std::string out_dir = fs::current_path().string() + "/chain-report-output";
+  fs::create_directories(out_dir);
+  const std::string shot = out_dir + "/report.png";
+  auto r = test::RunCommand("node '" + support + "/report_check.mjs' '" + Work() +
+                            "/report/index.html' '" + shot +
+                            "' summary calibration coarse plan fine precision accuracy "
+                            "deliverables run");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_TRUE(j["console_errors"].empty()) << j.dump(2);
+  EXPECT_TRUE(j["requests"].empty()) << j.dump(2);
+  for (auto it = j["sections"].begin(); it != j["sections"].end(); ++it) {
+    EXPECT_TRUE(it.value().get<bool>()) << "section " << it.key() << " missing";
+  }
+  const std::string page = test::ReadText(Work() + "/report/index.html");
+  EXPECT_EQ(page.find("could not be drawn"), std::string::npos);
+  EXPECT_GT(fs::file_size(shot), 1000u);
+}
+
+TEST_F(Chain, SecondRunDoesNothing) {
+  auto r = test::RunCommand("make --no-print-directory -f '" + test::SourceDir() +
+                            "/pipeline/session.mk' run HM='" + test::HybridmapPath() +
+                            "' SESSION='" + Session() + "' WORK='" + Work() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find(" --work "), std::string::npos) << r.output;  // no stage ran
+}
+
+// Issue 10's batch test: three tiny sessions, one broken; two complete, one clear failure, a
+// summary page and status.json saying so; a second run does nothing.
+TEST_F(Chain, NightlyOverThreeTinySessionsOneBroken) {
+  test::TempDir d("nightly-tiny");
+  const std::string inbox = d / "inbox", out = d / "out";
+  for (const char* s : {"site_a", "site_b", "site_c"}) {
+    fs::create_directories(inbox);
+    fs::copy(Session(), inbox + "/" + s, fs::copy_options::recursive);
+  }
+  // site_b: a LiDAR frame cut short, found by ingest.
+  const std::string frame = inbox + "/site_b/lidar/frames/000010.pcd";
+  ASSERT_TRUE(fs::exists(frame));
+  fs::resize_file(frame, fs::file_size(frame) / 2);
+  const std::string cmd = "make --no-print-directory -C '" + test::SourceDir() +
+                          "' nightly -j2 HM='" + test::HybridmapPath() + "' INBOX='" + inbox +
+                          "' OUT='" + out + "'";
+  auto r = test::RunCommand(cmd);
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("session site_b FAILED"), std::string::npos) << r.output;
+  for (const char* s : {"site_a", "site_c"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + s + "/report/index.html")) << s << "\n" << r.output;
+  }
+  const auto j = nlohmann::json::parse(test::ReadText(out + "/status.json"));
+  ASSERT_EQ(j["sessions"].size(), 3u);
+  EXPECT_EQ(j["failed"], 1);
+  for (const auto& s : j["sessions"]) {
+    if (s["session"] == "site_b") {
+      EXPECT_EQ(s["status"], "fail");
+      EXPECT_EQ(s["failed_stage"], "ingest");
+      EXPECT_NE(s["error"].get<std::string>().find("000010.pcd"), std::string::npos) << s.dump();
+    } else {
+      EXPECT_EQ(s["status"], "pass") << s.dump();
+    }
+  }
+  ASSERT_TRUE(fs::exists(out + "/index.html"));
+  const auto t = fs::last_write_time(out + "/site_a/report/manifest.json");
+  r = test::RunCommand(cmd);
+  EXPECT_EQ(fs::last_write_time(out + "/site_a/report/manifest.json"), t);
+  EXPECT_EQ(test::ReadText(out + "/site_c/.chain.log").find(" --work "), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hm
