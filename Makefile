@@ -58,14 +58,23 @@ test: deps
 	status=$${PIPESTATUS[0]}; \
 	echo "== test summary: $$(grep -E 'tests passed|tests failed' ctest.log)"; exit $$status
 
+# make demo: the coarse-to-fine loop of the paper on a simulated building. The mobile run is
+# simulated alone first; its coarse map gives the planned viewpoints; the same run (same seed)
+# is simulated again with stationary scans at those viewpoints and the TLS reference, and the
+# whole chain runs on it. DEMO_PRESET=tiny gives a quick look (minutes), demo the full figures.
 DEMO_DIR ?= demo
+DEMO_PRESET ?= demo
+DEMO_SEED ?= 1
 demo: deps
 	$(MAKE) build
-	rm -rf $(DEMO_DIR)/session
-	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed 1 --out $(DEMO_DIR)/session
+	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work
+	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/mobile \
+	  --set station.count=0 --set tls.count=0
+	$(MAKE) run SESSION=$(DEMO_DIR)/mobile WORK=$(DEMO_DIR)/mobile-work STAGES="ingest coarse plan"
+	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/session \
+	  --stations $(DEMO_DIR)/mobile-work/plan/viewpoints.yaml
 	$(MAKE) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
 	@echo "demo: work dir $(abspath $(DEMO_DIR))/work; report: $(abspath $(DEMO_DIR))/work/report/index.html"
-DEMO_PRESET ?= tiny
 
 clean:
 	rm -rf $(BUILD)

@@ -13,6 +13,10 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
+# Idle OpenMP threads sleep instead of spinning: sessions of a nightly batch share the cores,
+# and a spinning barrier then burns the time another stage needs (libgomp reads this before
+# main, so it has to be the environment).
+export OMP_WAIT_POLICY ?= PASSIVE
 # calibrate and export join once the calibrate stage lands on main.
 ALL_STAGES := ingest coarse plan fine register metrics report
 STAGES ?= $(ALL_STAGES)
