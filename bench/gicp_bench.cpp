@@ -3,8 +3,9 @@
 // correspondence distance, iteration cap, convergence epsilons); each timing covers what a
 // caller pays from those points to a pose: k-d trees, covariances and the iterations.
 //
-//   gicp_bench [--pair-dir DIR] [--repeats N]
+//   gicp_bench [--pair-dir DIR] [--repeats N] [--methods 1,2,pcl]
 //
+// --methods picks which of ours on 1 / 2 threads and PCL run (all by default; for profiling).
 // Prints Markdown tables (medians over N interleaved runs) for docs/BENCHMARKS.md.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -131,6 +132,20 @@ Case StationPair() {
   return c;
 }
 
+std::vector<std::string> Split(const std::string& list) {
+  std::vector<std::string> out;
+  std::string item;
+  for (const char ch : list + ",") {
+    if (ch != ',') {
+      item += ch;
+    } else if (!item.empty()) {
+      out.push_back(item);
+      item.clear();
+    }
+  }
+  return out;
+}
+
 double LoadAverage() {
   std::ifstream in("/proc/loadavg");
   double load = -1.0;
@@ -159,7 +174,10 @@ void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
   std::vector<std::vector<double>> wall(n), cpu(n);
   std::vector<Outcome> outcome(n);
   for (int rep = 0; rep < repeats; ++rep) {
-    for (size_t m = 0; m < n; ++m) {
+    // The order rotates run by run, so that no method always follows the same neighbour
+    // (whose cache footprint or lingering threads it would inherit).
+    for (size_t step = 0; step < n; ++step) {
+      const size_t m = (step + static_cast<size_t>(rep)) % n;
       const double c0 = ProcessCpuMs();
       const auto t0 = std::chrono::steady_clock::now();
       outcome[m] = methods[m].run();
@@ -176,16 +194,28 @@ void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
   }
   std::printf("\n### %s\n\n%zu target / %zu source points after downsampling.\n\n", c.name.c_str(),
               c.target.size(), c.source.size());
+  // Speed-ups are against PCL when it ran: its time over ours, in wall and in CPU time.
+  size_t ref = n;
+  for (size_t m = 0; m < n; ++m) {
+    if (methods[m].name.rfind("PCL", 0) == 0) ref = m;
+  }
+  auto ratio = [&](const std::vector<double>& v, size_t m) {
+    char buf[32];
+    if (ref == n) return std::string("-");
+    std::snprintf(buf, sizeof(buf), "%.1fx", v[ref] / v[m]);
+    return std::string(buf);
+  };
   std::printf(
-      "| method | wall [ms] | speed-up vs PCL | best wall [ms] | CPU [ms] | iterations | "
-      "converged | translation error [mm] | rotation error [deg] |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---|---:|---:|\n");
+      "| method | wall [ms] | best wall [ms] | CPU [ms] | speed-up vs PCL, wall | "
+      "speed-up vs PCL, CPU | iterations | converged | translation error [mm] | "
+      "rotation error [deg] |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
   for (size_t m = 0; m < n; ++m) {
     const Outcome& r = outcome[m];
-    std::printf("| %s | %.1f | %.1fx | %.1f | %.1f | %d | %s | %.2f | %.4f |\n",
-                methods[m].name.c_str(), wall_ms[m], wall_ms.back() / wall_ms[m], best_ms[m],
-                cpu_ms[m], r.iterations, r.converged ? "yes" : "no",
-                1000.0 * hm::TranslationDistance(r.pose, c.reference),
+    std::printf("| %s | %.1f | %.1f | %.1f | %s | %s | %d | %s | %.2f | %.4f |\n",
+                methods[m].name.c_str(), wall_ms[m], best_ms[m], cpu_ms[m],
+                ratio(wall_ms, m).c_str(), ratio(cpu_ms, m).c_str(), r.iterations,
+                r.converged ? "yes" : "no", 1000.0 * hm::TranslationDistance(r.pose, c.reference),
                 hm::RotationAngle(r.pose, c.reference) * 180.0 / hm::test::kPi);
   }
 }
@@ -195,14 +225,18 @@ void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
 int main(int argc, char** argv) {
   std::string pair_dir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair";
   int repeats = 5;
+  std::string methods = "1,2,pcl";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--pair-dir" && i + 1 < argc) {
       pair_dir = argv[++i];
     } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::atoi(argv[++i]);
+    } else if (a == "--methods" && i + 1 < argc) {
+      methods = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: gicp_bench [--pair-dir DIR] [--repeats N]\n");
+      std::fprintf(stderr,
+                   "usage: gicp_bench [--pair-dir DIR] [--repeats N] [--methods 1,2,pcl]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -219,7 +253,18 @@ int main(int argc, char** argv) {
   try {
     const double load_before = LoadAverage();
     for (const Case& c : {RealPair(pair_dir, 0.25), RealPair(pair_dir, 0.1), StationPair()}) {
-      RunCase(c, {Ours(c, options, 1), Ours(c, options, 2), Pcl(c, options)}, repeats);
+      std::vector<Method> run;
+      for (const std::string& m : Split(methods)) {
+        if (m == "1" || m == "2") {
+          run.push_back(Ours(c, options, std::stoi(m)));
+        } else if (m == "pcl") {
+          run.push_back(Pcl(c, options));
+        } else {
+          std::fprintf(stderr, "gicp_bench: --methods: unknown method '%s'\n", m.c_str());
+          return 2;
+        }
+      }
+      RunCase(c, run, repeats);
     }
     std::printf("\n1-minute load average before / after: %.2f / %.2f (2 cores).\n", load_before,
                 LoadAverage());
