@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "stages/common/geometry.h"
+#include "stages/common/gicp_parallel.h"
 #include "stages/common/kdtree.h"
 
 namespace hm {
@@ -81,9 +82,10 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
   const double max_sq = o.max_correspondence_distance_m * o.max_correspondence_distance_m;
   const bool gicp = o.factor == GicpFactor::kGicp;
 
-#pragma omp parallel for schedule(dynamic, 4) num_threads(o.num_threads)
-  for (int blk = 0; blk < num_blocks; ++blk) {
-    Linearization& acc = (*blocks)[static_cast<size_t>(blk)];
+  gicp_internal::ParallelChunks(o.num_threads, num_blocks, [&](int blk, int /*worker*/) {
+    // Summed in a local and stored once: blocks of different threads share no cache line
+    // while the sums run.
+    Linearization acc;
     const int end = std::min(n, (blk + 1) * kBlockSize);
     for (int i = blk * kBlockSize; i < end; ++i) {
       const Eigen::Vector3d& s = source.points()[i];
@@ -120,7 +122,8 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
       acc.sq_dist_sum += sq;
       ++acc.inliers;
     }
-  }
+    (*blocks)[static_cast<size_t>(blk)] = acc;
+  });
   Linearization total;
   for (const Linearization& blk : *blocks) total.Add(blk);
   return total;

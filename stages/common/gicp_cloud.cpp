@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "stages/common/gicp.h"
+#include "stages/common/gicp_parallel.h"
 #include "stages/common/kdtree.h"
 
 namespace hm {
@@ -16,6 +17,127 @@ namespace {
 
 // Leaves of 12 points: the tree is shallow enough and a leaf still fits a few cache lines.
 constexpr int kLeafSize = 12;
+// Leaves per parallel chunk (~200 points): coarse enough that handing out chunks costs
+// nothing, fine enough that a thread preempted on a shared machine leaves little behind.
+constexpr int kLeavesPerChunk = 16;
+
+// Per-thread buffers of the k-neighbour pass, reused from leaf to leaf (no allocation once
+// they have grown to a leaf's candidate count).
+struct NeighbourScratch {
+  std::vector<int> candidates;      // positions near the leaf
+  std::vector<double> x, y, z, sq;  // their coordinates, and squared distances to a point
+  std::vector<std::pair<double, int>> within;  // (squared distance, position) inside a bound
+  std::vector<int> knn_idx;
+  std::vector<double> knn_sq;
+};
+
+// Grows a squared radius by a relative and absolute margin, so that rounding in the distance
+// sums never drops a point that lies exactly on a bound derived by the triangle inequality.
+double Padded(double r) { return r * r * (1.0 + 1e-9) + 1e-12; }
+
+// Covariance and normal of every point of one leaf from its k nearest neighbours (self
+// included), plus each point's squared distance to its nearest other point.
+//
+// The leaf's points share one candidate search: with c the centre of the leaf's box, ρ the
+// largest |p − c| and r_c the k-th neighbour distance of c, every p has k points within
+// B_p = r_c + |p − c| (the k around c), so its k nearest lie within B_p of p and hence within
+// r_c + 2ρ of c. One radius query about c gathers them all; each point then picks its k
+// from that short list by brute force, which is far cheaper than a tree descent per point.
+void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScratch* s,
+                 std::vector<Eigen::Matrix3d>* covariances, std::vector<Eigen::Vector3d>* normals,
+                 std::vector<double>* nearest_other_sq) {
+  const std::vector<Eigen::Vector3d>& pts = tree.points();
+  const int begin = tree.leaf_begin(leaf), end = tree.leaf_begin(leaf + 1);
+  Eigen::Vector3d lo = pts[begin], hi = lo;
+  for (int i = begin + 1; i < end; ++i) {
+    lo = lo.cwiseMin(pts[i]);
+    hi = hi.cwiseMax(pts[i]);
+  }
+  const Eigen::Vector3d c = 0.5 * (lo + hi);
+  double rho_sq = 0.0;
+  for (int i = begin; i < end; ++i) rho_sq = std::max(rho_sq, (pts[i] - c).squaredNorm());
+  s->knn_idx.resize(static_cast<size_t>(k));
+  s->knn_sq.resize(static_cast<size_t>(k));
+  const double inf = std::numeric_limits<double>::infinity();
+  const int found = tree.KNearest(c, k, inf, s->knn_idx.data(), s->knn_sq.data());
+  const double r_c = std::sqrt(s->knn_sq[static_cast<size_t>(found - 1)]);
+  s->candidates.clear();
+  tree.Radius(c, Padded(r_c + 2.0 * std::sqrt(rho_sq)), &s->candidates);
+  const size_t m = s->candidates.size();
+  s->x.resize(m);
+  s->y.resize(m);
+  s->z.resize(m);
+  s->sq.resize(m);
+  for (size_t j = 0; j < m; ++j) {
+    const Eigen::Vector3d& p = pts[static_cast<size_t>(s->candidates[j])];
+    s->x[j] = p.x();
+    s->y[j] = p.y();
+    s->z[j] = p.z();
+  }
+  s->within.resize(std::max(m, static_cast<size_t>(k)));
+  double guess = s->knn_sq[static_cast<size_t>(found - 1)];
+  for (int i = begin; i < end; ++i) {
+    const Eigen::Vector3d& p = pts[i];
+    // Plain arrays, one pass: the compiler vectorizes the distance and counting loops.
+    const double px = p.x(), py = p.y(), pz = p.z();
+    const double *x = s->x.data(), *y = s->y.data(), *z = s->z.data();
+    double* sq = s->sq.data();
+    for (size_t j = 0; j < m; ++j) {
+      const double dx = x[j] - px, dy = y[j] - py, dz = z[j] - pz;
+      sq[j] = dx * dx + dy * dy + dz * dz;
+    }
+    // Selecting k from the ~3k candidates inside B_p costs more than the distances. Neighbour
+    // distances vary slowly, so 1.3× the last point's k-th squared distance usually holds k
+    // candidates already; counting checks that (any radius holding k candidates holds the k
+    // nearest), and B_p, which always does, is the fallback.
+    double bound = 1.3 * guess;
+    int count = 0;
+    for (size_t j = 0; j < m; ++j) count += sq[j] < bound ? 1 : 0;
+    if (count < k) bound = Padded(r_c + (p - c).norm());
+    std::pair<double, int>* within = s->within.data();
+    size_t num_within = 0;
+    for (size_t j = 0; j < m; ++j) {  // branch-free compaction
+      within[num_within] = {sq[j], s->candidates[j]};
+      num_within += sq[j] < bound ? 1 : 0;
+    }
+    const std::pair<double, int>* nb = within;
+    if (num_within < static_cast<size_t>(k)) {
+      // Not reachable by the argument above; kept so that a rounding surprise costs time,
+      // never correctness.
+      num_within =
+          static_cast<size_t>(tree.KNearest(p, k, inf, s->knn_idx.data(), s->knn_sq.data()));
+      for (size_t j = 0; j < num_within; ++j) within[j] = {s->knn_sq[j], s->knn_idx[j]};
+    } else {
+      // The k smallest (ties broken by position, so the set is well defined).
+      std::nth_element(within, within + (k - 1), within + num_within);
+    }
+    const int cnt = std::min(k, static_cast<int>(num_within));
+    guess = within[cnt - 1].first;
+    // Moments about p itself: small offsets keep the one-pass formula accurate.
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    double other_sq = inf;
+    for (int j = 0; j < cnt; ++j) {
+      const Eigen::Vector3d d = pts[static_cast<size_t>(nb[j].second)] - p;
+      sum += d;
+      outer.noalias() += d * d.transpose();
+      if (nb[j].second != i) other_sq = std::min(other_sq, nb[j].first);
+    }
+    const Eigen::Vector3d mean = sum / cnt;
+    const Eigen::Matrix3d cov = outer / cnt - mean * mean.transpose();
+    // GICP's plane model (Segal et al. §III-B): keep the neighbourhood's axes, replace its
+    // spread by (ε, 1, 1) so every point looks like a patch of a plane, whatever the range
+    // and density. With the normal n (the smallest eigenvalue's axis, column 0 as they come
+    // sorted ascending), V·diag(ε, 1, 1)·Vᵀ = I − (1 − ε)·n·nᵀ.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);
+    const Eigen::Vector3d n = eig.eigenvectors().col(0).normalized();
+    (*covariances)[static_cast<size_t>(i)] =
+        Eigen::Matrix3d::Identity() - (1.0 - eps) * n * n.transpose();
+    (*normals)[static_cast<size_t>(i)] = n;
+    (*nearest_other_sq)[static_cast<size_t>(i)] = other_sq;
+  }
+}
 
 }  // namespace
 
@@ -34,55 +156,21 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   }
   tree_ = std::make_unique<KdTree3d>(points, kLeafSize);
   points = {};  // the tree holds them now, in leaf order
-  const std::vector<Eigen::Vector3d>& pts = tree_->points();
-  const int n = static_cast<int>(pts.size());
-  covariances_.resize(pts.size());
-  normals_.resize(pts.size());
-  const double eps = options.covariance_epsilon;
-
-#pragma omp parallel num_threads(options.num_threads)
-  {
-    std::vector<int> idx(k);
-    std::vector<double> sq(k);
-    // Leaf order: consecutive queries share most of their neighbourhoods, hence the cache,
-    // and the previous query's k-th distance r bounds this one's: its k neighbours all lie
-    // within r + |p − p_prev| of p (triangle inequality), so the bound never loses a point.
-    // Dynamic chunks: on a shared machine a preempted thread's share is taken over by the
-    // others instead of holding everyone at the barrier.
-    const double inf = std::numeric_limits<double>::infinity();
-    int prev = -1;
-    double prev_kth = inf;
-#pragma omp for schedule(dynamic, 256)
-    for (int i = 0; i < n; ++i) {
-      double bound = inf;
-      if (prev >= 0) {
-        const double r = std::sqrt(prev_kth) + (pts[i] - pts[prev]).norm();
-        bound = r * r * (1.0 + 1e-9) + 1e-12;  // margin for rounding in the sums above
-      }
-      int found = tree_->KNearest(pts[i], k, bound, idx.data(), sq.data());
-      if (found < k) found = tree_->KNearest(pts[i], k, inf, idx.data(), sq.data());
-      prev = i;
-      prev_kth = sq[static_cast<size_t>(found - 1)];
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (int j = 0; j < found; ++j) mean += pts[idx[j]];
-      mean /= found;
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (int j = 0; j < found; ++j) {
-        const Eigen::Vector3d d = pts[idx[j]] - mean;
-        cov += d * d.transpose();
-      }
-      cov /= found;
-      // GICP's plane model (Segal et al. §III-B): keep the neighbourhood's axes, replace its
-      // spread by (ε, 1, 1) so every point looks like a patch of a plane, whatever the range
-      // and density. Eigenvalues come sorted ascending: column 0 is the normal.
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);
-      const Eigen::Matrix3d& V = eig.eigenvectors();
-      const Eigen::Vector3d diag(eps, 1.0, 1.0);
-      covariances_[i] = V * diag.asDiagonal() * V.transpose();
-      normals_[i] = V.col(0).normalized();
+  covariances_.resize(tree_->size());
+  normals_.resize(tree_->size());
+  std::vector<double> nearest_other_sq(tree_->size());
+  const int num_leaves = tree_->num_leaves();
+  const int num_chunks = (num_leaves + kLeavesPerChunk - 1) / kLeavesPerChunk;
+  std::vector<NeighbourScratch> scratch(static_cast<size_t>(std::max(1, options.num_threads)));
+  gicp_internal::ParallelChunks(options.num_threads, num_chunks, [&](int chunk, int worker) {
+    NeighbourScratch& s = scratch[static_cast<size_t>(worker)];
+    const int end = std::min(num_leaves, (chunk + 1) * kLeavesPerChunk);
+    for (int leaf = chunk * kLeavesPerChunk; leaf < end; ++leaf) {
+      PrepareLeaf(*tree_, leaf, k, options.covariance_epsilon, &s, &covariances_, &normals_,
+                  &nearest_other_sq);
     }
-  }
+  });
+  tree_->SetIsolation(std::move(nearest_other_sq));
 }
 
 size_t GicpCloud::size() const { return tree_->size(); }

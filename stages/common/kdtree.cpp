@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace hm {
 namespace {
@@ -36,6 +37,7 @@ KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
     Build(&order, 0, static_cast<int>(order.size()), leaf_size, -1, Eigen::Vector3d::Constant(-inf),
           Eigen::Vector3d::Constant(inf));
   }
+  leaf_begin_.push_back(static_cast<int>(order.size()));
   for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
   original_index_ = std::move(order);
 }
@@ -47,6 +49,8 @@ int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size, 
   cells_.push_back(Cell{cell_lo, cell_hi});
   parent_.push_back(parent);
   auto make_leaf = [&] {
+    // Build recurses left first, so leaves are made in position order.
+    leaf_begin_.push_back(begin);
     for (int i = begin; i < end; ++i) leaf_of_[static_cast<size_t>(i)] = id;
     return id;
   };
@@ -88,6 +92,11 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
     if (d < best_sq) {
       best_sq = d;
       best = hint;
+      if (!quarter_isolation_.empty() && d < quarter_isolation_[static_cast<size_t>(hint)]) {
+        *index = hint;
+        *sq_dist = d;
+        return true;
+      }
       // Any closer point lies in the ball through the hint. Climb from the hint's leaf to the
       // first cell that holds that whole ball and search only below it: once the pose
       // settles, that is the leaf or a node just above it instead of the root.
@@ -130,6 +139,43 @@ void KdTree3d::SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eige
   if (far_rd < *best_sq) {
     (*off)[n.axis] = diff;
     SearchNearest(far, q, far_rd, off, best_sq, best);
+    (*off)[n.axis] = old;
+  }
+}
+
+void KdTree3d::SetIsolation(std::vector<double> nearest_other_sq_dist) {
+  if (nearest_other_sq_dist.size() != points_.size()) {
+    throw std::invalid_argument("KdTree3d::SetIsolation: one distance per point expected");
+  }
+  // The margin keeps rounding in the squared distances (relative ~1e-15) from ever turning a
+  // near-tie into a wrong answer.
+  for (double& d : nearest_other_sq_dist) d *= 0.25 * (1.0 - 1e-9);
+  quarter_isolation_ = std::move(nearest_other_sq_dist);
+}
+
+void KdTree3d::Radius(const Eigen::Vector3d& query, double max_sq_dist,
+                      std::vector<int>* out) const {
+  if (nodes_.empty()) return;
+  Eigen::Vector3d off = Eigen::Vector3d::Zero();
+  SearchRadius(0, query, 0.0, &off, max_sq_dist, out);
+}
+
+void KdTree3d::SearchRadius(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                            double max_sq, std::vector<int>* out) const {
+  const Node& n = nodes_[node];
+  if (n.axis < 0) {
+    for (int i = n.left; i < n.right; ++i) {
+      if ((points_[i] - q).squaredNorm() < max_sq) out->push_back(i);
+    }
+    return;
+  }
+  const double diff = q[n.axis] - n.split;
+  SearchRadius(diff < 0.0 ? n.left : n.right, q, rd, off, max_sq, out);
+  const double old = (*off)[n.axis];
+  const double far_rd = rd - old * old + diff * diff;
+  if (far_rd < max_sq) {
+    (*off)[n.axis] = diff;
+    SearchRadius(diff < 0.0 ? n.right : n.left, q, far_rd, off, max_sq, out);
     (*off)[n.axis] = old;
   }
 }

@@ -30,6 +30,22 @@ class KdTree3d {
   bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
                double* sq_dist) const;
 
+  // Leaves in leaf order: leaf l owns positions [leaf_begin(l), leaf_begin(l + 1)), and
+  // leaf_begin(num_leaves()) == size(). Batched queries (e.g. every point's k neighbours)
+  // walk them to share one candidate search among a leaf's points.
+  int num_leaves() const { return static_cast<int>(leaf_begin_.size()) - 1; }
+  int leaf_begin(int leaf) const { return leaf_begin_[static_cast<size_t>(leaf)]; }
+
+  // Appends to `out` the position of every point whose squared distance to `query` is below
+  // `max_sq_dist` [m²], in no particular order.
+  void Radius(const Eigen::Vector3d& query, double max_sq_dist, std::vector<int>* out) const;
+
+  // Declares, per position, the squared distance from that point to its nearest other point
+  // (0 for a duplicate). With it Nearest answers without a search whenever the hint is
+  // closer to the query than half that distance: every other point is then farther (triangle
+  // inequality), so the answer stays exact. The k-neighbour pass of a GicpCloud yields it.
+  void SetIsolation(std::vector<double> nearest_other_sq_dist);
+
   // The k nearest points closer than sqrt(max_sq_dist) [m], ascending by distance, written to
   // indices[0..) and sq_dists[0..) (both with room for k). Returns how many were found. A
   // finite bound known to hold k points (e.g. from a nearby query) prunes the search early.
@@ -63,11 +79,16 @@ class KdTree3d {
                double bound, int* count, int* idx, double* dist) const;
 
   std::vector<Node> nodes_;
-  std::vector<Cell> cells_;              // per node
-  std::vector<int> parent_;              // per node; −1 for the root
-  std::vector<int> leaf_of_;             // position → its leaf node
-  std::vector<Eigen::Vector3d> points_;  // in leaf order
-  std::vector<int> original_index_;      // leaf order → caller's index
+  std::vector<Cell> cells_;  // per node
+  std::vector<int> parent_;  // per node; −1 for the root
+  void SearchRadius(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                    double max_sq, std::vector<int>* out) const;
+
+  std::vector<int> leaf_of_;               // position → its leaf node
+  std::vector<int> leaf_begin_;            // leaf → its first position, then size()
+  std::vector<double> quarter_isolation_;  // position → ¼ of SetIsolation's value, or empty
+  std::vector<Eigen::Vector3d> points_;    // in leaf order
+  std::vector<int> original_index_;        // leaf order → caller's index
 };
 
 }  // namespace hm
