@@ -20,6 +20,10 @@ constexpr int kLeafSize = 12;
 // Leaves per parallel chunk (~200 points): coarse enough that handing out chunks costs
 // nothing, fine enough that a thread preempted on a shared machine leaves little behind.
 constexpr int kLeavesPerChunk = 16;
+// How far beyond the leaf centre's k-th neighbour distance the shared candidate list reaches
+// (PrepareLeaf): larger lists cost every point more, smaller ones send more points to a tree
+// query of their own. 1.2 measured best on the benchmark clouds.
+constexpr double kReach = 1.2;
 
 // Per-thread buffers of the k-neighbour pass, reused from leaf to leaf (no allocation once
 // they have grown to a leaf's candidate count).
@@ -36,16 +40,17 @@ struct NeighbourScratch {
 double Padded(double r) { return r * r * (1.0 + 1e-9) + 1e-12; }
 
 // Covariance and normal of every point of one leaf from its k nearest neighbours (self
-// included), plus each point's squared distance to its nearest other point.
+// included), plus those neighbours and the k-th squared distance for KdTree3d::SetNeighbours.
 //
 // The leaf's points share one candidate search: with c the centre of the leaf's box, ρ the
-// largest |p − c| and r_c the k-th neighbour distance of c, every p has k points within
-// B_p = r_c + |p − c| (the k around c), so its k nearest lie within B_p of p and hence within
-// r_c + 2ρ of c. One radius query about c gathers them all; each point then picks its k
-// from that short list by brute force, which is far cheaper than a tree descent per point.
+// largest |p − c| and r_c the k-th neighbour distance of c, one radius query gathers every
+// point within D = kReach·r_c + ρ of c, so for each leaf point p the short list holds every
+// point within R_p = D − |p − c| ≥ kReach·r_c of p. Whenever at least k of them lie within R_p,
+// p's k nearest are among them and p picks them by brute force, far cheaper than a tree
+// descent per point; otherwise (a sparse edge) p gets an exact tree query of its own.
 void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScratch* s,
                  std::vector<Eigen::Matrix3d>* covariances, std::vector<Eigen::Vector3d>* normals,
-                 std::vector<double>* nearest_other_sq) {
+                 std::vector<int>* neighbours, std::vector<double>* kth_sq) {
   const std::vector<Eigen::Vector3d>& pts = tree.points();
   const int begin = tree.leaf_begin(leaf), end = tree.leaf_begin(leaf + 1);
   Eigen::Vector3d lo = pts[begin], hi = lo;
@@ -61,8 +66,9 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
   const double inf = std::numeric_limits<double>::infinity();
   const int found = tree.KNearest(c, k, inf, s->knn_idx.data(), s->knn_sq.data());
   const double r_c = std::sqrt(s->knn_sq[static_cast<size_t>(found - 1)]);
+  const double reach = kReach * r_c + std::sqrt(rho_sq);
   s->candidates.clear();
-  tree.Radius(c, Padded(r_c + 2.0 * std::sqrt(rho_sq)), &s->candidates);
+  tree.Radius(c, Padded(reach), &s->candidates);
   const size_t m = s->candidates.size();
   s->x.resize(m);
   s->y.resize(m);
@@ -75,10 +81,20 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     s->z[j] = p.z();
   }
   s->within.resize(std::max(m, static_cast<size_t>(k)));
+  std::pair<double, int>* within = s->within.data();
+  // Branch-free compaction of the candidates closer than sqrt(bound) to the current point.
+  auto compact = [&](double bound) {
+    size_t count = 0;
+    for (size_t j = 0; j < m; ++j) {
+      within[count] = {s->sq[j], s->candidates[j]};
+      count += s->sq[j] < bound ? 1 : 0;
+    }
+    return count;
+  };
   double guess = s->knn_sq[static_cast<size_t>(found - 1)];
   for (int i = begin; i < end; ++i) {
     const Eigen::Vector3d& p = pts[i];
-    // Plain arrays, one pass: the compiler vectorizes the distance and counting loops.
+    // Plain arrays, one pass: the compiler vectorizes the distance loop.
     const double px = p.x(), py = p.y(), pz = p.z();
     const double *x = s->x.data(), *y = s->y.data(), *z = s->z.data();
     double* sq = s->sq.data();
@@ -86,24 +102,15 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
       const double dx = x[j] - px, dy = y[j] - py, dz = z[j] - pz;
       sq[j] = dx * dx + dy * dy + dz * dz;
     }
-    // Selecting k from the ~3k candidates inside B_p costs more than the distances. Neighbour
+    // The radius the list covers about p, shrunk by the rounding margin of Padded.
+    const double covered = reach - (p - c).norm();
+    const double covered_sq = covered > 0.0 ? covered * covered * (1.0 - 1e-9) : 0.0;
+    // Selecting k from everything within R_p costs more than the distances. Neighbour
     // distances vary slowly, so 1.3× the last point's k-th squared distance usually holds k
-    // candidates already; counting checks that (any radius holding k candidates holds the k
-    // nearest), and B_p, which always does, is the fallback.
-    double bound = 1.3 * guess;
-    int count = 0;
-    for (size_t j = 0; j < m; ++j) count += sq[j] < bound ? 1 : 0;
-    if (count < k) bound = Padded(r_c + (p - c).norm());
-    std::pair<double, int>* within = s->within.data();
-    size_t num_within = 0;
-    for (size_t j = 0; j < m; ++j) {  // branch-free compaction
-      within[num_within] = {sq[j], s->candidates[j]};
-      num_within += sq[j] < bound ? 1 : 0;
-    }
-    const std::pair<double, int>* nb = within;
+    // already (any radius that holds k holds the k nearest); R_p is the second try.
+    size_t num_within = compact(std::min(1.3 * guess, covered_sq));
+    if (num_within < static_cast<size_t>(k)) num_within = compact(covered_sq);
     if (num_within < static_cast<size_t>(k)) {
-      // Not reachable by the argument above; kept so that a rounding surprise costs time,
-      // never correctness.
       num_within =
           static_cast<size_t>(tree.KNearest(p, k, inf, s->knn_idx.data(), s->knn_sq.data()));
       for (size_t j = 0; j < num_within; ++j) within[j] = {s->knn_sq[j], s->knn_idx[j]};
@@ -111,17 +118,18 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
       // The k smallest (ties broken by position, so the set is well defined).
       std::nth_element(within, within + (k - 1), within + num_within);
     }
+    const std::pair<double, int>* nb = within;
     const int cnt = std::min(k, static_cast<int>(num_within));
     guess = within[cnt - 1].first;
     // Moments about p itself: small offsets keep the one-pass formula accurate.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    double other_sq = inf;
+    int* nb_out = neighbours->data() + static_cast<size_t>(i) * static_cast<size_t>(k);
     for (int j = 0; j < cnt; ++j) {
       const Eigen::Vector3d d = pts[static_cast<size_t>(nb[j].second)] - p;
       sum += d;
       outer.noalias() += d * d.transpose();
-      if (nb[j].second != i) other_sq = std::min(other_sq, nb[j].first);
+      nb_out[j] = nb[j].second;
     }
     const Eigen::Vector3d mean = sum / cnt;
     const Eigen::Matrix3d cov = outer / cnt - mean * mean.transpose();
@@ -135,7 +143,8 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     (*covariances)[static_cast<size_t>(i)] =
         Eigen::Matrix3d::Identity() - (1.0 - eps) * n * n.transpose();
     (*normals)[static_cast<size_t>(i)] = n;
-    (*nearest_other_sq)[static_cast<size_t>(i)] = other_sq;
+    for (int j = cnt; j < k; ++j) nb_out[j] = i;  // (cnt == k whenever size() >= k)
+    (*kth_sq)[static_cast<size_t>(i)] = guess;
   }
 }
 
@@ -158,7 +167,8 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   points = {};  // the tree holds them now, in leaf order
   covariances_.resize(tree_->size());
   normals_.resize(tree_->size());
-  std::vector<double> nearest_other_sq(tree_->size());
+  std::vector<int> neighbours(tree_->size() * static_cast<size_t>(k));
+  std::vector<double> kth_sq(tree_->size());
   const int num_leaves = tree_->num_leaves();
   const int num_chunks = (num_leaves + kLeavesPerChunk - 1) / kLeavesPerChunk;
   std::vector<NeighbourScratch> scratch(static_cast<size_t>(std::max(1, options.num_threads)));
@@ -167,10 +177,10 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
     const int end = std::min(num_leaves, (chunk + 1) * kLeavesPerChunk);
     for (int leaf = chunk * kLeavesPerChunk; leaf < end; ++leaf) {
       PrepareLeaf(*tree_, leaf, k, options.covariance_epsilon, &s, &covariances_, &normals_,
-                  &nearest_other_sq);
+                  &neighbours, &kth_sq);
     }
   });
-  tree_->SetIsolation(std::move(nearest_other_sq));
+  tree_->SetNeighbours(k, std::move(neighbours), std::move(kth_sq));
 }
 
 size_t GicpCloud::size() const { return tree_->size(); }

@@ -88,15 +88,37 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
   int best = -1;
   int start = 0;
   if (hint >= 0 && static_cast<size_t>(hint) < points_.size()) {
-    const double d = (points_[hint] - query).squaredNorm();
+    double d = (points_[hint] - query).squaredNorm();
+    if (graph_k_ > 0) {
+      // Greedy descent on the neighbour graph; a few steps suffice once the pose settles,
+      // and the tree search below takes over from wherever it stops uncertified.
+      for (int step = 0; step < 8; ++step) {
+        const int* nb = graph_.data() + static_cast<size_t>(hint) * static_cast<size_t>(graph_k_);
+        int next = hint;
+        double next_d = d;
+        for (int j = 0; j < graph_k_; ++j) {
+          const double dj = (points_[nb[j]] - query).squaredNorm();
+          if (dj < next_d) {
+            next_d = dj;
+            next = nb[j];
+          }
+        }
+        if (next == hint) {
+          if (d < quarter_kth_[static_cast<size_t>(hint)]) {
+            if (d >= max_sq_dist) return false;
+            *index = hint;
+            *sq_dist = d;
+            return true;
+          }
+          break;
+        }
+        hint = next;
+        d = next_d;
+      }
+    }
     if (d < best_sq) {
       best_sq = d;
       best = hint;
-      if (!quarter_isolation_.empty() && d < quarter_isolation_[static_cast<size_t>(hint)]) {
-        *index = hint;
-        *sq_dist = d;
-        return true;
-      }
       // Any closer point lies in the ball through the hint. Climb from the hint's leaf to the
       // first cell that holds that whole ball and search only below it: once the pose
       // settles, that is the leaf or a node just above it instead of the root.
@@ -143,14 +165,17 @@ void KdTree3d::SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eige
   }
 }
 
-void KdTree3d::SetIsolation(std::vector<double> nearest_other_sq_dist) {
-  if (nearest_other_sq_dist.size() != points_.size()) {
-    throw std::invalid_argument("KdTree3d::SetIsolation: one distance per point expected");
+void KdTree3d::SetNeighbours(int k, std::vector<int> neighbours, std::vector<double> kth_sq_dist) {
+  if (k < 1 || neighbours.size() != points_.size() * static_cast<size_t>(k) ||
+      kth_sq_dist.size() != points_.size()) {
+    throw std::invalid_argument("KdTree3d::SetNeighbours: k neighbours and one distance per point");
   }
   // The margin keeps rounding in the squared distances (relative ~1e-15) from ever turning a
   // near-tie into a wrong answer.
-  for (double& d : nearest_other_sq_dist) d *= 0.25 * (1.0 - 1e-9);
-  quarter_isolation_ = std::move(nearest_other_sq_dist);
+  for (double& d : kth_sq_dist) d *= 0.25 * (1.0 - 1e-9);
+  graph_k_ = k;
+  graph_ = std::move(neighbours);
+  quarter_kth_ = std::move(kth_sq_dist);
 }
 
 void KdTree3d::Radius(const Eigen::Vector3d& query, double max_sq_dist,

@@ -40,11 +40,13 @@ class KdTree3d {
   // `max_sq_dist` [m²], in no particular order.
   void Radius(const Eigen::Vector3d& query, double max_sq_dist, std::vector<int>* out) const;
 
-  // Declares, per position, the squared distance from that point to its nearest other point
-  // (0 for a duplicate). With it Nearest answers without a search whenever the hint is
-  // closer to the query than half that distance: every other point is then farther (triangle
-  // inequality), so the answer stays exact. The k-neighbour pass of a GicpCloud yields it.
-  void SetIsolation(std::vector<double> nearest_other_sq_dist);
+  // Declares each point's k nearest points (self included, any order): `neighbours` holds k
+  // positions per position, `kth_sq_dist` each point's squared distance to the farthest of
+  // them. With it, Nearest walks from the hint to whichever of its neighbours is closer to the
+  // query until none is, and answers without a tree search when that point is closer to the
+  // query than half its k-th distance: every point outside its k is then farther (triangle
+  // inequality), so the answer stays exact. The k-neighbour pass of a GicpCloud yields this.
+  void SetNeighbours(int k, std::vector<int> neighbours, std::vector<double> kth_sq_dist);
 
   // The k nearest points closer than sqrt(max_sq_dist) [m], ascending by distance, written to
   // indices[0..) and sq_dists[0..) (both with room for k). Returns how many were found. A
@@ -84,11 +86,13 @@ class KdTree3d {
   void SearchRadius(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
                     double max_sq, std::vector<int>* out) const;
 
-  std::vector<int> leaf_of_;               // position → its leaf node
-  std::vector<int> leaf_begin_;            // leaf → its first position, then size()
-  std::vector<double> quarter_isolation_;  // position → ¼ of SetIsolation's value, or empty
-  std::vector<Eigen::Vector3d> points_;    // in leaf order
-  std::vector<int> original_index_;        // leaf order → caller's index
+  std::vector<int> leaf_of_;             // position → its leaf node
+  std::vector<int> leaf_begin_;          // leaf → its first position, then size()
+  int graph_k_ = 0;                      // SetNeighbours' k, 0 before
+  std::vector<int> graph_;               // k neighbours per position
+  std::vector<double> quarter_kth_;      // position → ¼ of its k-th squared distance
+  std::vector<Eigen::Vector3d> points_;  // in leaf order
+  std::vector<int> original_index_;      // leaf order → caller's index
 };
 
 }  // namespace hm
