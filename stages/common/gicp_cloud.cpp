@@ -108,7 +108,7 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     // Selecting k from everything within R_p costs more than the distances. Neighbour
     // distances vary slowly, so 1.3× the last point's k-th squared distance usually holds k
     // already (any radius that holds k holds the k nearest); R_p is the second try.
-    size_t num_within = compact(std::min(1.3 * guess, covered_sq));
+    size_t num_within = compact(std::min(1.2 * guess, covered_sq));
     if (num_within < static_cast<size_t>(k)) num_within = compact(covered_sq);
     if (num_within < static_cast<size_t>(k)) {
       num_within =
@@ -120,7 +120,7 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     }
     const std::pair<double, int>* nb = within;
     const int cnt = std::min(k, static_cast<int>(num_within));
-    guess = within[cnt - 1].first;
+    guess = 0.0;  // the k-th squared distance: the largest of the k
     // Moments about p itself: small offsets keep the one-pass formula accurate.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
@@ -130,6 +130,7 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
       sum += d;
       outer.noalias() += d * d.transpose();
       nb_out[j] = nb[j].second;
+      guess = std::max(guess, nb[j].first);
     }
     const Eigen::Vector3d mean = sum / cnt;
     const Eigen::Matrix3d cov = outer / cnt - mean * mean.transpose();
