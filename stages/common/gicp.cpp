@@ -79,6 +79,7 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
   const int num_blocks = (n + kBlockSize - 1) / kBlockSize;
   blocks->assign(static_cast<size_t>(num_blocks), Linearization{});
   const Eigen::Matrix3d R = T.linear();
+  const Eigen::Vector3d t = T.translation();
   const double max_sq = o.max_correspondence_distance_m * o.max_correspondence_distance_m;
   const bool gicp = o.factor == GicpFactor::kGicp;
 
@@ -88,8 +89,8 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
     Linearization acc;
     const int end = std::min(n, (blk + 1) * kBlockSize);
     for (int i = blk * kBlockSize; i < end; ++i) {
-      const Eigen::Vector3d& s = source.points()[i];
-      const Eigen::Vector3d q = T * s;
+      const Eigen::Vector3d u = R * source.points()[i];  // the source point, rotated
+      const Eigen::Vector3d q = u + t;
       int& j = (*partner)[static_cast<size_t>(i)];
       double sq = 0.0;
       if (!target.tree().Nearest(q, max_sq, j, &j, &sq)) {
@@ -97,23 +98,30 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
         continue;
       }
       const Eigen::Vector3d r = target.points()[j] - q;
-      // r(δ) = t − T·Exp(δ)·s ≈ r + R[s]×ω − Rρ.
-      Eigen::Matrix<double, 3, 6> J;
-      J.leftCols<3>() = R * Skew(s);
-      J.rightCols<3>() = -R;
+      // r(δ) = t − T·Exp(δ)·s ≈ r + R[s]×ω − Rρ = r + [u]×(Rω) − (Rρ): sums are taken in the
+      // rotated tangent δ' = (Rω, Rρ), where J' = [[u]×, −I] needs no matrix product, and
+      // mapped back to δ once per iteration below (H = BᵀH'B, b = Bᵀb', B = diag(R, R)).
+      const Eigen::Matrix3d U = Skew(u);
       if (gicp) {
         const Eigen::Matrix3d C =
             target.covariances()[j] + R * source.covariances()[i] * R.transpose();
-        const Eigen::Matrix3d W = C.inverse();
         const double w = KernelWeight(o.robust_kernel, o.robust_kernel_width_m, r.norm());
-        const Eigen::Matrix<double, 6, 3> JtW = w * J.transpose() * W;
-        acc.H.noalias() += JtW * J;
-        acc.b.noalias() += JtW * r;
-        acc.error += w * r.dot(W * r);
+        const Eigen::Matrix3d W = w * C.inverse();
+        const Eigen::Vector3d Wr = W * r;
+        const Eigen::Matrix3d UtW = -U * W;  // [u]×ᵀ = −[u]×
+        // J'ᵀWJ' = [[u]×ᵀW[u]×, −[u]×ᵀW; ·, W]; the lower-left block is filled in by symmetry.
+        acc.H.topLeftCorner<3, 3>().noalias() += UtW * U;
+        acc.H.topRightCorner<3, 3>() -= UtW;
+        acc.H.bottomRightCorner<3, 3>() += W;
+        acc.b.head<3>().noalias() += U.transpose() * Wr;
+        acc.b.tail<3>() -= Wr;
+        acc.error += r.dot(Wr);
       } else {
         const Eigen::Vector3d& normal = target.normals()[j];
         const double rn = normal.dot(r);
-        const Vec6 Jn = J.transpose() * normal;
+        Vec6 Jn;
+        Jn.head<3>() = normal.cross(u);  // [u]×ᵀn = −u × n
+        Jn.tail<3>() = -normal;
         const double w = KernelWeight(o.robust_kernel, o.robust_kernel_width_m, std::abs(rn));
         acc.H.noalias() += w * Jn * Jn.transpose();
         acc.b.noalias() += w * rn * Jn;
@@ -126,6 +134,13 @@ Linearization Linearize(const GicpCloud& target, const GicpCloud& source,
   });
   Linearization total;
   for (const Linearization& blk : *blocks) total.Add(blk);
+  total.H.bottomLeftCorner<3, 3>() = total.H.topRightCorner<3, 3>().transpose();
+  Mat6 B = Mat6::Zero();
+  B.topLeftCorner<3, 3>() = R;
+  B.bottomRightCorner<3, 3>() = R;
+  const Mat6 H = B.transpose() * total.H * B;
+  total.H = 0.5 * (H + H.transpose());  // exactly symmetric, as the solver and callers expect
+  total.b = B.transpose() * total.b;
   return total;
 }
 
