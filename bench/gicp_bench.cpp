@@ -4,8 +4,10 @@
 // caller pays from those points to a pose: k-d trees, covariances and the iterations.
 //
 //   gicp_bench [--pair-dir DIR] [--repeats N] [--methods 1,2,pcl]
+//              [--cases real025,real010,station]
 //
-// --methods picks which of ours on 1 / 2 threads and PCL run (all by default; for profiling).
+// --methods and --cases pick which of ours on 1 / 2 threads and PCL run on which pairs (all
+// by default; subsets are for profiling).
 // Prints Markdown tables (medians over N interleaved runs) for docs/BENCHMARKS.md.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -226,6 +228,7 @@ int main(int argc, char** argv) {
   std::string pair_dir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair";
   int repeats = 5;
   std::string methods = "1,2,pcl";
+  std::string case_list = "real025,real010,station";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--pair-dir" && i + 1 < argc) {
@@ -234,9 +237,12 @@ int main(int argc, char** argv) {
       repeats = std::atoi(argv[++i]);
     } else if (a == "--methods" && i + 1 < argc) {
       methods = argv[++i];
+    } else if (a == "--cases" && i + 1 < argc) {
+      case_list = argv[++i];
     } else {
       std::fprintf(stderr,
-                   "usage: gicp_bench [--pair-dir DIR] [--repeats N] [--methods 1,2,pcl]\n");
+                   "usage: gicp_bench [--pair-dir DIR] [--repeats N] [--methods 1,2,pcl]\n"
+                   "                  [--cases real025,real010,station]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -252,7 +258,20 @@ int main(int argc, char** argv) {
       options.max_iterations, options.rotation_epsilon_rad, options.translation_epsilon_m, repeats);
   try {
     const double load_before = LoadAverage();
-    for (const Case& c : {RealPair(pair_dir, 0.25), RealPair(pair_dir, 0.1), StationPair()}) {
+    std::vector<Case> cases;
+    for (const std::string& name : Split(case_list)) {
+      if (name == "real025") {
+        cases.push_back(RealPair(pair_dir, 0.25));
+      } else if (name == "real010") {
+        cases.push_back(RealPair(pair_dir, 0.1));
+      } else if (name == "station") {
+        cases.push_back(StationPair());
+      } else {
+        std::fprintf(stderr, "gicp_bench: --cases: unknown case '%s'\n", name.c_str());
+        return 2;
+      }
+    }
+    for (const Case& c : cases) {
       std::vector<Method> run;
       for (const std::string& m : Split(methods)) {
         if (m == "1" || m == "2") {

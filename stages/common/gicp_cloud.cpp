@@ -33,6 +33,7 @@ struct NeighbourScratch {
   std::vector<std::pair<double, int>> within;  // (squared distance, position) inside a bound
   std::vector<int> knn_idx;
   std::vector<double> knn_sq;
+  double r_estimate = 0.0;  // the k-th neighbour distance near the last leaf; 0: unknown
 };
 
 // Grows a squared radius by a relative and absolute margin, so that rounding in the distance
@@ -43,7 +44,7 @@ double Padded(double r) { return r * r * (1.0 + 1e-9) + 1e-12; }
 // included), plus those neighbours and the k-th squared distance for KdTree3d::SetNeighbours.
 //
 // The leaf's points share one candidate search: with c the centre of the leaf's box, ρ the
-// largest |p − c| and r_c the k-th neighbour distance of c, one radius query gathers every
+// largest |p − c| and r_c (about) the k-th neighbour distance of c, one radius query gathers every
 // point within D = kReach·r_c + ρ of c, so for each leaf point p the short list holds every
 // point within R_p = D − |p − c| ≥ kReach·r_c of p. Whenever at least k of them lie within R_p,
 // p's k nearest are among them and p picks them by brute force, far cheaper than a tree
@@ -64,9 +65,16 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
   s->knn_idx.resize(static_cast<size_t>(k));
   s->knn_sq.resize(static_cast<size_t>(k));
   const double inf = std::numeric_limits<double>::infinity();
-  const int found = tree.KNearest(c, k, inf, s->knn_idx.data(), s->knn_sq.data());
-  const double r_c = std::sqrt(s->knn_sq[static_cast<size_t>(found - 1)]);
+  // r_c need not be exact: any reach is correct (points it leaves short of k get a tree query
+  // of their own), it only sets the cost. The previous leaf of the chunk (its neighbour in
+  // space) gives a good value for free; the first leaf of a chunk asks the tree.
+  if (!(s->r_estimate > 0.0)) {
+    const int found = tree.KNearest(c, k, inf, s->knn_idx.data(), s->knn_sq.data());
+    s->r_estimate = std::sqrt(s->knn_sq[static_cast<size_t>(found - 1)]);
+  }
+  const double r_c = s->r_estimate;
   const double reach = kReach * r_c + std::sqrt(rho_sq);
+  double kth_sum = 0.0;
   s->candidates.clear();
   tree.Radius(c, Padded(reach), &s->candidates);
   const size_t m = s->candidates.size();
@@ -91,7 +99,7 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     }
     return count;
   };
-  double guess = s->knn_sq[static_cast<size_t>(found - 1)];
+  double guess = r_c * r_c;
   for (int i = begin; i < end; ++i) {
     const Eigen::Vector3d& p = pts[i];
     // Plain arrays, one pass: the compiler vectorizes the distance loop.
@@ -146,7 +154,9 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     (*normals)[static_cast<size_t>(i)] = n;
     for (int j = cnt; j < k; ++j) nb_out[j] = i;  // (cnt == k whenever size() >= k)
     (*kth_sq)[static_cast<size_t>(i)] = guess;
+    kth_sum += guess;
   }
+  s->r_estimate = std::sqrt(kth_sum / (end - begin));
 }
 
 }  // namespace
@@ -175,6 +185,7 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   std::vector<NeighbourScratch> scratch(static_cast<size_t>(std::max(1, options.num_threads)));
   gicp_internal::ParallelChunks(options.num_threads, num_chunks, [&](int chunk, int worker) {
     NeighbourScratch& s = scratch[static_cast<size_t>(worker)];
+    s.r_estimate = 0.0;  // a chunk's result must not depend on which thread ran before it
     const int end = std::min(num_leaves, (chunk + 1) * kLeavesPerChunk);
     for (int leaf = chunk * kLeavesPerChunk; leaf < end; ++leaf) {
       PrepareLeaf(*tree_, leaf, k, options.covariance_epsilon, &s, &covariances_, &normals_,
