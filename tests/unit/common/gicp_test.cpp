@@ -153,6 +153,91 @@ TEST(KdTree3d, MatchesBruteForce) {
   }
 }
 
+TEST(KdTree3d, RadiusMatchesBruteForce) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Eigen::Vector3d> pts(2000);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+  const KdTree3d tree(pts, 12);
+  ASSERT_EQ(tree.leaf_begin(0), 0);
+  ASSERT_EQ(tree.leaf_begin(tree.num_leaves()), static_cast<int>(pts.size()));
+  for (int l = 0; l < tree.num_leaves(); ++l) {
+    ASSERT_LT(tree.leaf_begin(l), tree.leaf_begin(l + 1));
+    ASSERT_LE(tree.leaf_begin(l + 1) - tree.leaf_begin(l), 12);
+  }
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    const double r2 = 0.05 * (trial + 1);
+    std::vector<int> got;
+    tree.Radius(q, r2, &got);
+    std::sort(got.begin(), got.end());
+    std::vector<int> want;
+    for (size_t i = 0; i < tree.size(); ++i) {
+      if ((tree.points()[i] - q).squaredNorm() < r2) want.push_back(static_cast<int>(i));
+    }
+    EXPECT_EQ(got, want);
+  }
+}
+
+// A GicpCloud hands its k-neighbour graph to the tree; the graph walk that then answers most
+// hinted queries must return the same nearest point as brute force, from any hint.
+TEST(GicpCloud, NeighbourGraphKeepsNearestExact) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  std::vector<Eigen::Vector3d> pts(3000);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), 0.2 * u(rng));
+  const GicpCloud cloud(pts, GicpTestOptions());
+  const KdTree3d& tree = cloud.tree();
+  for (int trial = 0; trial < 400; ++trial) {
+    const size_t near = static_cast<size_t>(trial * 7) % tree.size();
+    // Queries just off a point (the walk certifies) and anywhere (it often cannot).
+    const Eigen::Vector3d q =
+        trial % 2 == 0 ? tree.points()[near] + 0.05 * Eigen::Vector3d(u(rng), u(rng), u(rng))
+                       : Eigen::Vector3d(u(rng), u(rng), u(rng));
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : tree.points()) best = std::min(best, (p - q).squaredNorm());
+    for (const int hint : {static_cast<int>(near), static_cast<int>((near + 1500) % tree.size())}) {
+      int idx = -1;
+      double sq = 0.0;
+      ASSERT_TRUE(tree.Nearest(q, 1e9, hint, &idx, &sq));
+      EXPECT_EQ(sq, best) << "trial " << trial << " hint " << hint;
+      EXPECT_EQ((tree.points()[static_cast<size_t>(idx)] - q).squaredNorm(), best);
+      EXPECT_FALSE(tree.Nearest(q, best * 0.999, hint, &idx, &sq));
+    }
+  }
+}
+
+// The leaf-batched neighbour search must find each point's true k nearest: the normals equal
+// those of a brute-force k-neighbourhood (random points, so no ties at the k-th distance).
+TEST(GicpCloud, NormalsMatchBruteForceNeighbourhoods) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::vector<Eigen::Vector3d> pts(1500);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng) + 0.2 * p.x());
+  const GicpOptions o = GicpTestOptions();
+  const GicpCloud cloud(pts, o);
+  const auto& cp = cloud.points();
+  std::vector<std::pair<double, size_t>> d(cp.size());
+  for (size_t i = 0; i < cp.size(); ++i) {
+    for (size_t j = 0; j < cp.size(); ++j) d[j] = {(cp[j] - cp[i]).squaredNorm(), j};
+    std::nth_element(d.begin(), d.begin() + (o.num_neighbors - 1), d.end());
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int j = 0; j < o.num_neighbors; ++j) mean += cp[d[static_cast<size_t>(j)].second];
+    mean /= o.num_neighbors;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int j = 0; j < o.num_neighbors; ++j) {
+      const Eigen::Vector3d e = cp[d[static_cast<size_t>(j)].second] - mean;
+      cov += e * e.transpose();
+    }
+    const Eigen::Vector3d n =
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+    ASSERT_NEAR(std::abs(n.dot(cloud.normals()[i])), 1.0, 1e-9) << "point " << i;
+    const Eigen::Matrix3d reg =
+        Eigen::Matrix3d::Identity() - (1.0 - o.covariance_epsilon) * n * n.transpose();
+    ASSERT_TRUE(cloud.covariances()[i].isApprox(reg, 1e-9)) << "point " << i;
+  }
+}
+
 TEST(VoxelDownsample, AveragesEachVoxel) {
   const std::vector<Eigen::Vector3d> pts = {
       {0.1, 0.1, 0.1}, {0.3, 0.3, 0.3}, {1.5, 0.2, 0.2}, {-0.2, 0.1, 0.1}};
