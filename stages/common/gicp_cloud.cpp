@@ -34,6 +34,8 @@ struct NeighbourScratch {
   std::vector<int> knn_idx;
   std::vector<double> knn_sq;
   double r_estimate = 0.0;  // the k-th neighbour distance near the last leaf; 0: unknown
+  Eigen::Vector3d last_point = Eigen::Vector3d::Zero();  // the last point done in this chunk
+  double last_kth_sq = -1.0;                             // its k-th squared distance; < 0: none
 };
 
 // Grows a squared radius by a relative and absolute margin, so that rounding in the distance
@@ -114,13 +116,22 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     const double covered = reach - (p - c).norm();
     const double covered_sq = covered > 0.0 ? covered * covered * (1.0 - 1e-9) : 0.0;
     // Selecting k from everything within R_p costs more than the distances. Neighbour
-    // distances vary slowly, so 1.3× the last point's k-th squared distance usually holds k
-    // already (any radius that holds k holds the k nearest); R_p is the second try.
+    // distances vary slowly, so 1.2× the last point's k-th squared distance usually holds k
+    // already (any radius that holds k holds the k nearest). The second try is a radius sure
+    // to hold k: the last point's k lie within its k-th distance + |p − p_last| of p
+    // (triangle inequality), or R_p if that is smaller; the tree is the last resort.
+    const double sure_sq = s->last_kth_sq >= 0.0
+                               ? Padded(std::sqrt(s->last_kth_sq) + (p - s->last_point).norm())
+                               : inf;
     size_t num_within = compact(std::min(1.2 * guess, covered_sq));
-    if (num_within < static_cast<size_t>(k)) num_within = compact(covered_sq);
+    if (num_within < static_cast<size_t>(k)) num_within = compact(std::min(sure_sq, covered_sq));
     if (num_within < static_cast<size_t>(k)) {
       num_within =
-          static_cast<size_t>(tree.KNearest(p, k, inf, s->knn_idx.data(), s->knn_sq.data()));
+          static_cast<size_t>(tree.KNearest(p, k, sure_sq, s->knn_idx.data(), s->knn_sq.data()));
+      if (num_within < static_cast<size_t>(k)) {  // only without a last point
+        num_within =
+            static_cast<size_t>(tree.KNearest(p, k, inf, s->knn_idx.data(), s->knn_sq.data()));
+      }
       for (size_t j = 0; j < num_within; ++j) within[j] = {s->knn_sq[j], s->knn_idx[j]};
     } else {
       // The k smallest (ties broken by position, so the set is well defined).
@@ -155,6 +166,8 @@ void PrepareLeaf(const KdTree3d& tree, int leaf, int k, double eps, NeighbourScr
     for (int j = cnt; j < k; ++j) nb_out[j] = i;  // (cnt == k whenever size() >= k)
     (*kth_sq)[static_cast<size_t>(i)] = guess;
     kth_sum += guess;
+    s->last_point = p;
+    s->last_kth_sq = guess;
   }
   s->r_estimate = std::sqrt(kth_sum / (end - begin));
 }
@@ -185,7 +198,9 @@ GicpCloud::GicpCloud(std::vector<Eigen::Vector3d> points, const GicpOptions& opt
   std::vector<NeighbourScratch> scratch(static_cast<size_t>(std::max(1, options.num_threads)));
   gicp_internal::ParallelChunks(options.num_threads, num_chunks, [&](int chunk, int worker) {
     NeighbourScratch& s = scratch[static_cast<size_t>(worker)];
-    s.r_estimate = 0.0;  // a chunk's result must not depend on which thread ran before it
+    // A chunk's result must not depend on which thread ran before it.
+    s.r_estimate = 0.0;
+    s.last_kth_sq = -1.0;
     const int end = std::min(num_leaves, (chunk + 1) * kLeavesPerChunk);
     for (int leaf = chunk * kLeavesPerChunk; leaf < end; ++leaf) {
       PrepareLeaf(*tree_, leaf, k, options.covariance_epsilon, &s, &covariances_, &normals_,
