@@ -7,7 +7,8 @@
 //   point-to-plane: (n_tᵀ r)²,                 n_t = normal of the target point,
 // and Gauss–Newton (with Levenberg damping) minimizes the sum on SE(3) with the right
 // perturbation T ← T · Exp(δ), δ = [ω; ρ] (rotation first, as MakeIsometry in geometry.h).
-// Correspondences are re-found every iteration on a k-d tree; the linearization is summed in
+// Correspondences are re-found every iteration on a k-d tree (exact nearest points, most of
+// them certified by a walk on the cloud's k-neighbour graph); the linearization is summed in
 // fixed blocks of source points, so the result is bit-identical for any num_threads.
 #pragma once
 
@@ -44,7 +45,8 @@ struct GicpOptions {
   double robust_kernel_width_m;  // kernel scale c on |r| (GICP) or |n·r| (point-to-plane) [m];
                                  // > 0 unless robust_kernel is kNone
   int min_inliers;  // fewer pairs than this at any iteration: not converged [count] ≥ 6
-  int num_threads;  // OpenMP threads for covariances and linearization [count] ≥ 1
+  int num_threads;  // threads for covariances and linearization (gicp_parallel.h; serial
+                    // inside an enclosing OpenMP region) [count] ≥ 1
 
   bool Check(std::string* why) const;
 };

@@ -1,6 +1,7 @@
 // A static 3-D k-d tree for the nearest-neighbour work of GICP: one nearest target point per
 // source point every iteration, and k neighbours per point for the covariances. Built once,
-// then queried concurrently from many threads (queries are const and allocate nothing).
+// then queried concurrently from many threads (queries are const; none allocates, except that
+// Radius grows the caller's vector). SetNeighbours, if used, must precede the queries.
 #pragma once
 
 #include <Eigen/Core>
