@@ -13,7 +13,12 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest coarse report
+# Idle OpenMP threads sleep instead of spinning: sessions of a nightly batch share the cores,
+# and a spinning barrier then burns the time another stage needs (libgomp reads this before
+# main, so it has to be the environment).
+export OMP_WAIT_POLICY ?= PASSIVE
+# calibrate and export join once the calibrate stage lands on main.
+ALL_STAGES := ingest coarse plan fine register metrics report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 

@@ -14,11 +14,13 @@ namespace hm::coarse {
 struct CoarseOptions : StageOptions {
   std::string mode;                 // lio | lidar_only | external [-]
   std::string external_trajectory;  // TUM file of map_from_base for mode external [-]
+  int num_threads;                  // threads of undistortion and correspondence search [-]
   // Static initialization (gravity direction and gyro bias from the first IMU samples).
   double init_duration_s;          // length of the static window at the IMU start [s]
   int init_min_samples;            // fewer IMU samples in the window is an error [-]
   double init_max_gyro_std_radps;  // larger gyro spread means "not static" [rad/s]
   double init_max_acc_std_mps2;    // larger accelerometer spread means "not static" [m/s^2]
+  double imu_max_gap_s;            // a longer gap between IMU samples is an error [s]
   // IMU noise model (per sample, FAST-LIO2 style discrete process noise).
   double gyro_noise_radps;      // white noise σ of one gyro sample [rad/s]
   double acc_noise_mps2;        // white noise σ of one accelerometer sample [m/s^2]

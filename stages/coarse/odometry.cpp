@@ -28,15 +28,41 @@ double FrameEnd(const LidarFrame& f) {
   return f.stamp + static_cast<double>(t_max);
 }
 
+// Exp of a small rotation vector (Rodrigues: R = I + a [w]x + b [w]x²). Undistortion runs
+// once per point, and within an IMU interval the angle is ~1e-3 rad: Taylor coefficients
+// there (truncation < 1e-15) spare the sin/cos and the axis normalization of the general form.
+void ExpCoefficients(double th2, double* a, double* b) {
+  if (th2 < 1e-4) {
+    *a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
+    *b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  } else {
+    const double th = std::sqrt(th2);
+    *a = std::sin(th) / th;
+    *b = (1.0 - std::cos(th)) / th2;
+  }
+}
+
+Eigen::Matrix3d ExpSmall(const Eigen::Vector3d& w) {
+  double a, b;
+  ExpCoefficients(w.squaredNorm(), &a, &b);
+  const Eigen::Matrix3d W = Skew(w);
+  return Eigen::Matrix3d::Identity() + a * W + b * W * W;
+}
+
+// The motion sample in force at tau (the latest at or before it, or the first).
+const MotionSample& SampleAt(const std::vector<MotionSample>& motion, double tau) {
+  auto it = std::upper_bound(motion.begin(), motion.end(), tau,
+                             [](double v, const MotionSample& s) { return v < s.t; });
+  return it == motion.begin() ? motion.front() : *(it - 1);
+}
+
 }  // namespace
 
 Eigen::Isometry3d PoseAt(const std::vector<MotionSample>& motion, double tau) {
-  auto it = std::upper_bound(motion.begin(), motion.end(), tau,
-                             [](double v, const MotionSample& s) { return v < s.t; });
-  const MotionSample& s = it == motion.begin() ? motion.front() : *(it - 1);
+  const MotionSample& s = SampleAt(motion, tau);
   const double dt = tau - s.t;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = s.R * ExpSO3(s.w * dt);
+  T.linear() = s.R * ExpSmall(s.w * dt);
   T.translation() = s.p + s.v * dt + 0.5 * s.a * dt * dt;
   return T;
 }
@@ -45,14 +71,29 @@ std::vector<Eigen::Vector3d> Undistort(const std::vector<Eigen::Vector3d>& pts_l
                                        const std::vector<double>& times,
                                        const std::vector<MotionSample>& motion,
                                        const Eigen::Isometry3d& imu_from_lidar,
-                                       const Eigen::Isometry3d& map_from_imu_end) {
+                                       const Eigen::Isometry3d& map_from_imu_end,
+                                       WorkerPool* pool) {
   std::vector<Eigen::Vector3d> out(pts_lidar.size());
   const Eigen::Isometry3d end_from_map = map_from_imu_end.inverse();
-  const long n = static_cast<long>(pts_lidar.size());
-#pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) {
-    const size_t k = static_cast<size_t>(i);
-    out[k] = end_from_map * (PoseAt(motion, times[k]) * (imu_from_lidar * pts_lidar[k]));
+  auto body = [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      // PoseAt(motion, tau) * x, without forming the pose.
+      const MotionSample& s = SampleAt(motion, times[k]);
+      const double dt = times[k] - s.t;
+      const Eigen::Vector3d x = imu_from_lidar * pts_lidar[k];
+      const Eigen::Vector3d w = s.w * dt;
+      double a, b;
+      ExpCoefficients(w.squaredNorm(), &a, &b);
+      const Eigen::Vector3d wx = w.cross(x);
+      const Eigen::Vector3d y =
+          s.R * (x + a * wx + b * w.cross(wx)) + s.p + s.v * dt + 0.5 * s.a * dt * dt;
+      out[k] = end_from_map * y;
+    }
+  };
+  if (pool) {
+    pool->For(pts_lidar.size(), 2048, body);
+  } else {
+    body(0, pts_lidar.size());
   }
   return out;
 }
@@ -64,7 +105,8 @@ Odometry::Odometry(const CoarseOptions& o, const Eigen::Isometry3d& base_from_li
       base_from_imu_(base_from_lidar * lidar_from_imu),
       imu_from_lidar_(lidar_from_imu.inverse()),
       imu_(std::move(imu)),
-      map_(o.map_voxel_m, o.map_max_points_per_voxel, o.map_min_spacing_m) {
+      map_(o.map_voxel_m, o.map_max_points_per_voxel, o.map_min_spacing_m),
+      pool_(o.num_threads) {
   if (use_imu_) init_ = StaticInit(imu_, o_);
 }
 
@@ -100,6 +142,13 @@ void Odometry::PropagateTo(double t_end, std::vector<MotionSample>* motion) {
   motion->clear();
   while (t_state_ < t_end) {
     while (imu_next_ < imu_.size() && imu_[imu_next_].stamp <= t_state_) ++imu_next_;
+    if (imu_next_ > 0 && imu_next_ < imu_.size() &&
+        imu_[imu_next_].stamp - imu_[imu_next_ - 1].stamp > o_.imu_max_gap_s) {
+      throw DataError("gap of " +
+                      std::to_string(imu_[imu_next_].stamp - imu_[imu_next_ - 1].stamp) +
+                      " s in the IMU after " + std::to_string(imu_[imu_next_ - 1].stamp) +
+                      " s (coarse.imu_max_gap_s " + std::to_string(o_.imu_max_gap_s) + ")");
+    }
     const double t1 = imu_next_ < imu_.size() ? std::min(imu_[imu_next_].stamp, t_end) : t_end;
     Eigen::Vector3d g0, a0, g1, a1;
     reading(t_state_, imu_next_, &g0, &a0);
@@ -200,13 +249,13 @@ FrameResult Odometry::Process(const LidarFrame& f) {
     r.intensity[i] = f.intensity.empty() ? 0.0f : f.intensity[keep[i]];
   }
   const std::vector<Eigen::Vector3d> body =
-      Undistort(pts, times, motion, imu_from_lidar_, MapFromImu());
+      Undistort(pts, times, motion, imu_from_lidar_, MapFromImu(), &pool_);
   std::vector<Eigen::Vector3d> sparse;
   for (size_t i : VoxelDownsample(body, o_.scan_voxel_m)) sparse.push_back(body[i]);
   r.points_in = static_cast<int>(body.size());
   r.points_used = static_cast<int>(sparse.size());
   if (!map_.empty() && !sparse.empty()) {
-    const UpdateStats st = filter_.Update(sparse, map_, o_);
+    const UpdateStats st = filter_.Update(sparse, imu_from_lidar_.translation(), map_, o_, &pool_);
     r.matched = st.matched;
     r.iterations = st.iterations;
     r.converged = st.converged;
@@ -220,7 +269,7 @@ FrameResult Odometry::Process(const LidarFrame& f) {
   // Every registered point is offered to the map; the voxel capacity and the min spacing
   // bound its density (FAST-LIO2 adds the downsampled scan only, which leaves the map too
   // sparse for plane fits during the first frames of a sparse Mid-360 run).
-  map_.Insert(r.map_points);
+  map_.Insert(r.map_points, map_from_imu * imu_from_lidar_.translation());
   map_.RemoveFar(map_from_imu.translation(), o_.map_max_distance_m);
   history_.emplace_back(t_end, map_from_imu);
   if (history_.size() > 2) history_.erase(history_.begin());
