@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace hm {
 namespace {
@@ -36,6 +37,7 @@ KdTree3d::KdTree3d(const std::vector<Eigen::Vector3d>& points, int leaf_size) {
     Build(&order, 0, static_cast<int>(order.size()), leaf_size, -1, Eigen::Vector3d::Constant(-inf),
           Eigen::Vector3d::Constant(inf));
   }
+  leaf_begin_.push_back(static_cast<int>(order.size()));
   for (size_t i = 0; i < order.size(); ++i) points_[i] = points[order[i]];
   original_index_ = std::move(order);
 }
@@ -47,6 +49,8 @@ int KdTree3d::Build(std::vector<int>* order, int begin, int end, int leaf_size, 
   cells_.push_back(Cell{cell_lo, cell_hi});
   parent_.push_back(parent);
   auto make_leaf = [&] {
+    // Build recurses left first, so leaves are made in position order.
+    leaf_begin_.push_back(begin);
     for (int i = begin; i < end; ++i) leaf_of_[static_cast<size_t>(i)] = id;
     return id;
   };
@@ -84,7 +88,34 @@ bool KdTree3d::Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hin
   int best = -1;
   int start = 0;
   if (hint >= 0 && static_cast<size_t>(hint) < points_.size()) {
-    const double d = (points_[hint] - query).squaredNorm();
+    double d = (points_[hint] - query).squaredNorm();
+    if (graph_k_ > 0) {
+      // Greedy descent on the neighbour graph; a few steps suffice once the pose settles,
+      // and the tree search below takes over from wherever it stops uncertified.
+      for (int step = 0; step < 8; ++step) {
+        const int* nb = graph_.data() + static_cast<size_t>(hint) * static_cast<size_t>(graph_k_);
+        int next = hint;
+        double next_d = d;
+        for (int j = 0; j < graph_k_; ++j) {
+          const double dj = (points_[nb[j]] - query).squaredNorm();
+          if (dj < next_d) {
+            next_d = dj;
+            next = nb[j];
+          }
+        }
+        if (next == hint) {
+          if (d < quarter_kth_[static_cast<size_t>(hint)]) {
+            if (d >= max_sq_dist) return false;
+            *index = hint;
+            *sq_dist = d;
+            return true;
+          }
+          break;
+        }
+        hint = next;
+        d = next_d;
+      }
+    }
     if (d < best_sq) {
       best_sq = d;
       best = hint;
@@ -130,6 +161,46 @@ void KdTree3d::SearchNearest(int node, const Eigen::Vector3d& q, double rd, Eige
   if (far_rd < *best_sq) {
     (*off)[n.axis] = diff;
     SearchNearest(far, q, far_rd, off, best_sq, best);
+    (*off)[n.axis] = old;
+  }
+}
+
+void KdTree3d::SetNeighbours(int k, std::vector<int> neighbours, std::vector<double> kth_sq_dist) {
+  if (k < 1 || neighbours.size() != points_.size() * static_cast<size_t>(k) ||
+      kth_sq_dist.size() != points_.size()) {
+    throw std::invalid_argument("KdTree3d::SetNeighbours: k neighbours and one distance per point");
+  }
+  // The margin keeps rounding in the squared distances (relative ~1e-15) from ever turning a
+  // near-tie into a wrong answer.
+  for (double& d : kth_sq_dist) d *= 0.25 * (1.0 - 1e-9);
+  graph_k_ = k;
+  graph_ = std::move(neighbours);
+  quarter_kth_ = std::move(kth_sq_dist);
+}
+
+void KdTree3d::Radius(const Eigen::Vector3d& query, double max_sq_dist,
+                      std::vector<int>* out) const {
+  if (nodes_.empty()) return;
+  Eigen::Vector3d off = Eigen::Vector3d::Zero();
+  SearchRadius(0, query, 0.0, &off, max_sq_dist, out);
+}
+
+void KdTree3d::SearchRadius(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                            double max_sq, std::vector<int>* out) const {
+  const Node& n = nodes_[node];
+  if (n.axis < 0) {
+    for (int i = n.left; i < n.right; ++i) {
+      if ((points_[i] - q).squaredNorm() < max_sq) out->push_back(i);
+    }
+    return;
+  }
+  const double diff = q[n.axis] - n.split;
+  SearchRadius(diff < 0.0 ? n.left : n.right, q, rd, off, max_sq, out);
+  const double old = (*off)[n.axis];
+  const double far_rd = rd - old * old + diff * diff;
+  if (far_rd < max_sq) {
+    (*off)[n.axis] = diff;
+    SearchRadius(diff < 0.0 ? n.right : n.left, q, far_rd, off, max_sq, out);
     (*off)[n.axis] = old;
   }
 }

@@ -1,6 +1,7 @@
 // A static 3-D k-d tree for the nearest-neighbour work of GICP: one nearest target point per
 // source point every iteration, and k neighbours per point for the covariances. Built once,
-// then queried concurrently from many threads (queries are const and allocate nothing).
+// then queried concurrently from many threads (queries are const; none allocates, except that
+// Radius grows the caller's vector). SetNeighbours, if used, must precede the queries.
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +30,24 @@ class KdTree3d {
   // still the exact nearest point.
   bool Nearest(const Eigen::Vector3d& query, double max_sq_dist, int hint, int* index,
                double* sq_dist) const;
+
+  // Leaves in leaf order: leaf l owns positions [leaf_begin(l), leaf_begin(l + 1)), and
+  // leaf_begin(num_leaves()) == size(). Batched queries (e.g. every point's k neighbours)
+  // walk them to share one candidate search among a leaf's points.
+  int num_leaves() const { return static_cast<int>(leaf_begin_.size()) - 1; }
+  int leaf_begin(int leaf) const { return leaf_begin_[static_cast<size_t>(leaf)]; }
+
+  // Appends to `out` the position of every point whose squared distance to `query` is below
+  // `max_sq_dist` [m²], in no particular order.
+  void Radius(const Eigen::Vector3d& query, double max_sq_dist, std::vector<int>* out) const;
+
+  // Declares each point's k nearest points (self included, any order): `neighbours` holds k
+  // positions per position, `kth_sq_dist` each point's squared distance to the farthest of
+  // them. With it, Nearest walks from the hint to whichever of its neighbours is closer to the
+  // query until none is, and answers without a tree search when that point is closer to the
+  // query than half its k-th distance: every point outside its k is then farther (triangle
+  // inequality), so the answer stays exact. The k-neighbour pass of a GicpCloud yields this.
+  void SetNeighbours(int k, std::vector<int> neighbours, std::vector<double> kth_sq_dist);
 
   // The k nearest points closer than sqrt(max_sq_dist) [m], ascending by distance, written to
   // indices[0..) and sq_dists[0..) (both with room for k). Returns how many were found. A
@@ -63,9 +82,16 @@ class KdTree3d {
                double bound, int* count, int* idx, double* dist) const;
 
   std::vector<Node> nodes_;
-  std::vector<Cell> cells_;              // per node
-  std::vector<int> parent_;              // per node; −1 for the root
+  std::vector<Cell> cells_;  // per node
+  std::vector<int> parent_;  // per node; −1 for the root
+  void SearchRadius(int node, const Eigen::Vector3d& q, double rd, Eigen::Vector3d* off,
+                    double max_sq, std::vector<int>* out) const;
+
   std::vector<int> leaf_of_;             // position → its leaf node
+  std::vector<int> leaf_begin_;          // leaf → its first position, then size()
+  int graph_k_ = 0;                      // SetNeighbours' k, 0 before
+  std::vector<int> graph_;               // k neighbours per position
+  std::vector<double> quarter_kth_;      // position → ¼ of its k-th squared distance
   std::vector<Eigen::Vector3d> points_;  // in leaf order
   std::vector<int> original_index_;      // leaf order → caller's index
 };
