@@ -22,3 +22,84 @@ ingest:
   max_problems_per_file: 20
   # Read every image header to check size and bit depth [true|false].
   check_images: true
+
+calibrate:
+  # --- Camera edges Q: Mertens fusion of the bracket, Canny inside the ring mask ---
+  # Canny hysteresis low threshold on the fused 8-bit grey image [DN].
+  canny_low: 30
+  # Canny hysteresis high threshold [DN].
+  canny_high: 90
+  # Gaussian sigma applied to the fused image before Canny [px]; 0 = none.
+  image_blur_px: 1.0
+  # Camera edges closer than this to the ring mask's border are dropped [px] (the border is an
+  # artificial edge and the initial centre may be a few px off).
+  ring_margin_px: 8
+  # --- Stitching the calibration station's gimbal states (GICP from the gimbal prior) ---
+  # Voxel size of the clouds that GICP aligns [m].
+  stitch_voxel_m: 0.05
+  # GICP correspondence distance [m].
+  stitch_max_correspondence_m: 0.3
+  # GICP iterations per gimbal state [-].
+  stitch_max_iterations: 50
+  # --- LiDAR edges P: azimuth/elevation image of mean reflectivity ---
+  # Rows of the image, elevation -90..90 deg [px] (the seed used 2000).
+  panorama_rows: 1000
+  # Columns of the image, azimuth -180..180 deg [px] (the seed used 4000).
+  panorama_cols: 2000
+  # Depth-consistency test: a point joins its pixel when its range <= nearest * (1 + this) [-].
+  depth_tolerance: 0.03
+  # LiDAR points closer than this are ignored [m].
+  min_range_m: 0.3
+  # Sigma of the normalized convolution that fills the holes between scan lines [px].
+  panorama_smooth_px: 1.0
+  # Canny low threshold on the reflectivity image [0-255 units].
+  lidar_canny_low: 20
+  # Canny high threshold on the reflectivity image [0-255 units].
+  lidar_canny_high: 60
+  # Uniform 3-D sampling of the edge points: one point per voxel of this size [m].
+  edge_voxel_m: 0.02
+  # Cap on the number of edge points after sampling (evenly thinned) [-].
+  max_edge_points: 20000
+  # --- Model and solve, eq. (2)-(9) ---
+  # Degree n of r(theta) = a0 + a1 theta + ... + an theta^n [-].
+  poly_degree: 4
+  # KDE bandwidth of each Levenberg-Marquardt round, decreasing [px].
+  bandwidths_px: [32, 16, 8, 4, 2]
+  # KDE kernel: gaussian | epanechnikov.
+  kernel: gaussian
+  # Coarse KDE grid for large bandwidths: step = max(1, floor(this * h)) [px per px of h].
+  kde_grid_step_per_bandwidth: 0.25
+  # Robust loss on the residuals 1 - f/f_max: cauchy | huber | none.
+  robust_loss: cauchy
+  # Scale of the robust loss [-].
+  robust_scale: 0.5
+  # Levenberg-Marquardt iterations per round at most [-].
+  max_iterations: 50
+  # Bound on u0 and v0 about the initial guess [px].
+  bound_centre_px: 5
+  # Bound on a0, a1, ... about the initial guess [px, px/rad, px/rad^2, ...].
+  bound_a: [160, 80, 40, 20, 10]
+  # Bound on c, d and e about the initial guess [-].
+  bound_affine: 0.01
+  # Bound on each translation component about the initial guess [m].
+  bound_translation_m: 0.05
+  # Largest rotation away from the initial guess [deg]; beyond it the stage fails.
+  bound_rotation_deg: 8
+  # --- Acceptance of inputs and result ---
+  # Fewer camera edge pixels in the ring fail the stage [-].
+  min_camera_edges: 500
+  # Fewer LiDAR edge points fail the stage [-].
+  min_lidar_edges: 300
+  # Share of LiDAR edge points that must project into the ring at the initial guess [-].
+  min_overlap: 0.05
+  # Share of the largest distances dropped in the projection error, eq. (10) [-].
+  trim_fraction: 0.1
+  # --- Diagnostics ---
+  # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8) [px].
+  curve_bandwidths_px: [32, 4]
+  # Samples per cost curve [-].
+  curve_steps: 41
+  # Cost curves of rx, ry, rz span +- this about the result [deg].
+  curve_rotation_deg: 3
+  # Cost curves of tx, ty, tz span +- this about the result [m].
+  curve_translation_m: 0.1

@@ -1,6 +1,6 @@
 # pipeline/: the top — the binary and its command table. Imports stages/, sim/, reports/.
 add_library(hm_pipeline STATIC commands.cpp)
-target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_reports hm_common PRIVATE hm_warnings)
+target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_stage_calibrate hm_reports hm_common PRIVATE hm_warnings)
 if(TARGET hm_sim)
   target_link_libraries(hm_pipeline PUBLIC hm_sim)
   target_compile_definitions(hm_pipeline PRIVATE HM_HAVE_SIM=1)

@@ -8,6 +8,7 @@
 
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
+#include "stages/calibrate/calibrate.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -133,7 +134,8 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage()};
+  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
+                                                         &calibrate::CalibrateStage()};
   return kStages;
 }
 

@@ -11,7 +11,7 @@
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
-ALL_STAGES := ingest
+ALL_STAGES := ingest calibrate
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -31,6 +31,9 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
+
+$(WORK)/calibrate/manifest.json: $(WORK)/.config/calibrate.yaml $(WORK)/ingest/manifest.json | $(HM)
+	$(HM) calibrate --work $(WORK) $(HM_CONFIG_ARGS)
 else
 run:
 	@echo "usage: make run SESSION=<raw session folder> WORK=<work dir> [STAGES=...] [CONFIG=...] [SET=...]"; exit 2

@@ -1,0 +1,298 @@
+// The calibrate stage adapter: reads W/ingest/ (index, canonical session.yaml) and the
+// calibration capture it names, runs the algorithms of core.h / solver.h, writes W/calibrate/.
+#include <chrono>
+#include <cmath>
+
+#include "formats/atomic_file.h"
+#include "formats/csv.h"
+#include "formats/pcd.h"
+#include "formats/session.h"
+#include "formats/session_index.h"
+#include "formats/yaml_util.h"
+#include "stages/calibrate/calibrate.h"
+#include "stages/calibrate/outputs.h"
+#include "stages/calibrate/solver.h"
+#include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
+
+namespace hm::calibrate {
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+SolveOptions ToSolveOptions(const CalibrateOptions& o) {
+  SolveOptions s;
+  s.bandwidths_px = o.bandwidths_px;
+  s.kernel = KernelFromName(o.kernel);
+  s.step_per_bandwidth = o.kde_grid_step_per_bandwidth;
+  s.robust_loss = o.robust_loss;
+  s.robust_scale = o.robust_scale;
+  s.max_iterations = o.max_iterations;
+  s.poly_degree = o.poly_degree;
+  s.bound_centre_px = o.bound_centre_px;
+  s.bound_a = o.bound_a;
+  s.bound_affine = o.bound_affine;
+  s.bound_translation_m = o.bound_translation_m;
+  s.bound_rotation_deg = o.bound_rotation_deg;
+  s.trim_fraction = o.trim_fraction;
+  return s;
+}
+
+// The capture named by session.yaml's calibration: entry.
+const formats::IndexedStation& CaptureStation(const formats::SessionIndex& index,
+                                              const formats::SessionMeta& meta,
+                                              const std::string& file) {
+  if (!meta.calibration.present) {
+    throw DataError(file + ": no 'calibration: {station, state}' entry; calibrate needs one");
+  }
+  for (const auto& s : index.stations) {
+    if (s.id == meta.calibration.station) return s;
+  }
+  throw DataError(file + ": calibration.station '" + meta.calibration.station +
+                  "' is not a station of the session");
+}
+
+std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const formats::SessionMeta& m,
+                                   RunContext& ctx, int* reference) {
+  std::vector<StateCloud> states;
+  *reference = -1;
+  for (const auto& scan : st.scans) {
+    const formats::PointCloud pc = formats::ReadPcd(scan.path);
+    ctx.AddInput(scan.path);
+    const formats::ScalarField* in = pc.Find("intensity");
+    if (!in) throw DataError(scan.path + ": no intensity field");
+    StateCloud s;
+    s.base_from_lidar = BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch,
+                                      m.gimbal.pitch_from_lidar, scan.pitch_deg * kDeg,
+                                      scan.yaw_deg * kDeg);
+    s.xyz.reserve(pc.size());
+    for (size_t i = 0; i < pc.size(); ++i) {
+      s.xyz.push_back(pc.xyz[i].cast<float>());
+      s.intensity.push_back(float(in->values[i]));
+    }
+    if (scan.state == m.calibration.state) *reference = int(states.size());
+    states.push_back(std::move(s));
+  }
+  if (*reference < 0) {
+    throw DataError("session.yaml: calibration.state " + std::to_string(m.calibration.state) +
+                    " has no scan at station " + st.id);
+  }
+  return states;
+}
+
+YAML::Node RoundsYaml(const SolveResult& r) {
+  YAML::Node rounds(YAML::NodeType::Sequence);
+  for (const auto& x : r.rounds) {
+    YAML::Node n;
+    n["bandwidth_px"] = x.bandwidth_px;
+    n["grid_step_px"] = x.grid_step_px;
+    n["initial_cost"] = x.initial_cost;
+    n["final_cost"] = x.final_cost;
+    n["iterations"] = x.iterations;
+    n["converged"] = x.converged;
+    n["projection_error_px"] = x.projection_error_px;
+    rounds.push_back(n);
+  }
+  return rounds;
+}
+
+void Run(const StageOptions& base, RunContext& ctx) {
+  const auto& opt = static_cast<const CalibrateOptions&>(base);
+  auto& log = ctx.log();
+  nlohmann::json& metrics = ctx.metrics();
+  const std::string index_path = ctx.WorkPath("ingest/index.json");
+  const formats::SessionIndex index = formats::ReadSessionIndex(index_path);
+  ctx.AddInput(index_path);
+  formats::Diagnostics diag;
+  const formats::SessionMeta meta =
+      formats::SessionMetaFromYaml(formats::LoadYamlFile(index.session_yaml), index.session_yaml,
+                                   &diag);
+  if (!diag.ok()) throw DataError(diag.problems().front().ToString());
+  ctx.AddInput(index.session_yaml);
+  const formats::IndexedStation& st = CaptureStation(index, meta, index.session_yaml);
+
+  // Camera edges Q.
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Image8> bracket;
+  for (const auto& im : st.images) {
+    if (im.state != meta.calibration.state) continue;
+    bracket.push_back(ReadImage(im.path));
+    ctx.AddInput(im.path);
+  }
+  if (bracket.empty()) {
+    throw DataError(index.session_yaml + ": station " + st.id + " has no image of state " +
+                    std::to_string(meta.calibration.state) + " (calibration capture)");
+  }
+  const Image8 fused = FuseExposures(bracket);
+  metrics["fusion_s"] = Since(t0);
+  t0 = std::chrono::steady_clock::now();
+  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px,
+                              opt.ring_margin_px};
+  const Image8 cam_edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
+  const size_t n_q = EdgePixels(cam_edges).size();
+  metrics["camera_edges_s"] = Since(t0);
+  metrics["camera_edge_pixels"] = n_q;
+  log.info("camera: {} bracketed image(s) fused, {} edge pixels in the ring", bracket.size(), n_q);
+  WritePng(ctx.StagePath("fused.png"), fused);
+  WritePng(ctx.StagePath("camera_edges.png"), cam_edges);
+  if (int(n_q) < opt.min_camera_edges) {
+    throw DataError("too few camera edges: " + std::to_string(n_q) + " edge pixels in the ring (< " +
+                    "min_camera_edges " + std::to_string(opt.min_camera_edges) +
+                    "); lower canny_low/canny_high or check the images of station " + st.id);
+  }
+
+  // LiDAR edges P.
+  t0 = std::chrono::steady_clock::now();
+  int reference = 0;
+  const std::vector<StateCloud> states = ReadStates(st, meta, ctx, &reference);
+  const StitchResult stitched = StitchStates(
+      states, reference,
+      {opt.stitch_voxel_m, opt.stitch_max_correspondence_m, opt.stitch_max_iterations});
+  metrics["stitch_s"] = Since(t0);
+  metrics["stitched_points"] = stitched.xyz.size();
+  for (size_t i = 0; i < states.size(); ++i) {
+    log.info("stitch: state {} moved {:.3f} deg from the gimbal prior (GICP {})", st.scans[i].state,
+             stitched.correction_deg[i], stitched.converged[i] ? "converged" : "did not converge");
+  }
+  t0 = std::chrono::steady_clock::now();
+  const LidarEdgeOptions leo{opt.panorama_rows, opt.panorama_cols, opt.depth_tolerance,
+                             opt.min_range_m,   opt.panorama_smooth_px, opt.lidar_canny_low,
+                             opt.lidar_canny_high, opt.edge_voxel_m, opt.max_edge_points};
+  const LidarEdges le = ExtractLidarEdges(stitched.xyz, stitched.intensity, leo);
+  metrics["lidar_edges_s"] = Since(t0);
+  metrics["lidar_edge_points"] = le.points.size();
+  log.info("lidar: {} points stitched from {} states, {} edge pixels, {} edge points after "
+           "sampling", stitched.xyz.size(), states.size(), le.edge_pixels, le.points.size());
+  WritePng(ctx.StagePath("lidar_reflectivity.png"), le.reflectivity);
+  WritePng(ctx.StagePath("lidar_edges.png"), le.edges);
+  if (int(le.points.size()) < opt.min_lidar_edges) {
+    throw DataError("too few LiDAR edges: " + std::to_string(le.points.size()) +
+                    " edge points (< min_lidar_edges " + std::to_string(opt.min_lidar_edges) +
+                    "); lower lidar_canny_low/high or check the scans of station " + st.id);
+  }
+
+  // Initial guess: session.yaml's rig, r(θ) padded to degree n.
+  formats::Calibration initial;
+  initial.camera_from_lidar = meta.CameraFromLidarInitial();
+  initial.intrinsics = meta.camera.intrinsics;
+  initial.image = meta.camera.image;
+  if (int(initial.intrinsics.a.size()) > opt.poly_degree + 1) {
+    throw DataError(index.session_yaml + ": rig.camera.intrinsics.a has " +
+                    std::to_string(initial.intrinsics.a.size()) +
+                    " coefficients, more than poly_degree + 1");
+  }
+  initial.intrinsics.a.resize(size_t(opt.poly_degree + 1), 0.0);
+  size_t in_ring = 0;
+  for (const auto& p : le.points) {
+    Eigen::Vector2d uv;
+    in_ring += RingCamera(initial.intrinsics).Project(initial.camera_from_lidar * p, &uv) &&
+               InRing(initial.image, initial.intrinsics, uv);
+  }
+  const double overlap = double(in_ring) / double(le.points.size());
+  metrics["initial_overlap"] = overlap;
+  if (overlap < opt.min_overlap) {
+    throw DataError("too little overlap: " + std::to_string(in_ring) + " of " +
+                    std::to_string(le.points.size()) + " LiDAR edge points project into the ring "
+                    "at the initial guess (< min_overlap " + std::to_string(opt.min_overlap) + ")");
+  }
+
+  const SolveOptions so = ToSolveOptions(opt);
+  const SolveResult res = Solve(cam_edges, le.points, initial, so, &log);
+  const formats::Calibration& cal = res.calibration;
+  metrics["initial_projection_error_px"] = res.initial_projection_error_px;
+  metrics["projection_error_px"] = res.projection_error_px;
+  metrics["points_used"] = res.points_used;
+  metrics["converged"] = res.converged;
+  for (const auto& r : res.rounds) {
+    const std::string k = "round_h" + formats::FormatDouble(r.bandwidth_px);
+    metrics[k + "_kde_s"] = r.kde_s;
+    metrics[k + "_solve_s"] = r.solve_s;
+  }
+  YAML::Node extra;
+  extra["rounds"] = RoundsYaml(res);
+  extra["initial_projection_error_px"] = res.initial_projection_error_px;
+  extra["projection_error_px"] = res.projection_error_px;
+  extra["projection_error_definition"] =
+      "eq. (10): mean Euclidean distance to the nearest camera edge pixel, largest " +
+      formats::FormatDouble(100 * opt.trim_fraction) + " % dropped";
+  extra["lidar_edge_points"] = int(le.points.size());
+  extra["camera_edge_pixels"] = int(n_q);
+  formats::WriteCalibration(ctx.StagePath("calibration.yaml"), cal, extra);
+
+  WritePng(ctx.StagePath("overlay_before.png"), Overlay(fused, cam_edges, le.points, initial));
+  WritePng(ctx.StagePath("overlay_after.png"), Overlay(fused, cam_edges, le.points, cal));
+  std::vector<std::string> outs = {"calibration.yaml", "fused.png", "camera_edges.png",
+                                   "lidar_reflectivity.png", "lidar_edges.png",
+                                   "overlay_before.png", "overlay_after.png"};
+  for (double h : opt.curve_bandwidths_px) {
+    const KdeGrid grid = BuildKde(cam_edges, h, so.kernel, so.step_per_bandwidth);
+    const auto curves = CostCurves(grid, le.points, cal, so, opt.curve_steps,
+                                   opt.curve_rotation_deg, opt.curve_translation_m);
+    const std::string stem = "cost_curves_h" + formats::FormatDouble(h);
+    WriteCurves(ctx.StagePath(stem + ".csv"), ctx.StagePath(stem + ".svg"), curves, h);
+    outs.push_back(stem + ".csv");
+    outs.push_back(stem + ".svg");
+  }
+  const size_t nb = WriteColoredCloud(ctx.StagePath("cloud_before.ply"), stitched.xyz, fused, initial);
+  const size_t na = WriteColoredCloud(ctx.StagePath("cloud_after.ply"), stitched.xyz, fused, cal);
+  log.info("colorized clouds: {} points before, {} after", nb, na);
+  outs.push_back("cloud_before.ply");
+  outs.push_back("cloud_after.ply");
+  for (const auto& f : outs) ctx.AddOutput(ctx.StagePath(f));
+
+  if (index.has_truth) {
+    const std::string tpath = index.truth_dir + "/calibration.yaml";
+    const formats::Calibration truth = formats::ReadCalibration(tpath);
+    ctx.AddInput(tpath);
+    const double rot = RotationAngle(cal.camera_from_lidar, truth.camera_from_lidar) / kDeg;
+    const double tr = TranslationDistance(cal.camera_from_lidar, truth.camera_from_lidar);
+    const double intr = IntrinsicsDifferencePx(truth, cal.intrinsics, 1);
+    metrics["truth_rotation_error_deg"] = rot;
+    metrics["truth_translation_error_m"] = tr;
+    metrics["truth_intrinsics_max_px"] = intr;
+    metrics["initial_rotation_error_deg"] =
+        RotationAngle(initial.camera_from_lidar, truth.camera_from_lidar) / kDeg;
+    metrics["initial_translation_error_m"] =
+        TranslationDistance(initial.camera_from_lidar, truth.camera_from_lidar);
+    metrics["initial_intrinsics_max_px"] = IntrinsicsDifferencePx(truth, initial.intrinsics, 1);
+    log.info("against truth: rotation {:.4f} deg, translation {:.4f} m, intrinsics {:.3f} px "
+             "(initial: {:.3f} deg, {:.4f} m, {:.3f} px)",
+             rot, tr, intr, metrics["initial_rotation_error_deg"].get<double>(),
+             metrics["initial_translation_error_m"].get<double>(),
+             metrics["initial_intrinsics_max_px"].get<double>());
+  }
+  log.info("projection error {:.3f} px -> {:.3f} px over {} points", res.initial_projection_error_px,
+           res.projection_error_px, res.points_used);
+}
+
+}  // namespace
+
+const StageDef& CalibrateStage() {
+  static const StageDef def = [] {
+    StageDef d;
+    d.info.name = "calibrate";
+    d.info.summary = "Targetless ring-camera intrinsics and camera-LiDAR extrinsics (edges + KDE)";
+    d.info.doc =
+        "Co-calibrates the ring camera and the LiDAR on the capture named by session.yaml's "
+        "calibration: {station, state} (Miao et al. 2023, III-A): Mertens fusion of the bracket "
+        "and Canny in the ring mask give camera edges; the station's gimbal states, stitched by "
+        "GICP from the gimbal prior, give an azimuth/elevation reflectivity image whose Canny "
+        "edges map back to 3-D edge points; Levenberg-Marquardt (Ceres) maximizes the KDE of "
+        "the camera edges at the projected points, eq. (6)-(9), over rounds of decreasing "
+        "bandwidth. Writes W/calibrate/: calibration.yaml (with per-round cost, iterations and "
+        "projection error, eq. (10)), fused.png, camera_edges.png, lidar_reflectivity.png, "
+        "lidar_edges.png, overlay_before/after.png, cost_curves_h<bw>.csv/.svg, "
+        "cloud_before/after.ply. With simulator truth the manifest holds the errors.";
+    d.info.version = 1;
+    d.make_options = [] { return std::make_unique<CalibrateOptions>(); };
+    d.run = Run;
+    return d;
+  }();
+  return def;
+}
+
+}  // namespace hm::calibrate

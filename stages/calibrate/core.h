@@ -1,0 +1,115 @@
+// The calibrate stage's algorithms (no I/O, no config parsing): camera edges, LiDAR edges,
+// the KDE grid and the solve. Eigen-only; OpenCV, PCL and Ceres stay in the .cpp files.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "formats/calibration.h"
+
+namespace hm::calibrate {
+
+// An 8-bit image, row-major, interleaved channels (1 grey or 3 BGR).
+struct Image8 {
+  int rows = 0, cols = 0, channels = 1;
+  std::vector<uint8_t> data;
+};
+
+// ---- Camera edges (image_edges.cpp) ----
+struct CameraEdgeOptions {
+  double canny_low = 0;       // hysteresis low threshold [DN]
+  double canny_high = 0;      // hysteresis high threshold [DN]
+  double blur_px = 0;         // Gaussian σ before Canny [px]
+  double ring_margin_px = 0;  // edges within this of the ring border are dropped [px]
+};
+// Mertens exposure fusion of a bracket (BGR images of one size), as 8-bit BGR.
+Image8 FuseExposures(const std::vector<Image8>& bracket);
+// Canny on the grey fused image, kept inside the ring mask about the initial centre: an
+// edge image (255 = edge) of the image size.
+Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
+                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o);
+// Pixel coordinates (u = row, v = column) of the edge pixels.
+std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges);
+
+// ---- LiDAR stitching and edges (lidar_edges.cpp) ----
+struct StateCloud {
+  Eigen::Isometry3d base_from_lidar = Eigen::Isometry3d::Identity();  // from gimbal angles
+  std::vector<Eigen::Vector3f> xyz;                                   // lidar frame [m]
+  std::vector<float> intensity;                                       // 0–255
+};
+struct StitchOptions {
+  double voxel_m = 0;                 // downsampling for GICP [m]
+  double max_correspondence_m = 0;    // [m]
+  int max_iterations = 0;             // [-]
+};
+struct StitchResult {
+  std::vector<Eigen::Vector3f> xyz;  // every state's points in the reference state's frame [m]
+  std::vector<float> intensity;
+  std::vector<Eigen::Isometry3d> ref_from_state;  // refined, one per state
+  std::vector<double> correction_deg;             // GICP's change of the gimbal prior [deg]
+  std::vector<bool> converged;
+};
+// Aligns every state to the reference state (the calibration capture), nearest states first,
+// each against the union of those already placed. GICP is behind this one function.
+StitchResult StitchStates(const std::vector<StateCloud>& states, int reference,
+                          const StitchOptions& o);
+
+struct LidarEdgeOptions {
+  int rows = 0, cols = 0;          // azimuth/elevation image size [px]
+  double depth_tolerance = 0;      // relative depth-consistency band [-]
+  double min_range_m = 0;          // [m]
+  double smooth_px = 0;            // hole-filling normalized convolution σ [px]
+  double canny_low = 0, canny_high = 0;  // on reflectivity [0–255]
+  double voxel_m = 0;              // uniform 3-D sampling [m]
+  int max_points = 0;              // cap after sampling [-]
+};
+struct LidarEdges {
+  Image8 reflectivity;   // mean reflectivity per pixel (holes filled), for inspection
+  Image8 edges;          // 255 = edge pixel with a 3-D point
+  std::vector<Eigen::Vector3d> points;  // P, lidar frame [m]
+  int edge_pixels = 0;
+};
+LidarEdges ExtractLidarEdges(const std::vector<Eigen::Vector3f>& xyz,
+                             const std::vector<float>& intensity, const LidarEdgeOptions& o);
+
+// ---- KDE of the camera edges on the pixel grid (kde.cpp), eq. (6)–(9) ----
+enum class Kernel { kGaussian, kEpanechnikov };
+Kernel KernelFromName(const std::string& name);  // throws std::invalid_argument
+
+// f(p) = 1/(N h²) Σ_i K((p − q_i)/h), computed as the convolution of the edge image with K_h
+// on a grid of step s = max(1, floor(step_per_bandwidth · h)) px; the binning's variance
+// s²/12 is taken out of the kernel so that the grid matches the fine density.
+struct KdeGrid {
+  int rows = 0, cols = 0;      // grid size [cells]
+  double step = 1;             // grid step [px]
+  double bandwidth_px = 0;     // h [px]
+  double max_value = 0;        // largest f on the grid [1/px²]
+  std::vector<double> values;  // f at cell centres, row-major [1/px²]
+  // Cell coordinates of pixel (u, v): cell (i, j) is centred at (s·i + (s−1)/2, s·j + (s−1)/2).
+  double Row(double u) const { return (u - 0.5 * (step - 1)) / step; }
+  double Col(double v) const { return (v - 0.5 * (step - 1)) / step; }
+};
+KdeGrid BuildKde(const Image8& edges, double bandwidth_px, Kernel kernel,
+                 double step_per_bandwidth);
+// f at (u, v) by bicubic interpolation of the grid.
+double EvaluateKde(const KdeGrid& grid, double u, double v);
+// The same density by summing the kernel over every edge pixel (for tests and the benchmark).
+double DirectKde(const std::vector<Eigen::Vector2d>& q, double u, double v, double bandwidth_px,
+                 Kernel kernel);
+
+// ---- Projection error, eq. (10) (solver.cpp) ----
+// Distance of every pixel to its nearest camera edge pixel and that pixel (exact Euclidean
+// distance from a sub-pixel point is taken to the labelled pixel).
+struct EdgeDistance {
+  int rows = 0, cols = 0;
+  std::vector<int> nearest;  // index u·cols + v of the nearest edge pixel, −1 when none
+};
+EdgeDistance BuildEdgeDistance(const Image8& edges);
+// Mean distance [px] of the projected P inside the ring to the nearest edge pixel, the largest
+// `trim` share dropped. *used = points that counted. NaN when none projects into the ring.
+double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,
+                       const formats::Calibration& cal, double trim, int* used);
+
+}  // namespace hm::calibrate

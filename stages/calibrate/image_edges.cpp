@@ -1,0 +1,83 @@
+// Camera edges Q (section III-A): Mertens exposure fusion of the bracket, then Canny on the
+// fused grey image inside the ring mask.
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+#include <stdexcept>
+
+#include "stages/calibrate/core.h"
+
+namespace hm::calibrate {
+namespace {
+
+cv::Mat AsMat(const Image8& im) {
+  return cv::Mat(im.rows, im.cols, im.channels == 3 ? CV_8UC3 : CV_8UC1,
+                 const_cast<uint8_t*>(im.data.data()));
+}
+
+Image8 FromMat(const cv::Mat& m) {
+  Image8 out;
+  out.rows = m.rows;
+  out.cols = m.cols;
+  out.channels = m.channels();
+  cv::Mat c = m.isContinuous() ? m : m.clone();
+  out.data.assign(c.data, c.data + size_t(c.rows) * c.cols * c.channels());
+  return out;
+}
+
+}  // namespace
+
+Image8 FuseExposures(const std::vector<Image8>& bracket) {
+  if (bracket.empty()) throw std::invalid_argument("exposure fusion: no image");
+  std::vector<cv::Mat> mats;
+  for (const Image8& im : bracket) {
+    if (im.rows != bracket[0].rows || im.cols != bracket[0].cols || im.channels != 3) {
+      throw std::invalid_argument("exposure fusion: bracket images differ in size or are not BGR");
+    }
+    mats.push_back(AsMat(im));
+  }
+  if (mats.size() == 1) return bracket[0];
+  // Mertens et al.: weights from contrast, saturation and well-exposedness, blended over a
+  // Laplacian pyramid; the result is float in about [0, 1].
+  cv::Mat fused;
+  cv::createMergeMertens()->process(mats, fused);
+  cv::Mat out8;
+  fused.convertTo(out8, CV_8UC3, 255.0);
+  return FromMat(out8);
+}
+
+Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
+                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o) {
+  cv::Mat grey;
+  if (fused.channels == 3) {
+    cv::cvtColor(AsMat(fused), grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = AsMat(fused).clone();
+  }
+  if (o.blur_px > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), o.blur_px);
+  cv::Mat edges;
+  cv::Canny(grey, edges, o.canny_low, o.canny_high, 3, /*L2gradient=*/true);
+  // The ring's border is a strong artificial edge (black outside); keep a margin inside it
+  // wide enough for the uncertainty of the initial centre.
+  const double rmin = g.ring_min_px + o.ring_margin_px, rmax = g.ring_max_px - o.ring_margin_px;
+  for (int u = 0; u < edges.rows; ++u) {
+    uint8_t* row = edges.ptr<uint8_t>(u);
+    for (int v = 0; v < edges.cols; ++v) {
+      const double r = std::hypot(u - k.u0, v - k.v0);
+      if (r < rmin || r > rmax) row[v] = 0;
+    }
+  }
+  return FromMat(edges);
+}
+
+std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges) {
+  std::vector<Eigen::Vector2d> q;
+  for (int u = 0; u < edges.rows; ++u) {
+    for (int v = 0; v < edges.cols; ++v) {
+      if (edges.data[size_t(u) * edges.cols + v]) q.emplace_back(u, v);
+    }
+  }
+  return q;
+}
+
+}  // namespace hm::calibrate

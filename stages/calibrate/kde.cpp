@@ -1,0 +1,95 @@
+// The kernel density of the camera edge pixels, eq. (6)–(9), as what it is: the edge image
+// convolved with the scaled kernel K_h. Gaussian kernels are separable (two 1-D passes);
+// the Epanechnikov kernel is radial, not separable, and goes through cv::filter2D (which
+// switches to the DFT for large kernels). Large bandwidths use a coarser grid.
+#include <ceres/cubic_interpolation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "stages/calibrate/core.h"
+
+namespace hm::calibrate {
+
+Kernel KernelFromName(const std::string& name) {
+  if (name == "gaussian") return Kernel::kGaussian;
+  if (name == "epanechnikov") return Kernel::kEpanechnikov;
+  throw std::invalid_argument("unknown kernel '" + name + "' (gaussian | epanechnikov)");
+}
+
+KdeGrid BuildKde(const Image8& edges, double bandwidth_px, Kernel kernel,
+                 double step_per_bandwidth) {
+  if (!(bandwidth_px > 0)) throw std::invalid_argument("KDE bandwidth must be positive");
+  KdeGrid g;
+  g.bandwidth_px = bandwidth_px;
+  const int s = std::max(1, int(std::floor(step_per_bandwidth * bandwidth_px)));
+  g.step = s;
+  g.rows = (edges.rows + s - 1) / s;
+  g.cols = (edges.cols + s - 1) / s;
+  // Edge counts per cell.
+  cv::Mat counts = cv::Mat::zeros(g.rows, g.cols, CV_64F);
+  double n = 0;
+  for (int u = 0; u < edges.rows; ++u) {
+    for (int v = 0; v < edges.cols; ++v) {
+      if (!edges.data[size_t(u) * edges.cols + v]) continue;
+      counts.at<double>(u / s, v / s) += 1;
+      n += 1;
+    }
+  }
+  if (n == 0) throw std::invalid_argument("KDE of an empty edge image");
+  // Binning spreads the s pixels of a cell with variance (s² − 1)/12 per axis; the kernel of
+  // the coarse grid is narrowed by as much so that the result approximates the fine density.
+  const double hc = std::sqrt(std::max(bandwidth_px * bandwidth_px - (s * s - 1) / 12.0,
+                                       0.25 * bandwidth_px * bandwidth_px)) / s;
+  cv::Mat density;
+  if (kernel == Kernel::kGaussian) {
+    // Eq. (8): K(x) = exp(−|x|²/2) / (2π); f = 1/(N h²) Σ K((p − q)/h).
+    const int radius = int(std::ceil(4 * hc));
+    cv::Mat k1(2 * radius + 1, 1, CV_64F);
+    for (int i = -radius; i <= radius; ++i) k1.at<double>(i + radius) = std::exp(-0.5 * i * i / (hc * hc));
+    cv::sepFilter2D(counts, density, CV_64F, k1, k1, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
+    density *= 1.0 / (2 * M_PI * hc * hc * s * s * n);
+  } else {
+    // Eq. (9): K(x) = 2/π (1 − |x|²) for |x| < 1.
+    const int radius = int(std::ceil(hc));
+    cv::Mat k2(2 * radius + 1, 2 * radius + 1, CV_64F);
+    for (int i = -radius; i <= radius; ++i) {
+      for (int j = -radius; j <= radius; ++j) {
+        const double x2 = (i * i + j * j) / (hc * hc);
+        k2.at<double>(i + radius, j + radius) = x2 < 1 ? 1 - x2 : 0;
+      }
+    }
+    cv::filter2D(counts, density, CV_64F, k2, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
+    density *= 2.0 / (M_PI * hc * hc * s * s * n);
+  }
+  g.values.assign(density.begin<double>(), density.end<double>());
+  g.max_value = *std::max_element(g.values.begin(), g.values.end());
+  return g;
+}
+
+double EvaluateKde(const KdeGrid& grid, double u, double v) {
+  ceres::Grid2D<double, 1> data(grid.values.data(), 0, grid.rows, 0, grid.cols);
+  ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>> interp(data);
+  double f = 0;
+  interp.Evaluate(grid.Row(u), grid.Col(v), &f);
+  return f;
+}
+
+double DirectKde(const std::vector<Eigen::Vector2d>& q, double u, double v, double bandwidth_px,
+                 Kernel kernel) {
+  const double h2 = bandwidth_px * bandwidth_px;
+  double sum = 0;
+  for (const auto& p : q) {
+    const double x2 = ((p[0] - u) * (p[0] - u) + (p[1] - v) * (p[1] - v)) / h2;
+    if (kernel == Kernel::kGaussian) {
+      sum += std::exp(-0.5 * x2) / (2 * M_PI);
+    } else if (x2 < 1) {
+      sum += 2.0 / M_PI * (1 - x2);
+    }
+  }
+  return sum / (double(q.size()) * h2);
+}
+
+}  // namespace hm::calibrate

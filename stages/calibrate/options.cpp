@@ -1,0 +1,105 @@
+// calibrate's options: every key with its unit and range (defaults in configs/defaults.yaml).
+#include <algorithm>
+
+#include "stages/calibrate/calibrate.h"
+
+namespace hm::calibrate {
+
+void CalibrateOptions::Bind(OptionBinder& b) {
+  b.Double("canny_low", &canny_low, "DN", "Canny low threshold on the fused 8-bit image", 0, 1000);
+  b.Double("canny_high", &canny_high, "DN", "Canny high threshold on the fused image", 0, 1000);
+  b.Double("image_blur_px", &image_blur_px, "px", "Gaussian sigma applied before Canny (0 = none)",
+           0, 20);
+  b.Double("ring_margin_px", &ring_margin_px, "px",
+           "Camera edges closer than this to the ring mask's border are dropped", 0, 500);
+  b.Double("stitch_voxel_m", &stitch_voxel_m, "m", "Voxel size of the clouds GICP aligns", 0.005,
+           1);
+  b.Double("stitch_max_correspondence_m", &stitch_max_correspondence_m, "m",
+           "GICP correspondence distance when stitching gimbal states", 0.01, 5);
+  b.Int("stitch_max_iterations", &stitch_max_iterations, "", "GICP iterations per gimbal state",
+        1, 1000);
+  b.Int("panorama_rows", &panorama_rows, "px",
+        "Rows of the azimuth/elevation image (elevation -90..90 deg)", 16, 20000);
+  b.Int("panorama_cols", &panorama_cols, "px",
+        "Columns of the azimuth/elevation image (azimuth -180..180 deg)", 32, 40000);
+  b.Double("depth_tolerance", &depth_tolerance, "",
+           "Depth-consistency test: a point joins its pixel when range <= nearest*(1+this)", 0, 1);
+  b.Double("min_range_m", &min_range_m, "m", "LiDAR points closer than this are ignored", 0, 10);
+  b.Double("panorama_smooth_px", &panorama_smooth_px, "px",
+           "Sigma of the normalized convolution that fills holes of the reflectivity image", 0.3,
+           20);
+  b.Double("lidar_canny_low", &lidar_canny_low, "", "Canny low threshold on reflectivity (0-255)",
+           0, 1000);
+  b.Double("lidar_canny_high", &lidar_canny_high, "",
+           "Canny high threshold on reflectivity (0-255)", 0, 1000);
+  b.Double("edge_voxel_m", &edge_voxel_m, "m",
+           "Uniform 3-D sampling of LiDAR edge points: one per voxel of this size", 0.001, 1);
+  b.Int("max_edge_points", &max_edge_points, "", "Cap on LiDAR edge points after sampling", 10,
+        10000000);
+  b.Int("poly_degree", &poly_degree, "", "Degree n of r(theta) = a0 + ... + an theta^n, eq. (4)",
+        1, 8);
+  b.Doubles("bandwidths_px", &bandwidths_px, "px",
+            "KDE bandwidth of each round, decreasing; each round starts where the last ended", 1,
+            20, 0.3, 1000);
+  b.String("kernel", &kernel, "KDE kernel, eq. (7)-(9)", {"gaussian", "epanechnikov"});
+  b.Double("kde_grid_step_per_bandwidth", &kde_grid_step_per_bandwidth, "px/px",
+           "Coarse KDE grid for large bandwidths: step = max(1, floor(this*h)) px (0 = fine)", 0,
+           0.5);
+  b.String("robust_loss", &robust_loss, "Robust loss on the residuals 1 - f/f_max",
+           {"cauchy", "huber", "none"});
+  b.Double("robust_scale", &robust_scale, "", "Scale of the robust loss", 1e-3, 10);
+  b.Int("max_iterations", &max_iterations, "", "Levenberg-Marquardt iterations per round", 1,
+        10000);
+  b.Double("bound_centre_px", &bound_centre_px, "px", "Bound on u0, v0 about the initial guess",
+           0, 1000);
+  b.Doubles("bound_a", &bound_a, "px/rad^i",
+            "Bound on each ai about the initial guess (at least poly_degree+1 entries)", 2, 9, 0,
+            1e6);
+  b.Double("bound_affine", &bound_affine, "", "Bound on c, d, e about the initial guess", 0, 1);
+  b.Double("bound_translation_m", &bound_translation_m, "m",
+           "Bound on each translation component about the initial guess", 0, 10);
+  b.Double("bound_rotation_deg", &bound_rotation_deg, "deg",
+           "Largest rotation away from the initial guess (checked after each round; beyond it "
+           "the stage fails)",
+           0, 180);
+  b.Int("min_camera_edges", &min_camera_edges, "", "Fewer camera edge pixels fail the stage", 1,
+        100000000);
+  b.Int("min_lidar_edges", &min_lidar_edges, "", "Fewer LiDAR edge points fail the stage", 1,
+        100000000);
+  b.Double("min_overlap", &min_overlap, "",
+           "Share of LiDAR edge points that must project into the ring at the initial guess", 0,
+           1);
+  b.Double("trim_fraction", &trim_fraction, "",
+           "Share of the largest distances dropped in the projection error, eq. (10)", 0, 0.9);
+  b.Doubles("curve_bandwidths_px", &curve_bandwidths_px, "px",
+            "Bandwidths of the cost-vs-parameter curves (Fig. 6 and 8)", 0, 10, 0.3, 1000);
+  b.Int("curve_steps", &curve_steps, "", "Samples per cost curve", 3, 1001);
+  b.Double("curve_rotation_deg", &curve_rotation_deg, "deg",
+           "Cost curves of rx, ry, rz span +- this about the result", 0.01, 30);
+  b.Double("curve_translation_m", &curve_translation_m, "m",
+           "Cost curves of tx, ty, tz span +- this about the result", 0.001, 1);
+}
+
+bool CalibrateOptions::Check(std::string* why) const {
+  if (canny_low > canny_high || lidar_canny_low > lidar_canny_high) {
+    *why = "canny_low must not exceed canny_high (and lidar_canny_low lidar_canny_high)";
+    return false;
+  }
+  if (int(bound_a.size()) < poly_degree + 1) {
+    *why = "bound_a needs poly_degree + 1 = " + std::to_string(poly_degree + 1) + " entries";
+    return false;
+  }
+  for (size_t i = 1; i < bandwidths_px.size(); ++i) {
+    if (bandwidths_px[i] > bandwidths_px[i - 1]) {
+      *why = "bandwidths_px must not increase";
+      return false;
+    }
+  }
+  if (panorama_cols < panorama_rows) {
+    *why = "panorama_cols must be at least panorama_rows (360 deg against 180 deg)";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace hm::calibrate

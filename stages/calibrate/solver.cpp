@@ -1,0 +1,253 @@
+// The co-calibration solve in Ceres. Parameters: the rotation as an Eigen quaternion on
+// ceres::EigenQuaternionManifold, t, (u0, v0), (c, d, e) and a0 … an. Residual per LiDAR edge
+// point: r = 1 − f(Π(R P + t))/f_max with f the KDE grid of eq. (6)–(9) read by bicubic
+// interpolation, so minimizing Σ ρ(r²) drives Π(P) onto dense camera edges.
+#include "stages/calibrate/solver.h"
+
+#include <ceres/ceres.h>
+#include <ceres/cubic_interpolation.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
+
+namespace hm::calibrate {
+namespace {
+
+using Grid = ceres::Grid2D<double, 1>;
+using Interp = ceres::BiCubicInterpolator<Grid>;
+
+// Everything a residual reads from the KDE grid.
+struct Density {
+  explicit Density(const KdeGrid& g)
+      : grid(g), data(g.values.data(), 0, g.rows, 0, g.cols), interp(data) {}
+  const KdeGrid& grid;
+  Grid data;
+  Interp interp;
+};
+
+// Block order: quaternion (x, y, z, w), t, centre (u0, v0), affine (c, d, e), a0 … an.
+struct KdeResidual {
+  const Density* density;
+  Eigen::Vector3d p;
+  int n_coeffs;
+
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
+    const Eigen::Matrix<T, 3, 1> pc = q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
+    T u, v;
+    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], x[3][1], x[3][2], x[4], n_coeffs, &u,
+                     &v)) {
+      r[0] = T(1);
+      return true;
+    }
+    const KdeGrid& g = density->grid;
+    const T off(0.5 * (g.step - 1));
+    T f;
+    density->interp.Evaluate((u - off) / T(g.step), (v - off) / T(g.step), &f);
+    r[0] = T(1) - f / T(g.max_value);
+    return true;
+  }
+};
+
+ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
+  if (name == "cauchy") return new ceres::CauchyLoss(scale);
+  if (name == "huber") return new ceres::HuberLoss(scale);
+  if (name == "none") return nullptr;
+  throw std::invalid_argument("unknown robust loss '" + name + "' (cauchy | huber | none)");
+}
+
+bool ProjectInRing(const formats::Calibration& cal, const Eigen::Vector3d& p,
+                   Eigen::Vector2d* uv) {
+  const RingCamera cam(cal.intrinsics);
+  return cam.Project(cal.camera_from_lidar * p, uv) && InRing(cal.image, cal.intrinsics, *uv);
+}
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The parameter blocks of one calibration.
+struct Params {
+  explicit Params(const formats::Calibration& c) {
+    const Eigen::Quaterniond qd(c.camera_from_lidar.linear());
+    q[0] = qd.x(), q[1] = qd.y(), q[2] = qd.z(), q[3] = qd.w();
+    for (int i = 0; i < 3; ++i) t[i] = c.camera_from_lidar.translation()[i];
+    centre[0] = c.intrinsics.u0, centre[1] = c.intrinsics.v0;
+    affine[0] = c.intrinsics.c, affine[1] = c.intrinsics.d, affine[2] = c.intrinsics.e;
+    a = c.intrinsics.a;
+  }
+  void To(formats::Calibration* c) const {
+    const Eigen::Quaterniond qd(q[3], q[0], q[1], q[2]);
+    c->camera_from_lidar.linear() = qd.normalized().toRotationMatrix();
+    c->camera_from_lidar.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    c->intrinsics.u0 = centre[0], c->intrinsics.v0 = centre[1];
+    c->intrinsics.c = affine[0], c->intrinsics.d = affine[1], c->intrinsics.e = affine[2];
+    c->intrinsics.a = a;
+  }
+  double q[4], t[3], centre[2], affine[3];
+  std::vector<double> a;
+};
+
+void Bound(ceres::Problem* pb, double* block, int i, double centre, double half) {
+  pb->SetParameterLowerBound(block, i, centre - half);
+  pb->SetParameterUpperBound(block, i, centre + half);
+}
+
+}  // namespace
+
+SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>& points,
+                  const formats::Calibration& initial, const SolveOptions& o,
+                  spdlog::logger* log) {
+  const int nc = o.poly_degree + 1;
+  if (int(initial.intrinsics.a.size()) != nc || int(o.bound_a.size()) < nc) {
+    throw std::invalid_argument("solve: intrinsics or bound_a do not match the degree");
+  }
+  SolveResult res;
+  res.calibration = initial;
+  const EdgeDistance dist = BuildEdgeDistance(camera_edges);
+  int used = 0;
+  res.initial_projection_error_px =
+      ProjectionError(dist, points, initial, o.trim_fraction, &used);
+  const Params p0(initial);
+  Params p(initial);
+  for (double h : o.bandwidths_px) {
+    RoundReport rep;
+    rep.bandwidth_px = h;
+    auto t0 = std::chrono::steady_clock::now();
+    const KdeGrid grid = BuildKde(camera_edges, h, o.kernel, o.step_per_bandwidth);
+    rep.kde_s = Seconds(t0);
+    rep.grid_step_px = grid.step;
+    const Density density(grid);
+    t0 = std::chrono::steady_clock::now();
+    ceres::Problem::Options popts;
+    ceres::Problem problem(popts);
+    int n_res = 0;
+    for (const auto& pt : points) {
+      Eigen::Vector2d uv;
+      if (!ProjectInRing(res.calibration, pt, &uv)) continue;
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<KdeResidual, 8>(
+          new KdeResidual{&density, pt, nc});
+      for (int s : {4, 3, 2, 3, nc}) cost->AddParameterBlock(s);
+      cost->SetNumResiduals(1);
+      problem.AddResidualBlock(cost, MakeLoss(o.robust_loss, o.robust_scale),
+                               {p.q, p.t, p.centre, p.affine, p.a.data()});
+      ++n_res;
+    }
+    if (n_res == 0) throw std::runtime_error("solve: no LiDAR edge point projects into the ring");
+    problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
+    // Bounds about the initial guess (the seed's defaults, configs/defaults.yaml).
+    for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
+    for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
+    for (int i = 0; i < 3; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
+    for (int i = 0; i < nc; ++i) Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
+    ceres::Solver::Options sopts;
+    sopts.minimizer_type = ceres::TRUST_REGION;
+    sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    sopts.linear_solver_type = ceres::DENSE_QR;
+    sopts.max_num_iterations = o.max_iterations;
+    sopts.num_threads = 2;
+    sopts.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(sopts, &problem, &summary);
+    rep.solve_s = Seconds(t0);
+    rep.initial_cost = summary.initial_cost / n_res;
+    rep.final_cost = summary.final_cost / n_res;
+    rep.iterations = int(summary.iterations.size()) - 1;
+    rep.converged = summary.termination_type == ceres::CONVERGENCE;
+    rep.termination = summary.message;
+    p.To(&res.calibration);
+    const double rot = RotationAngle(res.calibration.camera_from_lidar, initial.camera_from_lidar);
+    if (rot * 180 / M_PI > o.bound_rotation_deg) {
+      throw std::runtime_error("solve: the rotation moved " + std::to_string(rot * 180 / M_PI) +
+                               " deg from the initial guess, beyond bound_rotation_deg");
+    }
+    rep.projection_error_px =
+        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
+    if (log) {
+      log->info("round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
+                "iterations, projection error {:.3f} px ({:.2f} s KDE, {:.2f} s solve)",
+                h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
+                rep.projection_error_px, rep.kde_s, rep.solve_s);
+    }
+    res.rounds.push_back(rep);
+  }
+  res.projection_error_px = res.rounds.empty() ? res.initial_projection_error_px
+                                               : res.rounds.back().projection_error_px;
+  res.points_used = used;
+  res.converged = !res.rounds.empty() && res.rounds.back().converged;
+  return res;
+}
+
+double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                const formats::Calibration& cal, const std::string& robust_loss,
+                double robust_scale) {
+  const Density density(grid);
+  std::unique_ptr<ceres::LossFunction> loss(MakeLoss(robust_loss, robust_scale));
+  const Params p(cal);
+  const double* x[5] = {p.q, p.t, p.centre, p.affine, p.a.data()};
+  double sum = 0;
+  for (const auto& pt : points) {
+    double r = 1;
+    Eigen::Vector2d uv;
+    if (ProjectInRing(cal, pt, &uv)) KdeResidual{&density, pt, int(p.a.size())}(x, &r);
+    double rho[3] = {r * r, 1, 0};
+    if (loss) loss->Evaluate(r * r, rho);
+    sum += rho[0];
+  }
+  return points.empty() ? 0 : sum / double(points.size());
+}
+
+std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                                  const formats::Calibration& cal, const SolveOptions& o,
+                                  int steps, double rotation_deg, double translation_m) {
+  std::vector<CostCurve> curves;
+  const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+  for (int k = 0; k < 6; ++k) {
+    CostCurve c;
+    c.parameter = names[k];
+    c.unit = k < 3 ? "deg" : "m";
+    const double span = k < 3 ? rotation_deg : translation_m;
+    for (int i = 0; i < steps; ++i) {
+      const double off = steps > 1 ? -span + 2 * span * i / (steps - 1) : 0;
+      formats::Calibration x = cal;
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      if (k < 3) {
+        e[k] = off * M_PI / 180;
+        x.camera_from_lidar.linear() = ExpSO3(e) * cal.camera_from_lidar.linear();
+      } else {
+        e[k - 3] = off;
+        x.camera_from_lidar.translation() += e;
+      }
+      c.offsets.push_back(off);
+      c.costs.push_back(MeanCost(grid, points, x, o.robust_loss, o.robust_scale));
+    }
+    curves.push_back(std::move(c));
+  }
+  return curves;
+}
+
+double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
+                              int stride) {
+  const RingCamera ca(a.intrinsics), cb(b);
+  double worst = 0;
+  for (int u = 0; u < a.image.rows; u += stride) {
+    for (int v = 0; v < a.image.cols; v += stride) {
+      const Eigen::Vector2d uv(u, v);
+      if (!InRing(a.image, a.intrinsics, uv)) continue;
+      Eigen::Vector3d ray;
+      Eigen::Vector2d uv2;
+      if (!ca.Unproject(uv, &ray) || !cb.Project(ray, &uv2)) return INFINITY;
+      worst = std::max(worst, (uv2 - uv).norm());
+    }
+  }
+  return worst;
+}
+
+}  // namespace hm::calibrate

@@ -1,0 +1,79 @@
+// The co-calibration solve: Θ = (R, t, u0, v0, c, d, e, a0 … an) maximizing the KDE of the
+// camera edges at the projected LiDAR edge points, eq. (6)–(9), by Levenberg–Marquardt over
+// rounds of decreasing bandwidth. Eigen-only header; Ceres lives in solver.cpp.
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <string>
+#include <vector>
+
+#include "stages/calibrate/core.h"
+
+namespace hm::calibrate {
+
+struct SolveOptions {
+  std::vector<double> bandwidths_px;  // per round, decreasing [px]
+  Kernel kernel = Kernel::kGaussian;
+  double step_per_bandwidth = 0;      // KDE grid coarsening [px/px]
+  std::string robust_loss;            // cauchy | huber | none
+  double robust_scale = 0;            // [-]
+  int max_iterations = 0;             // LM iterations per round [-]
+  int poly_degree = 0;                // n [-]
+  double bound_centre_px = 0;         // [px]
+  std::vector<double> bound_a;        // per coefficient [px/radⁱ]
+  double bound_affine = 0;            // [-]
+  double bound_translation_m = 0;     // [m]
+  double bound_rotation_deg = 0;      // [deg]
+  double trim_fraction = 0;           // eq. (10) [-]
+};
+
+struct RoundReport {
+  double bandwidth_px = 0;
+  double grid_step_px = 0;
+  double initial_cost = 0, final_cost = 0;  // Ceres cost ½ Σ ρ(r²) [-]
+  int iterations = 0;
+  bool converged = false;           // Ceres reported convergence (not the iteration cap)
+  double projection_error_px = 0;   // eq. (10) after the round [px]
+  double kde_s = 0, solve_s = 0;    // wall time [s]
+  std::string termination;          // Ceres' message
+};
+
+struct SolveResult {
+  formats::Calibration calibration;
+  std::vector<RoundReport> rounds;
+  double initial_projection_error_px = 0;
+  double projection_error_px = 0;
+  int points_used = 0;  // P inside the ring at the end
+  bool converged = false;
+};
+
+// `points` are P in the lidar frame; `initial` holds the initial guess (intrinsics padded to
+// n+1 coefficients by the caller). Throws std::runtime_error when a bound is left.
+SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>& points,
+                  const formats::Calibration& initial, const SolveOptions& o,
+                  spdlog::logger* log = nullptr);
+
+// Cost (mean of ρ(r²), r = 1 − f/f_max) of `cal` on a grid; what the solver minimizes.
+double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                const formats::Calibration& cal, const std::string& robust_loss,
+                double robust_scale);
+
+// Cost-vs-parameter curves around `cal` (Fig. 6 and 8): offsets of rx, ry, rz (rotation
+// vector applied on the left of R, [deg]) and tx, ty, tz ([m]).
+struct CostCurve {
+  std::string parameter;         // rx ry rz tx ty tz
+  std::string unit;              // deg or m
+  std::vector<double> offsets;   // [unit]
+  std::vector<double> costs;     // MeanCost
+};
+std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                                  const formats::Calibration& cal, const SolveOptions& o,
+                                  int steps, double rotation_deg, double translation_m);
+
+// Largest image-plane distance [px] between the two intrinsics over the ring of `a`: every
+// `stride`-th ring pixel of `a` unprojected with `a` and projected with `b`.
+double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
+                              int stride);
+
+}  // namespace hm::calibrate
