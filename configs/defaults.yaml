@@ -63,8 +63,15 @@ calibrate:
   # --- Model and solve, eq. (2)-(9) ---
   # Degree n of r(theta) = a0 + a1 theta + ... + an theta^n [-].
   poly_degree: 4
-  # KDE bandwidth of each Levenberg-Marquardt round, decreasing [px].
+  # KDE bandwidth of each Levenberg-Marquardt round, decreasing [px of an image with
+  # bandwidth_reference_rows rows].
   bandwidths_px: [32, 16, 8, 4, 2]
+  # Bandwidths (and curve_bandwidths_px) scale with image rows / this, so that a round covers
+  # the same angle on any sensor; 0 = use them as given [px].
+  bandwidth_reference_rows: 2048
+  # Scaled bandwidths are not taken below this: a kernel narrower than a pixel has no useful
+  # gradient between edge pixels [px].
+  min_bandwidth_px: 1.0
   # KDE kernel: gaussian | epanechnikov.
   kernel: gaussian
   # Coarse KDE grid for large bandwidths: step = max(1, floor(this * h)) [px per px of h].
@@ -95,7 +102,8 @@ calibrate:
   # Share of the largest distances dropped in the projection error, eq. (10) [-].
   trim_fraction: 0.1
   # --- Diagnostics ---
-  # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8) [px].
+  # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8), scaled like
+  # bandwidths_px [px].
   curve_bandwidths_px: [32, 4]
   # Samples per cost curve [-].
   curve_steps: 41

@@ -33,7 +33,9 @@ struct CalibrateOptions : StageOptions {
   int max_edge_points;           // cap on P after sampling (evenly thinned) [-]
   // Model and solve.
   int poly_degree;                      // n of r(θ) = a0 + … + an θⁿ, eq. (4) [-]
-  std::vector<double> bandwidths_px;    // KDE bandwidth per round, decreasing [px]
+  std::vector<double> bandwidths_px;    // KDE bandwidth per round, decreasing [px at ref rows]
+  int bandwidth_reference_rows;         // bandwidths scale by image rows / this; 0 = as given [px]
+  double min_bandwidth_px;              // scaled bandwidths are not taken below this [px]
   std::string kernel;                   // gaussian | epanechnikov, eq. (7)–(8)
   double kde_grid_step_per_bandwidth;   // coarse KDE grid step = floor(this·h), ≥ 1 [px/px]
   std::string robust_loss;              // cauchy | huber | none
@@ -50,7 +52,7 @@ struct CalibrateOptions : StageOptions {
   double min_overlap;         // share of P that must project into the ring initially [-]
   double trim_fraction;       // share of largest distances dropped in eq. (10) [-]
   // Diagnostics.
-  std::vector<double> curve_bandwidths_px;  // bandwidths of the cost-vs-parameter curves [px]
+  std::vector<double> curve_bandwidths_px;  // cost-vs-parameter curve bandwidths [px at ref rows]
   int curve_steps;                          // samples per curve (odd) [-]
   double curve_rotation_deg;                // curves span ± this for rx, ry, rz [deg]
   double curve_translation_m;               // curves span ± this for tx, ty, tz [m]

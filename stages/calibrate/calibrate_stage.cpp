@@ -1,5 +1,6 @@
 // The calibrate stage adapter: reads W/ingest/ (index, canonical session.yaml) and the
 // calibration capture it names, runs the algorithms of core.h / solver.h, writes W/calibrate/.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -24,9 +25,15 @@ double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-SolveOptions ToSolveOptions(const CalibrateOptions& o) {
+// A bandwidth of the config on an image of `rows` rows.
+double ScaledBandwidth(const CalibrateOptions& o, double h, int rows) {
+  const double k = o.bandwidth_reference_rows > 0 ? double(rows) / o.bandwidth_reference_rows : 1;
+  return std::max(o.min_bandwidth_px, h * k);
+}
+
+SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   SolveOptions s;
-  s.bandwidths_px = o.bandwidths_px;
+  for (double h : o.bandwidths_px) s.bandwidths_px.push_back(ScaledBandwidth(o, h, rows));
   s.kernel = KernelFromName(o.kernel);
   s.step_per_bandwidth = o.kde_grid_step_per_bandwidth;
   s.robust_loss = o.robust_loss;
@@ -200,18 +207,21 @@ void Run(const StageOptions& base, RunContext& ctx) {
                     "at the initial guess (< min_overlap " + std::to_string(opt.min_overlap) + ")");
   }
 
-  const SolveOptions so = ToSolveOptions(opt);
+  const SolveOptions so = ToSolveOptions(opt, initial.image.rows);
   const SolveResult res = Solve(cam_edges, le.points, initial, so, &log);
   const formats::Calibration& cal = res.calibration;
   metrics["initial_projection_error_px"] = res.initial_projection_error_px;
   metrics["projection_error_px"] = res.projection_error_px;
   metrics["points_used"] = res.points_used;
   metrics["converged"] = res.converged;
+  nlohmann::json rounds = nlohmann::json::array();
   for (const auto& r : res.rounds) {
-    const std::string k = "round_h" + formats::FormatDouble(r.bandwidth_px);
-    metrics[k + "_kde_s"] = r.kde_s;
-    metrics[k + "_solve_s"] = r.solve_s;
+    rounds.push_back({{"bandwidth_px", r.bandwidth_px}, {"kde_s", r.kde_s},
+                      {"solve_s", r.solve_s}, {"iterations", r.iterations},
+                      {"final_cost", r.final_cost},
+                      {"projection_error_px", r.projection_error_px}});
   }
+  metrics["rounds"] = rounds;
   YAML::Node extra;
   extra["rounds"] = RoundsYaml(res);
   extra["initial_projection_error_px"] = res.initial_projection_error_px;
@@ -228,11 +238,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
   std::vector<std::string> outs = {"calibration.yaml", "fused.png", "camera_edges.png",
                                    "lidar_reflectivity.png", "lidar_edges.png",
                                    "overlay_before.png", "overlay_after.png"};
-  for (double h : opt.curve_bandwidths_px) {
+  for (double h_ref : opt.curve_bandwidths_px) {
+    const double h = ScaledBandwidth(opt, h_ref, initial.image.rows);
     const KdeGrid grid = BuildKde(cam_edges, h, so.kernel, so.step_per_bandwidth);
     const auto curves = CostCurves(grid, le.points, cal, so, opt.curve_steps,
                                    opt.curve_rotation_deg, opt.curve_translation_m);
-    const std::string stem = "cost_curves_h" + formats::FormatDouble(h);
+    const std::string stem = "cost_curves_h" + formats::FormatDouble(h_ref);
     WriteCurves(ctx.StagePath(stem + ".csv"), ctx.StagePath(stem + ".svg"), curves, h);
     outs.push_back(stem + ".csv");
     outs.push_back(stem + ".svg");

@@ -39,8 +39,15 @@ void CalibrateOptions::Bind(OptionBinder& b) {
   b.Int("poly_degree", &poly_degree, "", "Degree n of r(theta) = a0 + ... + an theta^n, eq. (4)",
         1, 8);
   b.Doubles("bandwidths_px", &bandwidths_px, "px",
-            "KDE bandwidth of each round, decreasing; each round starts where the last ended", 1,
+            "KDE bandwidth of each round, decreasing, at bandwidth_reference_rows; each round "
+            "starts where the last ended", 1,
             20, 0.3, 1000);
+  b.Int("bandwidth_reference_rows", &bandwidth_reference_rows, "px",
+        "Bandwidths are given for an image of this many rows and scale with rows/this (0 = used "
+        "as given)",
+        0, 100000);
+  b.Double("min_bandwidth_px", &min_bandwidth_px, "px",
+           "Scaled bandwidths are not taken below this", 0.3, 100);
   b.String("kernel", &kernel, "KDE kernel, eq. (7)-(9)", {"gaussian", "epanechnikov"});
   b.Double("kde_grid_step_per_bandwidth", &kde_grid_step_per_bandwidth, "px/px",
            "Coarse KDE grid for large bandwidths: step = max(1, floor(this*h)) px (0 = fine)", 0,

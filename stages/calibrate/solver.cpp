@@ -31,19 +31,24 @@ struct Density {
   Interp interp;
 };
 
-// Block order: quaternion (x, y, z, w), t, centre (u0, v0), affine (c, d, e), a0 … an.
+// Block order: quaternion (x, y, z, w), t, centre (u0, v0), affine (c, s), a0 … an.
+// The affine [[c, d], [e, 1]] of eq. (5) has an antisymmetric part α = (e − d)/2 that is an
+// image rotation, i.e. the same as a rotation of the camera about its optical axis: the two
+// cannot be told apart from any image. The solve fixes this gauge by holding α at the initial
+// guess's value (d = s − α, e = s + α) and lets R carry the rotation about the axis.
 struct KdeResidual {
   const Density* density;
   Eigen::Vector3d p;
   int n_coeffs;
+  double alpha;
 
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
     const Eigen::Matrix<T, 3, 1> pc = q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
     T u, v;
-    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], x[3][1], x[3][2], x[4], n_coeffs, &u,
-                     &v)) {
+    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
+    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
       r[0] = T(1);
       return true;
     }
@@ -80,7 +85,9 @@ struct Params {
     q[0] = qd.x(), q[1] = qd.y(), q[2] = qd.z(), q[3] = qd.w();
     for (int i = 0; i < 3; ++i) t[i] = c.camera_from_lidar.translation()[i];
     centre[0] = c.intrinsics.u0, centre[1] = c.intrinsics.v0;
-    affine[0] = c.intrinsics.c, affine[1] = c.intrinsics.d, affine[2] = c.intrinsics.e;
+    affine[0] = c.intrinsics.c;
+    affine[1] = 0.5 * (c.intrinsics.d + c.intrinsics.e);
+    alpha = 0.5 * (c.intrinsics.e - c.intrinsics.d);
     a = c.intrinsics.a;
   }
   void To(formats::Calibration* c) const {
@@ -88,10 +95,12 @@ struct Params {
     c->camera_from_lidar.linear() = qd.normalized().toRotationMatrix();
     c->camera_from_lidar.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
     c->intrinsics.u0 = centre[0], c->intrinsics.v0 = centre[1];
-    c->intrinsics.c = affine[0], c->intrinsics.d = affine[1], c->intrinsics.e = affine[2];
+    c->intrinsics.c = affine[0];
+    c->intrinsics.d = affine[1] - alpha;
+    c->intrinsics.e = affine[1] + alpha;
     c->intrinsics.a = a;
   }
-  double q[4], t[3], centre[2], affine[3];
+  double q[4], t[3], centre[2], affine[2], alpha;
   std::vector<double> a;
 };
 
@@ -133,8 +142,8 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
       Eigen::Vector2d uv;
       if (!ProjectInRing(res.calibration, pt, &uv)) continue;
       auto* cost = new ceres::DynamicAutoDiffCostFunction<KdeResidual, 8>(
-          new KdeResidual{&density, pt, nc});
-      for (int s : {4, 3, 2, 3, nc}) cost->AddParameterBlock(s);
+          new KdeResidual{&density, pt, nc, p0.alpha});
+      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
       cost->SetNumResiduals(1);
       problem.AddResidualBlock(cost, MakeLoss(o.robust_loss, o.robust_scale),
                                {p.q, p.t, p.centre, p.affine, p.a.data()});
@@ -145,7 +154,7 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
     // Bounds about the initial guess (the seed's defaults, configs/defaults.yaml).
     for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
     for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
-    for (int i = 0; i < 3; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
+    for (int i = 0; i < 2; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
     for (int i = 0; i < nc; ++i) Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
     ceres::Solver::Options sopts;
     sopts.minimizer_type = ceres::TRUST_REGION;
@@ -163,18 +172,22 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
     rep.converged = summary.termination_type == ceres::CONVERGENCE;
     rep.termination = summary.message;
     p.To(&res.calibration);
-    const double rot = RotationAngle(res.calibration.camera_from_lidar, initial.camera_from_lidar);
+    rep.projection_error_px =
+        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
+    const Eigen::Vector3d dr = LogSO3(res.calibration.camera_from_lidar.linear() *
+                                      initial.camera_from_lidar.linear().transpose());
+    const double rot = dr.norm();
+    if (log) {
+      log->info("round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
+                "iterations, projection error {:.3f} px, rotation from the guess [{:.3f} {:.3f} "
+                "{:.3f}] deg ({:.2f} s KDE, {:.2f} s solve)",
+                h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
+                rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI,
+                dr.z() * 180 / M_PI, rep.kde_s, rep.solve_s);
+    }
     if (rot * 180 / M_PI > o.bound_rotation_deg) {
       throw std::runtime_error("solve: the rotation moved " + std::to_string(rot * 180 / M_PI) +
                                " deg from the initial guess, beyond bound_rotation_deg");
-    }
-    rep.projection_error_px =
-        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
-    if (log) {
-      log->info("round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
-                "iterations, projection error {:.3f} px ({:.2f} s KDE, {:.2f} s solve)",
-                h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
-                rep.projection_error_px, rep.kde_s, rep.solve_s);
     }
     res.rounds.push_back(rep);
   }
@@ -196,7 +209,7 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
   for (const auto& pt : points) {
     double r = 1;
     Eigen::Vector2d uv;
-    if (ProjectInRing(cal, pt, &uv)) KdeResidual{&density, pt, int(p.a.size())}(x, &r);
+    if (ProjectInRing(cal, pt, &uv)) KdeResidual{&density, pt, int(p.a.size()), p.alpha}(x, &r);
     double rho[3] = {r * r, 1, 0};
     if (loss) loss->Evaluate(r * r, rho);
     sum += rho[0];
@@ -231,6 +244,15 @@ std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::
     curves.push_back(std::move(c));
   }
   return curves;
+}
+
+formats::Calibration CanonicalGauge(const formats::Calibration& c) {
+  formats::Calibration out = c;
+  const double alpha = 0.5 * (c.intrinsics.e - c.intrinsics.d);
+  out.camera_from_lidar =
+      Eigen::Isometry3d(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitZ())) * c.camera_from_lidar;
+  out.intrinsics.d = out.intrinsics.e = 0.5 * (c.intrinsics.d + c.intrinsics.e);
+  return out;
 }
 
 double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,

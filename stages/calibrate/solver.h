@@ -71,6 +71,12 @@ std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::
                                   const formats::Calibration& cal, const SolveOptions& o,
                                   int steps, double rotation_deg, double translation_m);
 
+// The same camera with the affine's image rotation α = (e − d)/2 moved into the extrinsic:
+// camera_from_lidar ← Rz(α)·camera_from_lidar and d = e = (d + e)/2 (to first order in α,
+// exact to ~α², i.e. 1e-6 for the affine bounds in use). An image rotation and a camera
+// rotation about the optical axis are indistinguishable, so calibrations compare in this gauge.
+formats::Calibration CanonicalGauge(const formats::Calibration& c);
+
 // Largest image-plane distance [px] between the two intrinsics over the ring of `a`: every
 // `stride`-th ring pixel of `a` unprojected with `a` and projected with `b`.
 double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,

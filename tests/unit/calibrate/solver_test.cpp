@@ -1,0 +1,82 @@
+// The solve on a synthetic scene with exact edges: from a guess off by 1.5°, 3 cm and 4 px it
+// must recover the truth within the acceptance tolerances of issue 4.
+#include <gtest/gtest.h>
+
+#include "formats/yaml_util.h"
+#include "stages/calibrate/solver.h"
+#include "stages/common/geometry.h"
+#include "tests/unit/calibrate/synthetic.h"
+
+namespace hm::calibrate {
+namespace {
+
+SolveOptions Defaults() {
+  SolveOptions o;
+  o.bandwidths_px = {16, 8, 4, 2, 1};  // the defaults scaled to 1024 rows
+  o.kernel = Kernel::kGaussian;
+  o.step_per_bandwidth = 0.25;
+  o.robust_loss = "cauchy";
+  o.robust_scale = 0.5;
+  o.max_iterations = 50;
+  o.poly_degree = 4;
+  o.bound_centre_px = 5;
+  o.bound_a = {160, 80, 40, 20, 10};
+  o.bound_affine = 0.01;
+  o.bound_translation_m = 0.05;
+  o.bound_rotation_deg = 8;
+  o.trim_fraction = 0.1;
+  return o;
+}
+
+formats::Calibration Perturbed(const formats::Calibration& truth) {
+  formats::Calibration g = truth;
+  Eigen::Isometry3d d = Eigen::Isometry3d::Identity();
+  const double deg = M_PI / 180;
+  d.linear() = formats::RotationFromRxRyRz(1.5 * deg, -1.2 * deg, 1.0 * deg);
+  d.translation() = Eigen::Vector3d(0.03, -0.025, 0.02);
+  g.camera_from_lidar = d * truth.camera_from_lidar;
+  g.intrinsics.u0 -= 4;
+  g.intrinsics.v0 += 3.5;
+  g.intrinsics.c = 1, g.intrinsics.d = 0, g.intrinsics.e = 0;
+  g.intrinsics.a.resize(5, 0.0);
+  return g;
+}
+
+TEST(Solve, RecoversTruthOnSyntheticEdges) {
+  const test::Synthetic s = test::MakeSynthetic(1024, 11, 0.002);
+  const formats::Calibration guess = Perturbed(s.truth);
+  const SolveResult r = Solve(s.camera_edges, s.points, guess, Defaults());
+  ASSERT_EQ(r.rounds.size(), 5u);
+  // Compared in the canonical gauge (the image rotation of the affine moved into R).
+  const formats::Calibration est = CanonicalGauge(r.calibration), tru = CanonicalGauge(s.truth);
+  const double rot = RotationAngle(est.camera_from_lidar, tru.camera_from_lidar);
+  const double tr = TranslationDistance(r.calibration.camera_from_lidar, s.truth.camera_from_lidar);
+  EXPECT_LT(rot * 180 / M_PI, 0.1);
+  EXPECT_LT(tr, 0.01);
+  EXPECT_LT(IntrinsicsDifferencePx(tru, est.intrinsics, 2), 1.0);
+  EXPECT_LT(IntrinsicsDifferencePx(s.truth, r.calibration.intrinsics, 2), 1.0);
+  EXPECT_LT(r.projection_error_px, 1.0);
+  EXPECT_GT(r.initial_projection_error_px, 3 * r.projection_error_px);
+}
+
+TEST(Solve, CostCurvesHaveTheirMinimumAtTheResult) {
+  const test::Synthetic s = test::MakeSynthetic(512, 12, 0.0);
+  const KdeGrid g = BuildKde(s.camera_edges, 4, Kernel::kGaussian, 0.25);
+  const auto curves = CostCurves(g, s.points, s.truth, Defaults(), 21, 2, 0.05);
+  ASSERT_EQ(curves.size(), 6u);
+  for (const auto& c : curves) {
+    const size_t best = size_t(std::min_element(c.costs.begin(), c.costs.end()) - c.costs.begin());
+    EXPECT_NEAR(c.offsets[best], 0.0, c.unit == "deg" ? 0.21 : 0.006) << c.parameter;
+  }
+}
+
+TEST(Solve, FailsWhenNothingProjectsIntoTheRing) {
+  const test::Synthetic s = test::MakeSynthetic(256, 13, 0.0);
+  std::vector<Eigen::Vector3d> behind = {Eigen::Vector3d(0, 0, 5), Eigen::Vector3d(0, 0, -5)};
+  formats::Calibration g = s.truth;
+  g.intrinsics.a.resize(5, 0.0);
+  EXPECT_THROW(Solve(s.camera_edges, behind, g, Defaults()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace hm::calibrate
