@@ -34,6 +34,9 @@ calibrate:
   # Camera edges closer than this to the ring mask's border are dropped [px] (the border is an
   # artificial edge and the initial centre may be a few px off).
   ring_margin_px: 8
+  # Move each camera edge pixel along its gradient to the sub-pixel peak of the gradient
+  # magnitude; Canny's whole pixels are up to half a pixel off the step [true|false].
+  subpixel_edges: true
   # --- Stitching the calibration station's gimbal states (GICP from the gimbal prior) ---
   # Voxel size of the clouds that GICP aligns [m].
   stitch_voxel_m: 0.05
@@ -79,12 +82,16 @@ calibrate:
   # Robust loss on the residuals 1 - f/f_max: cauchy | huber | none.
   robust_loss: cauchy
   # Scale of the robust loss [-].
-  robust_scale: 0.5
+  robust_scale: 1.0
   # Levenberg-Marquardt iterations per round at most [-].
   max_iterations: 50
-  # Bound on u0 and v0 about the initial guess [px].
+  # Rounds before this one (0-based) hold r(theta) and the affine at the guess and solve the
+  # extrinsic and the centre: wide kernels see the coarse layout, not the lens [-].
+  intrinsics_from_round: 2
+  # Bound on u0 and v0 about the initial guess [px] (not scaled).
   bound_centre_px: 5
-  # Bound on a0, a1, ... about the initial guess [px, px/rad, px/rad^2, ...].
+  # Bound on a0, a1, ... about the initial guess [px, px/rad, px/rad^2, ...], for an image of
+  # bandwidth_reference_rows rows (scaled with the image like the bandwidths).
   bound_a: [160, 80, 40, 20, 10]
   # Bound on c, d and e about the initial guess [-].
   bound_affine: 0.01

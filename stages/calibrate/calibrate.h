@@ -17,6 +17,7 @@ struct CalibrateOptions : StageOptions {
   double canny_high;       // Canny hysteresis high threshold [DN]
   double image_blur_px;    // Gaussian σ applied before Canny [px]; 0 = none
   double ring_margin_px;   // edges closer than this to the ring mask's border are dropped [px]
+  bool subpixel_edges;     // refine camera edge pixels to sub-pixel positions [-]
   // LiDAR stitching (GICP initialized by the gimbal angles).
   double stitch_voxel_m;              // voxel size of the clouds GICP aligns [m]
   double stitch_max_correspondence_m;  // GICP correspondence distance [m]
@@ -41,8 +42,9 @@ struct CalibrateOptions : StageOptions {
   std::string robust_loss;              // cauchy | huber | none
   double robust_scale;                  // scale of the robust loss on residual 1 − f̂ [-]
   int max_iterations;                   // LM iterations per round [-]
+  int intrinsics_from_round;            // rounds before this index hold intrinsics fixed [-]
   double bound_centre_px;               // |u0 − u0⁰|, |v0 − v0⁰| ≤ this [px]
-  std::vector<double> bound_a;          // |ai − ai⁰| ≤ bound_a[i] [px/radⁱ]; ≥ n+1 entries
+  std::vector<double> bound_a;          // |ai − ai⁰| ≤ bound_a[i] [px/radⁱ at ref rows]; ≥ n+1
   double bound_affine;                  // |c − c⁰|, |d − d⁰|, |e − e⁰| ≤ this [-]
   double bound_translation_m;           // |t − t⁰| per axis ≤ this [m]
   double bound_rotation_deg;            // angle(R, R⁰) ≤ this [deg]; checked after each round

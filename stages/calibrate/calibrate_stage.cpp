@@ -41,7 +41,11 @@ SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   s.max_iterations = o.max_iterations;
   s.poly_degree = o.poly_degree;
   s.bound_centre_px = o.bound_centre_px;
-  s.bound_a = o.bound_a;
+  // r(θ) is in pixels: its bounds scale with the image like the bandwidths. The centre's bound
+  // does not (the centre's uncertainty is a mounting tolerance in pixels).
+  const double k = o.bandwidth_reference_rows > 0 ? double(rows) / o.bandwidth_reference_rows : 1;
+  for (double b : o.bound_a) s.bound_a.push_back(b * k);
+  s.intrinsics_from_round = o.intrinsics_from_round;
   s.bound_affine = o.bound_affine;
   s.bound_translation_m = o.bound_translation_m;
   s.bound_rotation_deg = o.bound_rotation_deg;
@@ -140,7 +144,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px,
                               opt.ring_margin_px};
   const Image8 cam_edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
-  const size_t n_q = EdgePixels(cam_edges).size();
+  const EdgeSet q_set = opt.subpixel_edges ? SubpixelEdges(fused, cam_edges, opt.image_blur_px)
+                                            : EdgeSetFromImage(cam_edges);
+  const size_t n_q = q_set.q.size();
   metrics["camera_edges_s"] = Since(t0);
   metrics["camera_edge_pixels"] = n_q;
   log.info("camera: {} bracketed image(s) fused, {} edge pixels in the ring", bracket.size(), n_q);
@@ -208,7 +214,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   }
 
   const SolveOptions so = ToSolveOptions(opt, initial.image.rows);
-  const SolveResult res = Solve(cam_edges, le.points, initial, so, &log);
+  const SolveResult res = Solve(q_set, le.points, initial, so, &log);
   const formats::Calibration& cal = res.calibration;
   metrics["initial_projection_error_px"] = res.initial_projection_error_px;
   metrics["projection_error_px"] = res.projection_error_px;
@@ -240,7 +246,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
                                    "overlay_before.png", "overlay_after.png"};
   for (double h_ref : opt.curve_bandwidths_px) {
     const double h = ScaledBandwidth(opt, h_ref, initial.image.rows);
-    const KdeGrid grid = BuildKde(cam_edges, h, so.kernel, so.step_per_bandwidth);
+    const KdeGrid grid = BuildKde(q_set, h, so.kernel, so.step_per_bandwidth);
     const auto curves = CostCurves(grid, le.points, cal, so, opt.curve_steps,
                                    opt.curve_rotation_deg, opt.curve_translation_m);
     const std::string stem = "cost_curves_h" + formats::FormatDouble(h_ref);
@@ -259,14 +265,21 @@ void Run(const StageOptions& base, RunContext& ctx) {
     const std::string tpath = index.truth_dir + "/calibration.yaml";
     const formats::Calibration truth = formats::ReadCalibration(tpath);
     ctx.AddInput(tpath);
-    const double rot = RotationAngle(cal.camera_from_lidar, truth.camera_from_lidar) / kDeg;
+    // Rotation in the canonical gauge (the affine's image rotation moved into R; the two are
+    // the same motion of the image, see CanonicalGauge), and raw.
+    const formats::Calibration cg = CanonicalGauge(cal), tg = CanonicalGauge(truth);
+    const double rot = RotationAngle(cg.camera_from_lidar, tg.camera_from_lidar) / kDeg;
     const double tr = TranslationDistance(cal.camera_from_lidar, truth.camera_from_lidar);
     const double intr = IntrinsicsDifferencePx(truth, cal.intrinsics, 1);
     metrics["truth_rotation_error_deg"] = rot;
+    metrics["truth_rotation_error_raw_deg"] =
+        RotationAngle(cal.camera_from_lidar, truth.camera_from_lidar) / kDeg;
     metrics["truth_translation_error_m"] = tr;
     metrics["truth_intrinsics_max_px"] = intr;
+    metrics["truth_intrinsics_gauge_max_px"] = IntrinsicsDifferencePx(tg, cg.intrinsics, 1);
+    const formats::Calibration ig = CanonicalGauge(initial);
     metrics["initial_rotation_error_deg"] =
-        RotationAngle(initial.camera_from_lidar, truth.camera_from_lidar) / kDeg;
+        RotationAngle(ig.camera_from_lidar, tg.camera_from_lidar) / kDeg;
     metrics["initial_translation_error_m"] =
         TranslationDistance(initial.camera_from_lidar, truth.camera_from_lidar);
     metrics["initial_intrinsics_max_px"] = IntrinsicsDifferencePx(truth, initial.intrinsics, 1);

@@ -30,8 +30,19 @@ Image8 FuseExposures(const std::vector<Image8>& bracket);
 // edge image (255 = edge) of the image size.
 Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
                    const formats::RingIntrinsics& k, const CameraEdgeOptions& o);
-// Pixel coordinates (u = row, v = column) of the edge pixels.
+// Pixel coordinates (u = row, v = column) of the edge pixels, in raster order.
 std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges);
+
+// Edge points on an image grid: Q of eq. (6), integer pixels or sub-pixel positions.
+struct EdgeSet {
+  int rows = 0, cols = 0;           // image size [px]
+  std::vector<Eigen::Vector2d> q;   // (u, v) [px]
+};
+EdgeSet EdgeSetFromImage(const Image8& edges);
+// Canny marks whole pixels, half a pixel off the true step on one side or the other depending
+// on the gradient's sign. Each edge pixel is moved along its gradient to the vertex of the
+// parabola through the gradient magnitude at −1, 0, +1 (|offset| ≤ 0.5 px). Raster order.
+EdgeSet SubpixelEdges(const Image8& fused, const Image8& edges, double blur_px);
 
 // ---- LiDAR stitching and edges (lidar_edges.cpp) ----
 struct StateCloud {
@@ -91,6 +102,8 @@ struct KdeGrid {
   double Row(double u) const { return (u - 0.5 * (step - 1)) / step; }
   double Col(double v) const { return (v - 0.5 * (step - 1)) / step; }
 };
+KdeGrid BuildKde(const EdgeSet& edges, double bandwidth_px, Kernel kernel,
+                 double step_per_bandwidth);
 KdeGrid BuildKde(const Image8& edges, double bandwidth_px, Kernel kernel,
                  double step_per_bandwidth);
 // f at (u, v) by bicubic interpolation of the grid.
@@ -100,12 +113,14 @@ double DirectKde(const std::vector<Eigen::Vector2d>& q, double u, double v, doub
                  Kernel kernel);
 
 // ---- Projection error, eq. (10) (solver.cpp) ----
-// Distance of every pixel to its nearest camera edge pixel and that pixel (exact Euclidean
-// distance from a sub-pixel point is taken to the labelled pixel).
+// For every pixel, the edge point whose pixel is nearest (distance transform with labels); the
+// exact Euclidean distance from a sub-pixel point is then taken to that edge point.
 struct EdgeDistance {
   int rows = 0, cols = 0;
-  std::vector<int> nearest;  // index u·cols + v of the nearest edge pixel, −1 when none
+  std::vector<int> nearest;         // index into q of the nearest edge, −1 when none
+  std::vector<Eigen::Vector2d> q;   // the edge points [px]
 };
+EdgeDistance BuildEdgeDistance(const EdgeSet& edges);
 EdgeDistance BuildEdgeDistance(const Image8& edges);
 // Mean distance [px] of the projected P inside the ring to the nearest edge pixel, the largest
 // `trim` share dropped. *used = points that counted. NaN when none projects into the ring.

@@ -70,6 +70,49 @@ Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
   return FromMat(edges);
 }
 
+EdgeSet EdgeSetFromImage(const Image8& edges) {
+  return EdgeSet{edges.rows, edges.cols, EdgePixels(edges)};
+}
+
+EdgeSet SubpixelEdges(const Image8& fused, const Image8& edges, double blur_px) {
+  cv::Mat grey, gx, gy, mag;
+  if (fused.channels == 3) {
+    cv::cvtColor(AsMat(fused), grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = AsMat(fused).clone();
+  }
+  grey.convertTo(grey, CV_32F);
+  if (blur_px > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), blur_px);
+  cv::Sobel(grey, gx, CV_32F, 0, 1, 3);  // d/du (rows)
+  cv::Sobel(grey, gy, CV_32F, 1, 0, 3);  // d/dv (columns)
+  cv::magnitude(gx, gy, mag);
+  auto at = [&](double u, double v) {  // bilinear, clamped
+    u = std::clamp(u, 0.0, double(mag.rows - 1.001));
+    v = std::clamp(v, 0.0, double(mag.cols - 1.001));
+    const int u0 = int(u), v0 = int(v);
+    const double fu = u - u0, fv = v - v0;
+    return (1 - fu) * ((1 - fv) * mag.at<float>(u0, v0) + fv * mag.at<float>(u0, v0 + 1)) +
+           fu * ((1 - fv) * mag.at<float>(u0 + 1, v0) + fv * mag.at<float>(u0 + 1, v0 + 1));
+  };
+  EdgeSet out{edges.rows, edges.cols, {}};
+  for (int u = 0; u < edges.rows; ++u) {
+    for (int v = 0; v < edges.cols; ++v) {
+      if (!edges.data[size_t(u) * edges.cols + v]) continue;
+      Eigen::Vector2d n(gx.at<float>(u, v), gy.at<float>(u, v));
+      Eigen::Vector2d p(u, v);
+      if (n.norm() > 1e-6) {
+        n.normalize();
+        const double m0 = mag.at<float>(u, v), mm = at(u - n[0], v - n[1]),
+                     mp = at(u + n[0], v + n[1]);
+        const double den = mm - 2 * m0 + mp;
+        if (den < 0) p += std::clamp(0.5 * (mm - mp) / den, -0.5, 0.5) * n;
+      }
+      out.q.push_back(p);
+    }
+  }
+  return out;
+}
+
 std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges) {
   std::vector<Eigen::Vector2d> q;
   for (int u = 0; u < edges.rows; ++u) {

@@ -21,6 +21,11 @@ Kernel KernelFromName(const std::string& name) {
 
 KdeGrid BuildKde(const Image8& edges, double bandwidth_px, Kernel kernel,
                  double step_per_bandwidth) {
+  return BuildKde(EdgeSetFromImage(edges), bandwidth_px, kernel, step_per_bandwidth);
+}
+
+KdeGrid BuildKde(const EdgeSet& edges, double bandwidth_px, Kernel kernel,
+                 double step_per_bandwidth) {
   if (!(bandwidth_px > 0)) throw std::invalid_argument("KDE bandwidth must be positive");
   KdeGrid g;
   g.bandwidth_px = bandwidth_px;
@@ -28,15 +33,27 @@ KdeGrid BuildKde(const Image8& edges, double bandwidth_px, Kernel kernel,
   g.step = s;
   g.rows = (edges.rows + s - 1) / s;
   g.cols = (edges.cols + s - 1) / s;
-  // Edge counts per cell.
+  // Edge counts per cell: integer pixels fall into their cell; sub-pixel points are split
+  // bilinearly between the four cells around them on the fine grid (s = 1).
   cv::Mat counts = cv::Mat::zeros(g.rows, g.cols, CV_64F);
   double n = 0;
-  for (int u = 0; u < edges.rows; ++u) {
-    for (int v = 0; v < edges.cols; ++v) {
-      if (!edges.data[size_t(u) * edges.cols + v]) continue;
-      counts.at<double>(u / s, v / s) += 1;
-      n += 1;
+  for (const auto& p : edges.q) {
+    if (s == 1) {
+      const int u0 = int(std::floor(p[0])), v0 = int(std::floor(p[1]));
+      const double fu = p[0] - u0, fv = p[1] - v0;
+      for (int du = 0; du <= 1; ++du) {
+        for (int dv = 0; dv <= 1; ++dv) {
+          const int u = u0 + du, v = v0 + dv;
+          if (u < 0 || v < 0 || u >= g.rows || v >= g.cols) continue;
+          counts.at<double>(u, v) += (du ? fu : 1 - fu) * (dv ? fv : 1 - fv);
+        }
+      }
+    } else {
+      const int u = std::clamp(int(std::lround(p[0])), 0, edges.rows - 1) / s;
+      const int v = std::clamp(int(std::lround(p[1])), 0, edges.cols - 1) / s;
+      counts.at<double>(u, v) += 1;
     }
+    n += 1;
   }
   if (n == 0) throw std::invalid_argument("KDE of an empty edge image");
   // Binning spreads the s pixels of a cell with variance (s² − 1)/12 per axis; the kernel of

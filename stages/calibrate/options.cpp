@@ -12,6 +12,9 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            0, 20);
   b.Double("ring_margin_px", &ring_margin_px, "px",
            "Camera edges closer than this to the ring mask's border are dropped", 0, 500);
+  b.Bool("subpixel_edges", &subpixel_edges,
+         "Move each camera edge pixel along its gradient to the sub-pixel peak of the gradient "
+         "magnitude (Canny's pixels are up to half a pixel off)");
   b.Double("stitch_voxel_m", &stitch_voxel_m, "m", "Voxel size of the clouds GICP aligns", 0.005,
            1);
   b.Double("stitch_max_correspondence_m", &stitch_max_correspondence_m, "m",
@@ -57,10 +60,15 @@ void CalibrateOptions::Bind(OptionBinder& b) {
   b.Double("robust_scale", &robust_scale, "", "Scale of the robust loss", 1e-3, 10);
   b.Int("max_iterations", &max_iterations, "", "Levenberg-Marquardt iterations per round", 1,
         10000);
+  b.Int("intrinsics_from_round", &intrinsics_from_round, "",
+        "Rounds before this (0-based) hold r(theta) and the affine fixed (extrinsic and centre "
+        "free)", 0,
+        20);
   b.Double("bound_centre_px", &bound_centre_px, "px", "Bound on u0, v0 about the initial guess",
            0, 1000);
   b.Doubles("bound_a", &bound_a, "px/rad^i",
-            "Bound on each ai about the initial guess (at least poly_degree+1 entries)", 2, 9, 0,
+            "Bound on each ai about the initial guess at bandwidth_reference_rows, scaled like the "
+            "bandwidths (at least poly_degree+1 entries)", 2, 9, 0,
             1e6);
   b.Double("bound_affine", &bound_affine, "", "Bound on c, d, e about the initial guess", 0, 1);
   b.Double("bound_translation_m", &bound_translation_m, "m",

@@ -11,7 +11,24 @@
 namespace hm::calibrate {
 
 EdgeDistance BuildEdgeDistance(const Image8& edges) {
+  return BuildEdgeDistance(EdgeSetFromImage(edges));
+}
+
+EdgeDistance BuildEdgeDistance(const EdgeSet& set) {
+  // Rasterize the edge points (the last point of a pixel keeps it).
+  Image8 edges;
+  edges.rows = set.rows;
+  edges.cols = set.cols;
+  edges.data.assign(size_t(set.rows) * set.cols, 0);
+  std::vector<int> point_of_pixel(edges.data.size(), -1);
+  for (size_t i = 0; i < set.q.size(); ++i) {
+    const int u = std::clamp(int(std::lround(set.q[i][0])), 0, set.rows - 1);
+    const int v = std::clamp(int(std::lround(set.q[i][1])), 0, set.cols - 1);
+    edges.data[size_t(u) * set.cols + v] = 255;
+    point_of_pixel[size_t(u) * set.cols + v] = int(i);
+  }
   EdgeDistance d;
+  d.q = set.q;
   d.rows = edges.rows;
   d.cols = edges.cols;
   d.nearest.assign(size_t(d.rows) * d.cols, -1);
@@ -28,7 +45,9 @@ EdgeDistance BuildEdgeDistance(const Image8& edges) {
   std::vector<int> pixel_of_label(size_t(edges.rows) * edges.cols + 1, -1);
   for (int u = 0; u < edges.rows; ++u) {
     for (int v = 0; v < edges.cols; ++v) {
-      if (src.at<uint8_t>(u, v) == 0) pixel_of_label[size_t(labels.at<int>(u, v))] = u * edges.cols + v;
+      if (src.at<uint8_t>(u, v) == 0) {
+        pixel_of_label[size_t(labels.at<int>(u, v))] = point_of_pixel[size_t(u) * edges.cols + v];
+      }
     }
   }
   for (int u = 0; u < edges.rows; ++u) {
@@ -58,7 +77,7 @@ double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector
         const int u = std::clamp(u0 + du, 0, dist.rows - 1), v = std::clamp(v0 + dv, 0, dist.cols - 1);
         const int k = dist.nearest[size_t(u) * dist.cols + v];
         if (k < 0) continue;
-        best = std::min(best, std::hypot(uv[0] - k / dist.cols, uv[1] - k % dist.cols));
+        best = std::min(best, (uv - dist.q[size_t(k)]).norm());
       }
     }
     if (std::isfinite(best)) e.push_back(best);

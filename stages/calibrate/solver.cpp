@@ -61,6 +61,23 @@ struct KdeResidual {
   }
 };
 
+// The rotation bound as a one-sided penalty on the quaternion: zero while angle(R, R⁰) ≤ the
+// bound, growing linearly in sin(angle/2) beyond it (a quaternion has no box bounds).
+struct RotationBound {
+  Eigen::Quaterniond q0_inverse;
+  double sin_half_bound;
+  double weight;
+
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> qq(q);
+    const Eigen::Quaternion<T> d = qq * q0_inverse.cast<T>();
+    const T s = d.vec().norm();
+    r[0] = s > T(sin_half_bound) ? T(weight) * (s - T(sin_half_bound)) : T(0);
+    return true;
+  }
+};
+
 ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
   if (name == "cauchy") return new ceres::CauchyLoss(scale);
   if (name == "huber") return new ceres::HuberLoss(scale);
@@ -111,7 +128,7 @@ void Bound(ceres::Problem* pb, double* block, int i, double centre, double half)
 
 }  // namespace
 
-SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>& points,
+SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
                   const formats::Calibration& initial, const SolveOptions& o,
                   spdlog::logger* log) {
   const int nc = o.poly_degree + 1;
@@ -126,7 +143,8 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
       ProjectionError(dist, points, initial, o.trim_fraction, &used);
   const Params p0(initial);
   Params p(initial);
-  for (double h : o.bandwidths_px) {
+  for (size_t round = 0; round < o.bandwidths_px.size(); ++round) {
+    const double h = o.bandwidths_px[round];
     RoundReport rep;
     rep.bandwidth_px = h;
     auto t0 = std::chrono::steady_clock::now();
@@ -151,6 +169,17 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
     }
     if (n_res == 0) throw std::runtime_error("solve: no LiDAR edge point projects into the ring");
     problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
+    const Eigen::Quaterniond q0(p0.q[3], p0.q[0], p0.q[1], p0.q[2]);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<RotationBound, 1, 4>(new RotationBound{
+            q0.inverse(), std::sin(0.5 * o.bound_rotation_deg * M_PI / 180), 100.0 * n_res}),
+        nullptr, p.q);
+    if (int(round) < o.intrinsics_from_round) {
+      // Wide kernels see only the coarse layout: the extrinsic and the centre first (a centre
+      // held off would be absorbed by a tilt of ~Δ/r'(θ)), r(θ) and the affine once the kernel
+      // is narrow enough to resolve them.
+      for (double* b : {p.affine, p.a.data()}) problem.SetParameterBlockConstant(b);
+    }
     // Bounds about the initial guess (the seed's defaults, configs/defaults.yaml).
     for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
     for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
@@ -176,7 +205,6 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
         ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
     const Eigen::Vector3d dr = LogSO3(res.calibration.camera_from_lidar.linear() *
                                       initial.camera_from_lidar.linear().transpose());
-    const double rot = dr.norm();
     if (log) {
       log->info("round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
                 "iterations, projection error {:.3f} px, rotation from the guess [{:.3f} {:.3f} "
@@ -185,11 +213,15 @@ SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>
                 rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI,
                 dr.z() * 180 / M_PI, rep.kde_s, rep.solve_s);
     }
-    if (rot * 180 / M_PI > o.bound_rotation_deg) {
+    res.rounds.push_back(rep);
+  }
+  {
+    // The penalty keeps R within the bound up to a sliver; beyond 1 % more the solve failed.
+    const double rot = RotationAngle(res.calibration.camera_from_lidar, initial.camera_from_lidar);
+    if (rot * 180 / M_PI > 1.01 * o.bound_rotation_deg) {
       throw std::runtime_error("solve: the rotation moved " + std::to_string(rot * 180 / M_PI) +
                                " deg from the initial guess, beyond bound_rotation_deg");
     }
-    res.rounds.push_back(rep);
   }
   res.projection_error_px = res.rounds.empty() ? res.initial_projection_error_px
                                                : res.rounds.back().projection_error_px;

@@ -20,6 +20,7 @@ struct SolveOptions {
   double robust_scale = 0;            // [-]
   int max_iterations = 0;             // LM iterations per round [-]
   int poly_degree = 0;                // n [-]
+  int intrinsics_from_round = 0;      // rounds before this index hold the intrinsics fixed [-]
   double bound_centre_px = 0;         // [px]
   std::vector<double> bound_a;        // per coefficient [px/radⁱ]
   double bound_affine = 0;            // [-]
@@ -50,7 +51,7 @@ struct SolveResult {
 
 // `points` are P in the lidar frame; `initial` holds the initial guess (intrinsics padded to
 // n+1 coefficients by the caller). Throws std::runtime_error when a bound is left.
-SolveResult Solve(const Image8& camera_edges, const std::vector<Eigen::Vector3d>& points,
+SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
                   const formats::Calibration& initial, const SolveOptions& o,
                   spdlog::logger* log = nullptr);
 

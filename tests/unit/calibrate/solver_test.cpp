@@ -45,7 +45,7 @@ formats::Calibration Perturbed(const formats::Calibration& truth) {
 TEST(Solve, RecoversTruthOnSyntheticEdges) {
   const test::Synthetic s = test::MakeSynthetic(1024, 11, 0.002);
   const formats::Calibration guess = Perturbed(s.truth);
-  const SolveResult r = Solve(s.camera_edges, s.points, guess, Defaults());
+  const SolveResult r = Solve(EdgeSetFromImage(s.camera_edges), s.points, guess, Defaults());
   ASSERT_EQ(r.rounds.size(), 5u);
   // Compared in the canonical gauge (the image rotation of the affine moved into R).
   const formats::Calibration est = CanonicalGauge(r.calibration), tru = CanonicalGauge(s.truth);
@@ -75,7 +75,7 @@ TEST(Solve, FailsWhenNothingProjectsIntoTheRing) {
   std::vector<Eigen::Vector3d> behind = {Eigen::Vector3d(0, 0, 5), Eigen::Vector3d(0, 0, -5)};
   formats::Calibration g = s.truth;
   g.intrinsics.a.resize(5, 0.0);
-  EXPECT_THROW(Solve(s.camera_edges, behind, g, Defaults()), std::runtime_error);
+  EXPECT_THROW(Solve(EdgeSetFromImage(s.camera_edges), behind, g, Defaults()), std::runtime_error);
 }
 
 }  // namespace
