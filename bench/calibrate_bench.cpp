@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
       const double a = room.Albedo(p);
       for (int e = 0; e < 3; ++e) {
         const double val = std::clamp(a * 120 * std::pow(4.0, e - 1) + noise(rng), 0.0, 255.0);
-        for (int c = 0; c < 3; ++c) bracket[size_t(e)].data[(size_t(u) * truth.image.cols + v) * 3 + c] = uint8_t(val);
+        for (int c = 0; c < 3; ++c)
+          bracket[size_t(e)].data[(size_t(u) * truth.image.cols + v) * 3 + c] = uint8_t(val);
       }
     }
   }
@@ -100,8 +101,8 @@ int main(int argc, char** argv) {
   const Image8 fused = hm::calibrate::FuseExposures(bracket);
   std::printf("  fusion (Mertens)            %8.3f s\n", Since(t0));
   t0 = std::chrono::steady_clock::now();
-  const Image8 edges = hm::calibrate::CameraEdges(fused, truth.image, truth.intrinsics,
-                                                  {30, 90, 1.0, 8});
+  const Image8 edges =
+      hm::calibrate::CameraEdges(fused, truth.image, truth.intrinsics, {30, 90, 1.0, 8});
   const auto q = hm::calibrate::EdgePixels(edges);
   std::printf("  camera edges (Canny)        %8.3f s  %zu edge pixels\n", Since(t0), q.size());
   t0 = std::chrono::steady_clock::now();
@@ -135,20 +136,22 @@ int main(int argc, char** argv) {
   const auto res = hm::calibrate::Solve(qs, le.points, guess, so);
   const double total_solve = Since(t0);
   for (const auto& r : res.rounds) {
-    std::printf("  round h=%4.1f px: KDE %6.3f s (grid step %g px), solve %6.3f s, %d iterations,"
-                " projection error %.3f px\n",
-                r.bandwidth_px, r.kde_s, r.grid_step_px, r.solve_s, r.iterations,
-                r.projection_error_px);
+    std::printf(
+        "  round h=%4.1f px: KDE %6.3f s (grid step %g px), solve %6.3f s, %d iterations,"
+        " projection error %.3f px\n",
+        r.bandwidth_px, r.kde_s, r.grid_step_px, r.solve_s, r.iterations, r.projection_error_px);
   }
   const auto est = hm::calibrate::CanonicalGauge(res.calibration);
   const auto tru = hm::calibrate::CanonicalGauge(truth);
-  std::printf("  solve total %.3f s; rotation error %.4f deg, translation error %.4f m, "
-              "intrinsics %.3f px\n",
-              total_solve,
-              Eigen::AngleAxisd(est.camera_from_lidar.linear() *
-                                tru.camera_from_lidar.linear().transpose()).angle() * 180 / M_PI,
-              (est.camera_from_lidar.translation() - tru.camera_from_lidar.translation()).norm(),
-              hm::calibrate::IntrinsicsDifferencePx(tru, est.intrinsics, 4));
+  std::printf(
+      "  solve total %.3f s; rotation error %.4f deg, translation error %.4f m, "
+      "intrinsics %.3f px\n",
+      total_solve,
+      Eigen::AngleAxisd(est.camera_from_lidar.linear() * tru.camera_from_lidar.linear().transpose())
+              .angle() *
+          180 / M_PI,
+      (est.camera_from_lidar.translation() - tru.camera_from_lidar.translation()).norm(),
+      hm::calibrate::IntrinsicsDifferencePx(tru, est.intrinsics, 4));
 
   // Grid KDE against the direct kernel sum on the same edge pixels and query points.
   std::uniform_real_distribution<double> U(300, 1748), V(400, 2048);
@@ -167,10 +170,11 @@ int main(int argc, char** argv) {
       worst = std::max(worst, std::abs(d - hm::calibrate::EvaluateKde(grid, x[0], x[1])));
     }
     const double t_direct = Since(t0);
-    std::printf("  KDE h=%4.1f px: grid (build + %d queries) %.4f s, direct sum %.3f s (%.0fx); "
-                "largest difference %.2e of the peak %.3e (sum %.3g)\n",
-                h, n_direct, t_grid, t_direct, t_direct / t_grid, worst / grid.max_value,
-                grid.max_value, sink);
+    std::printf(
+        "  KDE h=%4.1f px: grid (build + %d queries) %.4f s, direct sum %.3f s (%.0fx); "
+        "largest difference %.2e of the peak %.3e (sum %.3g)\n",
+        h, n_direct, t_grid, t_direct, t_direct / t_grid, worst / grid.max_value, grid.max_value,
+        sink);
   }
   return 0;
 }

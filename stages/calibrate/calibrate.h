@@ -13,46 +13,46 @@ namespace hm::calibrate {
 
 struct CalibrateOptions : StageOptions {
   // Camera edges.
-  double canny_low;        // Canny hysteresis low threshold on the fused 8-bit image [DN]
-  double canny_high;       // Canny hysteresis high threshold [DN]
-  double image_blur_px;    // Gaussian σ applied before Canny [px]; 0 = none
-  double ring_margin_px;   // edges closer than this to the ring mask's border are dropped [px]
-  bool subpixel_edges;     // refine camera edge pixels to sub-pixel positions [-]
+  double canny_low;       // Canny hysteresis low threshold on the fused 8-bit image [DN]
+  double canny_high;      // Canny hysteresis high threshold [DN]
+  double image_blur_px;   // Gaussian σ applied before Canny [px]; 0 = none
+  double ring_margin_px;  // edges closer than this to the ring mask's border are dropped [px]
+  bool subpixel_edges;    // refine camera edge pixels to sub-pixel positions [-]
   // LiDAR stitching (GICP initialized by the gimbal angles).
-  double stitch_voxel_m;              // voxel size of the clouds GICP aligns [m]
+  double stitch_voxel_m;               // voxel size of the clouds GICP aligns [m]
   double stitch_max_correspondence_m;  // GICP correspondence distance [m]
-  int stitch_max_iterations;          // GICP iterations per gimbal state [-]
+  int stitch_max_iterations;           // GICP iterations per gimbal state [-]
   // LiDAR edges (azimuth/elevation image).
-  int panorama_rows;             // elevation bins over [−90°, 90°] [px]
-  int panorama_cols;             // azimuth bins over [−180°, 180°) [px]
-  double depth_tolerance;        // a point joins its pixel if range ≤ nearest·(1 + this) [-]
-  double min_range_m;            // points closer than this are ignored [m]
-  double panorama_smooth_px;     // σ of the normalized convolution that fills holes [px]
-  double lidar_canny_low;        // Canny low threshold on the reflectivity image [0–255]
-  double lidar_canny_high;       // Canny high threshold [0–255]
-  double edge_voxel_m;           // uniform 3-D sampling of edge points: one per voxel [m]
-  int max_edge_points;           // cap on P after sampling (evenly thinned) [-]
+  int panorama_rows;          // elevation bins over [−90°, 90°] [px]
+  int panorama_cols;          // azimuth bins over [−180°, 180°) [px]
+  double depth_tolerance;     // a point joins its pixel if range ≤ nearest·(1 + this) [-]
+  double min_range_m;         // points closer than this are ignored [m]
+  double panorama_smooth_px;  // σ of the normalized convolution that fills holes [px]
+  double lidar_canny_low;     // Canny low threshold on the reflectivity image [0–255]
+  double lidar_canny_high;    // Canny high threshold [0–255]
+  double edge_voxel_m;        // uniform 3-D sampling of edge points: one per voxel [m]
+  int max_edge_points;        // cap on P after sampling (evenly thinned) [-]
   // Model and solve.
-  int poly_degree;                      // n of r(θ) = a0 + … + an θⁿ, eq. (4) [-]
-  std::vector<double> bandwidths_px;    // KDE bandwidth per round, decreasing [px at ref rows]
-  int bandwidth_reference_rows;         // bandwidths scale by image rows / this; 0 = as given [px]
-  double min_bandwidth_px;              // scaled bandwidths are not taken below this [px]
-  std::string kernel;                   // gaussian | epanechnikov, eq. (7)–(8)
-  double kde_grid_step_per_bandwidth;   // coarse KDE grid step = floor(this·h), ≥ 1 [px/px]
-  std::string robust_loss;              // cauchy | huber | none
-  double robust_scale;                  // scale of the robust loss on residual 1 − f̂ [-]
-  int max_iterations;                   // LM iterations per round [-]
-  int intrinsics_from_round;            // rounds before this index hold intrinsics fixed [-]
-  double bound_centre_px;               // |u0 − u0⁰|, |v0 − v0⁰| ≤ this [px]
-  std::vector<double> bound_a;          // |ai − ai⁰| ≤ bound_a[i] [px/radⁱ at ref rows]; ≥ n+1
-  double bound_affine;                  // |c − c⁰|, |d − d⁰|, |e − e⁰| ≤ this [-]
-  double bound_translation_m;           // |t − t⁰| per axis ≤ this [m]
-  double bound_rotation_deg;            // angle(R, R⁰) ≤ this [deg]; checked after each round
+  int poly_degree;                     // n of r(θ) = a0 + … + an θⁿ, eq. (4) [-]
+  std::vector<double> bandwidths_px;   // KDE bandwidth per round, decreasing [px at ref rows]
+  int bandwidth_reference_rows;        // bandwidths scale by image rows / this; 0 = as given [px]
+  double min_bandwidth_px;             // scaled bandwidths are not taken below this [px]
+  std::string kernel;                  // gaussian | epanechnikov, eq. (7)–(8)
+  double kde_grid_step_per_bandwidth;  // coarse KDE grid step = floor(this·h), ≥ 1 [px/px]
+  std::string robust_loss;             // cauchy | huber | none
+  double robust_scale;                 // scale of the robust loss on residual 1 − f̂ [-]
+  int max_iterations;                  // LM iterations per round [-]
+  int intrinsics_from_round;           // rounds before this index hold intrinsics fixed [-]
+  double bound_centre_px;              // |u0 − u0⁰|, |v0 − v0⁰| ≤ this [px]
+  std::vector<double> bound_a;  // |ai − ai⁰| ≤ bound_a[i] [px/radⁱ at ref rows]; ≥ n+1
+  double bound_affine;          // |c − c⁰|, |d − d⁰|, |e − e⁰| ≤ this [-]
+  double bound_translation_m;   // |t − t⁰| per axis ≤ this [m]
+  double bound_rotation_deg;    // angle(R, R⁰) ≤ this [deg]; checked after each round
   // Acceptance of the inputs and the result.
-  int min_camera_edges;       // fewer camera edge pixels fail [-]
-  int min_lidar_edges;        // fewer LiDAR edge points fail [-]
-  double min_overlap;         // share of P that must project into the ring initially [-]
-  double trim_fraction;       // share of largest distances dropped in eq. (10) [-]
+  int min_camera_edges;  // fewer camera edge pixels fail [-]
+  int min_lidar_edges;   // fewer LiDAR edge points fail [-]
+  double min_overlap;    // share of P that must project into the ring initially [-]
+  double trim_fraction;  // share of largest distances dropped in eq. (10) [-]
   // Diagnostics.
   std::vector<double> curve_bandwidths_px;  // cost-vs-parameter curve bandwidths [px at ref rows]
   int curve_steps;                          // samples per curve (odd) [-]

@@ -77,9 +77,9 @@ std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const form
     const formats::ScalarField* in = pc.Find("intensity");
     if (!in) throw DataError(scan.path + ": no intensity field");
     StateCloud s;
-    s.base_from_lidar = BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch,
-                                      m.gimbal.pitch_from_lidar, scan.pitch_deg * kDeg,
-                                      scan.yaw_deg * kDeg);
+    s.base_from_lidar =
+        BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch, m.gimbal.pitch_from_lidar,
+                      scan.pitch_deg * kDeg, scan.yaw_deg * kDeg);
     s.xyz.reserve(pc.size());
     for (size_t i = 0; i < pc.size(); ++i) {
       s.xyz.push_back(pc.xyz[i].cast<float>());
@@ -119,9 +119,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const formats::SessionIndex index = formats::ReadSessionIndex(index_path);
   ctx.AddInput(index_path);
   formats::Diagnostics diag;
-  const formats::SessionMeta meta =
-      formats::SessionMetaFromYaml(formats::LoadYamlFile(index.session_yaml), index.session_yaml,
-                                   &diag);
+  const formats::SessionMeta meta = formats::SessionMetaFromYaml(
+      formats::LoadYamlFile(index.session_yaml), index.session_yaml, &diag);
   if (!diag.ok()) throw DataError(diag.problems().front().ToString());
   ctx.AddInput(index.session_yaml);
   const formats::IndexedStation& st = CaptureStation(index, meta, index.session_yaml);
@@ -141,11 +140,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const Image8 fused = FuseExposures(bracket);
   metrics["fusion_s"] = Since(t0);
   t0 = std::chrono::steady_clock::now();
-  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px,
-                              opt.ring_margin_px};
+  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
   const Image8 cam_edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
   const EdgeSet q_set = opt.subpixel_edges ? SubpixelEdges(fused, cam_edges, opt.image_blur_px)
-                                            : EdgeSetFromImage(cam_edges);
+                                           : EdgeSetFromImage(cam_edges);
   const size_t n_q = q_set.q.size();
   metrics["camera_edges_s"] = Since(t0);
   metrics["camera_edge_pixels"] = n_q;
@@ -153,8 +151,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   WritePng(ctx.StagePath("fused.png"), fused);
   WritePng(ctx.StagePath("camera_edges.png"), cam_edges);
   if (int(n_q) < opt.min_camera_edges) {
-    throw DataError("too few camera edges: " + std::to_string(n_q) + " edge pixels in the ring (< " +
-                    "min_camera_edges " + std::to_string(opt.min_camera_edges) +
+    throw DataError("too few camera edges: " + std::to_string(n_q) +
+                    " edge pixels in the ring (< " + "min_camera_edges " +
+                    std::to_string(opt.min_camera_edges) +
                     "); lower canny_low/canny_high or check the images of station " + st.id);
   }
 
@@ -172,14 +171,16 @@ void Run(const StageOptions& base, RunContext& ctx) {
              stitched.correction_deg[i], stitched.converged[i] ? "converged" : "did not converge");
   }
   t0 = std::chrono::steady_clock::now();
-  const LidarEdgeOptions leo{opt.panorama_rows, opt.panorama_cols, opt.depth_tolerance,
-                             opt.min_range_m,   opt.panorama_smooth_px, opt.lidar_canny_low,
-                             opt.lidar_canny_high, opt.edge_voxel_m, opt.max_edge_points};
+  const LidarEdgeOptions leo{opt.panorama_rows,    opt.panorama_cols,      opt.depth_tolerance,
+                             opt.min_range_m,      opt.panorama_smooth_px, opt.lidar_canny_low,
+                             opt.lidar_canny_high, opt.edge_voxel_m,       opt.max_edge_points};
   const LidarEdges le = ExtractLidarEdges(stitched.xyz, stitched.intensity, leo);
   metrics["lidar_edges_s"] = Since(t0);
   metrics["lidar_edge_points"] = le.points.size();
-  log.info("lidar: {} points stitched from {} states, {} edge pixels, {} edge points after "
-           "sampling", stitched.xyz.size(), states.size(), le.edge_pixels, le.points.size());
+  log.info(
+      "lidar: {} points stitched from {} states, {} edge pixels, {} edge points after "
+      "sampling",
+      stitched.xyz.size(), states.size(), le.edge_pixels, le.points.size());
   WritePng(ctx.StagePath("lidar_reflectivity.png"), le.reflectivity);
   WritePng(ctx.StagePath("lidar_edges.png"), le.edges);
   if (int(le.points.size()) < opt.min_lidar_edges) {
@@ -209,8 +210,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   metrics["initial_overlap"] = overlap;
   if (overlap < opt.min_overlap) {
     throw DataError("too little overlap: " + std::to_string(in_ring) + " of " +
-                    std::to_string(le.points.size()) + " LiDAR edge points project into the ring "
-                    "at the initial guess (< min_overlap " + std::to_string(opt.min_overlap) + ")");
+                    std::to_string(le.points.size()) +
+                    " LiDAR edge points project into the ring "
+                    "at the initial guess (< min_overlap " +
+                    std::to_string(opt.min_overlap) + ")");
   }
 
   const SolveOptions so = ToSolveOptions(opt, initial.image.rows);
@@ -222,8 +225,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   metrics["converged"] = res.converged;
   nlohmann::json rounds = nlohmann::json::array();
   for (const auto& r : res.rounds) {
-    rounds.push_back({{"bandwidth_px", r.bandwidth_px}, {"kde_s", r.kde_s},
-                      {"solve_s", r.solve_s}, {"iterations", r.iterations},
+    rounds.push_back({{"bandwidth_px", r.bandwidth_px},
+                      {"kde_s", r.kde_s},
+                      {"solve_s", r.solve_s},
+                      {"iterations", r.iterations},
                       {"final_cost", r.final_cost},
                       {"projection_error_px", r.projection_error_px}});
   }
@@ -241,9 +246,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
 
   WritePng(ctx.StagePath("overlay_before.png"), Overlay(fused, cam_edges, le.points, initial));
   WritePng(ctx.StagePath("overlay_after.png"), Overlay(fused, cam_edges, le.points, cal));
-  std::vector<std::string> outs = {"calibration.yaml", "fused.png", "camera_edges.png",
-                                   "lidar_reflectivity.png", "lidar_edges.png",
-                                   "overlay_before.png", "overlay_after.png"};
+  std::vector<std::string> outs = {
+      "calibration.yaml", "fused.png",          "camera_edges.png", "lidar_reflectivity.png",
+      "lidar_edges.png",  "overlay_before.png", "overlay_after.png"};
   for (double h_ref : opt.curve_bandwidths_px) {
     const double h = ScaledBandwidth(opt, h_ref, initial.image.rows);
     const KdeGrid grid = BuildKde(q_set, h, so.kernel, so.step_per_bandwidth);
@@ -254,7 +259,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
     outs.push_back(stem + ".csv");
     outs.push_back(stem + ".svg");
   }
-  const size_t nb = WriteColoredCloud(ctx.StagePath("cloud_before.ply"), stitched.xyz, fused, initial);
+  const size_t nb =
+      WriteColoredCloud(ctx.StagePath("cloud_before.ply"), stitched.xyz, fused, initial);
   const size_t na = WriteColoredCloud(ctx.StagePath("cloud_after.ply"), stitched.xyz, fused, cal);
   log.info("colorized clouds: {} points before, {} after", nb, na);
   outs.push_back("cloud_before.ply");
@@ -283,14 +289,15 @@ void Run(const StageOptions& base, RunContext& ctx) {
     metrics["initial_translation_error_m"] =
         TranslationDistance(initial.camera_from_lidar, truth.camera_from_lidar);
     metrics["initial_intrinsics_max_px"] = IntrinsicsDifferencePx(truth, initial.intrinsics, 1);
-    log.info("against truth: rotation {:.4f} deg, translation {:.4f} m, intrinsics {:.3f} px "
-             "(initial: {:.3f} deg, {:.4f} m, {:.3f} px)",
-             rot, tr, intr, metrics["initial_rotation_error_deg"].get<double>(),
-             metrics["initial_translation_error_m"].get<double>(),
-             metrics["initial_intrinsics_max_px"].get<double>());
+    log.info(
+        "against truth: rotation {:.4f} deg, translation {:.4f} m, intrinsics {:.3f} px "
+        "(initial: {:.3f} deg, {:.4f} m, {:.3f} px)",
+        rot, tr, intr, metrics["initial_rotation_error_deg"].get<double>(),
+        metrics["initial_translation_error_m"].get<double>(),
+        metrics["initial_intrinsics_max_px"].get<double>());
   }
-  log.info("projection error {:.3f} px -> {:.3f} px over {} points", res.initial_projection_error_px,
-           res.projection_error_px, res.points_used);
+  log.info("projection error {:.3f} px -> {:.3f} px over {} points",
+           res.initial_projection_error_px, res.projection_error_px, res.points_used);
 }
 
 }  // namespace

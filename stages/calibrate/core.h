@@ -35,8 +35,8 @@ std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges);
 
 // Edge points on an image grid: Q of eq. (6), integer pixels or sub-pixel positions.
 struct EdgeSet {
-  int rows = 0, cols = 0;           // image size [px]
-  std::vector<Eigen::Vector2d> q;   // (u, v) [px]
+  int rows = 0, cols = 0;          // image size [px]
+  std::vector<Eigen::Vector2d> q;  // (u, v) [px]
 };
 EdgeSet EdgeSetFromImage(const Image8& edges);
 // Canny marks whole pixels, half a pixel off the true step on one side or the other depending
@@ -51,9 +51,9 @@ struct StateCloud {
   std::vector<float> intensity;                                       // 0–255
 };
 struct StitchOptions {
-  double voxel_m = 0;                 // downsampling for GICP [m]
-  double max_correspondence_m = 0;    // [m]
-  int max_iterations = 0;             // [-]
+  double voxel_m = 0;               // downsampling for GICP [m]
+  double max_correspondence_m = 0;  // [m]
+  int max_iterations = 0;           // [-]
 };
 struct StitchResult {
   std::vector<Eigen::Vector3f> xyz;  // every state's points in the reference state's frame [m]
@@ -68,17 +68,17 @@ StitchResult StitchStates(const std::vector<StateCloud>& states, int reference,
                           const StitchOptions& o);
 
 struct LidarEdgeOptions {
-  int rows = 0, cols = 0;          // azimuth/elevation image size [px]
-  double depth_tolerance = 0;      // relative depth-consistency band [-]
-  double min_range_m = 0;          // [m]
-  double smooth_px = 0;            // hole-filling normalized convolution σ [px]
+  int rows = 0, cols = 0;                // azimuth/elevation image size [px]
+  double depth_tolerance = 0;            // relative depth-consistency band [-]
+  double min_range_m = 0;                // [m]
+  double smooth_px = 0;                  // hole-filling normalized convolution σ [px]
   double canny_low = 0, canny_high = 0;  // on reflectivity [0–255]
-  double voxel_m = 0;              // uniform 3-D sampling [m]
-  int max_points = 0;              // cap after sampling [-]
+  double voxel_m = 0;                    // uniform 3-D sampling [m]
+  int max_points = 0;                    // cap after sampling [-]
 };
 struct LidarEdges {
-  Image8 reflectivity;   // mean reflectivity per pixel (holes filled), for inspection
-  Image8 edges;          // 255 = edge pixel with a 3-D point
+  Image8 reflectivity;  // mean reflectivity per pixel (holes filled), for inspection
+  Image8 edges;         // 255 = edge pixel with a 3-D point
   std::vector<Eigen::Vector3d> points;  // P, lidar frame [m]
   int edge_pixels = 0;
 };
@@ -117,8 +117,8 @@ double DirectKde(const std::vector<Eigen::Vector2d>& q, double u, double v, doub
 // exact Euclidean distance from a sub-pixel point is then taken to that edge point.
 struct EdgeDistance {
   int rows = 0, cols = 0;
-  std::vector<int> nearest;         // index into q of the nearest edge, −1 when none
-  std::vector<Eigen::Vector2d> q;   // the edge points [px]
+  std::vector<int> nearest;        // index into q of the nearest edge, −1 when none
+  std::vector<Eigen::Vector2d> q;  // the edge points [px]
 };
 EdgeDistance BuildEdgeDistance(const EdgeSet& edges);
 EdgeDistance BuildEdgeDistance(const Image8& edges);

@@ -59,13 +59,15 @@ KdeGrid BuildKde(const EdgeSet& edges, double bandwidth_px, Kernel kernel,
   // Binning spreads the s pixels of a cell with variance (s² − 1)/12 per axis; the kernel of
   // the coarse grid is narrowed by as much so that the result approximates the fine density.
   const double hc = std::sqrt(std::max(bandwidth_px * bandwidth_px - (s * s - 1) / 12.0,
-                                       0.25 * bandwidth_px * bandwidth_px)) / s;
+                                       0.25 * bandwidth_px * bandwidth_px)) /
+                    s;
   cv::Mat density;
   if (kernel == Kernel::kGaussian) {
     // Eq. (8): K(x) = exp(−|x|²/2) / (2π); f = 1/(N h²) Σ K((p − q)/h).
     const int radius = int(std::ceil(4 * hc));
     cv::Mat k1(2 * radius + 1, 1, CV_64F);
-    for (int i = -radius; i <= radius; ++i) k1.at<double>(i + radius) = std::exp(-0.5 * i * i / (hc * hc));
+    for (int i = -radius; i <= radius; ++i)
+      k1.at<double>(i + radius) = std::exp(-0.5 * i * i / (hc * hc));
     cv::sepFilter2D(counts, density, CV_64F, k1, k1, cv::Point(-1, -1), 0, cv::BORDER_CONSTANT);
     density *= 1.0 / (2 * M_PI * hc * hc * s * s * n);
   } else {

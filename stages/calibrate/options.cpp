@@ -19,8 +19,8 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            1);
   b.Double("stitch_max_correspondence_m", &stitch_max_correspondence_m, "m",
            "GICP correspondence distance when stitching gimbal states", 0.01, 5);
-  b.Int("stitch_max_iterations", &stitch_max_iterations, "", "GICP iterations per gimbal state",
-        1, 1000);
+  b.Int("stitch_max_iterations", &stitch_max_iterations, "", "GICP iterations per gimbal state", 1,
+        1000);
   b.Int("panorama_rows", &panorama_rows, "px",
         "Rows of the azimuth/elevation image (elevation -90..90 deg)", 16, 20000);
   b.Int("panorama_cols", &panorama_cols, "px",
@@ -39,12 +39,12 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            "Uniform 3-D sampling of LiDAR edge points: one per voxel of this size", 0.001, 1);
   b.Int("max_edge_points", &max_edge_points, "", "Cap on LiDAR edge points after sampling", 10,
         10000000);
-  b.Int("poly_degree", &poly_degree, "", "Degree n of r(theta) = a0 + ... + an theta^n, eq. (4)",
-        1, 8);
+  b.Int("poly_degree", &poly_degree, "", "Degree n of r(theta) = a0 + ... + an theta^n, eq. (4)", 1,
+        8);
   b.Doubles("bandwidths_px", &bandwidths_px, "px",
             "KDE bandwidth of each round, decreasing, at bandwidth_reference_rows; each round "
-            "starts where the last ended", 1,
-            20, 0.3, 1000);
+            "starts where the last ended",
+            1, 20, 0.3, 1000);
   b.Int("bandwidth_reference_rows", &bandwidth_reference_rows, "px",
         "Bandwidths are given for an image of this many rows and scale with rows/this (0 = used "
         "as given)",
@@ -62,14 +62,14 @@ void CalibrateOptions::Bind(OptionBinder& b) {
         10000);
   b.Int("intrinsics_from_round", &intrinsics_from_round, "",
         "Rounds before this (0-based) hold r(theta) and the affine fixed (extrinsic and centre "
-        "free)", 0,
-        20);
-  b.Double("bound_centre_px", &bound_centre_px, "px", "Bound on u0, v0 about the initial guess",
-           0, 1000);
+        "free)",
+        0, 20);
+  b.Double("bound_centre_px", &bound_centre_px, "px", "Bound on u0, v0 about the initial guess", 0,
+           1000);
   b.Doubles("bound_a", &bound_a, "px/rad^i",
             "Bound on each ai about the initial guess at bandwidth_reference_rows, scaled like the "
-            "bandwidths (at least poly_degree+1 entries)", 2, 9, 0,
-            1e6);
+            "bandwidths (at least poly_degree+1 entries)",
+            2, 9, 0, 1e6);
   b.Double("bound_affine", &bound_affine, "", "Bound on c, d, e about the initial guess", 0, 1);
   b.Double("bound_translation_m", &bound_translation_m, "m",
            "Bound on each translation component about the initial guess", 0, 10);
@@ -82,8 +82,7 @@ void CalibrateOptions::Bind(OptionBinder& b) {
   b.Int("min_lidar_edges", &min_lidar_edges, "", "Fewer LiDAR edge points fail the stage", 1,
         100000000);
   b.Double("min_overlap", &min_overlap, "",
-           "Share of LiDAR edge points that must project into the ring at the initial guess", 0,
-           1);
+           "Share of LiDAR edge points that must project into the ring at the initial guess", 0, 1);
   b.Double("trim_fraction", &trim_fraction, "",
            "Share of the largest distances dropped in the projection error, eq. (10)", 0, 0.9);
   b.Doubles("curve_bandwidths_px", &curve_bandwidths_px, "px",

@@ -35,7 +35,8 @@ Image8 ReadImage(const std::string& path) {
 
 void WritePng(const std::string& path, const Image8& image) {
   std::vector<uint8_t> buf;
-  if (!cv::imencode(".png", AsMat(image), buf)) throw std::runtime_error(path + ": PNG encoding failed");
+  if (!cv::imencode(".png", AsMat(image), buf))
+    throw std::runtime_error(path + ": PNG encoding failed");
   formats::WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
 }
 
@@ -105,8 +106,8 @@ void WriteCurves(const std::string& csv_path, const std::string& svg_path,
     }
     s << "\"/>\n<line x1=\"" << x0 + pw / 2 << "\" y1=\"" << y0 << "\" x2=\"" << x0 + pw / 2
       << "\" y2=\"" << y0 + ph << "\" stroke=\"#aaa\" stroke-dasharray=\"3,3\"/>\n"
-      << "<text x=\"" << x0 << "\" y=\"" << y0 + ph + 16 << "\">" << c.parameter << " ["
-      << c.unit << "] " << c.offsets.front() << " .. " << c.offsets.back() << "</text>\n"
+      << "<text x=\"" << x0 << "\" y=\"" << y0 + ph + 16 << "\">" << c.parameter << " [" << c.unit
+      << "] " << c.offsets.front() << " .. " << c.offsets.back() << "</text>\n"
       << "<text x=\"" << x0 + 2 << "\" y=\"" << y0 + 14 << "\">cost " << lo << " .. " << hi
       << "</text>\n";
   }
@@ -142,7 +143,8 @@ size_t WriteColoredCloud(const std::string& path, const std::vector<Eigen::Vecto
   const char* names[] = {"red", "green", "blue"};
   for (int ch = 0; ch < 3; ++ch) {
     auto& f = cloud.AddField(names[ch], formats::ScalarType::kUInt8);
-    for (size_t i = 0; i < rgb.size(); ++i) f.values[i] = std::round(std::clamp(rgb[i][size_t(ch)], 0.0, 255.0));
+    for (size_t i = 0; i < rgb.size(); ++i)
+      f.values[i] = std::round(std::clamp(rgb[i][size_t(ch)], 0.0, 255.0));
   }
   formats::WritePly(path, cloud);
   return cloud.size();

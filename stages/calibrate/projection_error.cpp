@@ -74,7 +74,8 @@ double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector
     const int u0 = int(std::floor(uv[0])), v0 = int(std::floor(uv[1]));
     for (int du = 0; du <= 1; ++du) {
       for (int dv = 0; dv <= 1; ++dv) {
-        const int u = std::clamp(u0 + du, 0, dist.rows - 1), v = std::clamp(v0 + dv, 0, dist.cols - 1);
+        const int u = std::clamp(u0 + du, 0, dist.rows - 1),
+                  v = std::clamp(v0 + dv, 0, dist.cols - 1);
         const int k = dist.nearest[size_t(u) * dist.cols + v];
         if (k < 0) continue;
         best = std::min(best, (uv - dist.q[size_t(k)]).norm());

@@ -45,7 +45,8 @@ struct KdeResidual {
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
-    const Eigen::Matrix<T, 3, 1> pc = q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
+    const Eigen::Matrix<T, 3, 1> pc =
+        q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
     T u, v;
     const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
     if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
@@ -85,8 +86,7 @@ ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
   throw std::invalid_argument("unknown robust loss '" + name + "' (cauchy | huber | none)");
 }
 
-bool ProjectInRing(const formats::Calibration& cal, const Eigen::Vector3d& p,
-                   Eigen::Vector2d* uv) {
+bool ProjectInRing(const formats::Calibration& cal, const Eigen::Vector3d& p, Eigen::Vector2d* uv) {
   const RingCamera cam(cal.intrinsics);
   return cam.Project(cal.camera_from_lidar * p, uv) && InRing(cal.image, cal.intrinsics, *uv);
 }
@@ -129,8 +129,7 @@ void Bound(ceres::Problem* pb, double* block, int i, double centre, double half)
 }  // namespace
 
 SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
-                  const formats::Calibration& initial, const SolveOptions& o,
-                  spdlog::logger* log) {
+                  const formats::Calibration& initial, const SolveOptions& o, spdlog::logger* log) {
   const int nc = o.poly_degree + 1;
   if (int(initial.intrinsics.a.size()) != nc || int(o.bound_a.size()) < nc) {
     throw std::invalid_argument("solve: intrinsics or bound_a do not match the degree");
@@ -139,8 +138,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
   res.calibration = initial;
   const EdgeDistance dist = BuildEdgeDistance(camera_edges);
   int used = 0;
-  res.initial_projection_error_px =
-      ProjectionError(dist, points, initial, o.trim_fraction, &used);
+  res.initial_projection_error_px = ProjectionError(dist, points, initial, o.trim_fraction, &used);
   const Params p0(initial);
   Params p(initial);
   for (size_t round = 0; round < o.bandwidths_px.size(); ++round) {
@@ -184,7 +182,8 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
     for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
     for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
     for (int i = 0; i < 2; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
-    for (int i = 0; i < nc; ++i) Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
+    for (int i = 0; i < nc; ++i)
+      Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
     ceres::Solver::Options sopts;
     sopts.minimizer_type = ceres::TRUST_REGION;
     sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -206,12 +205,13 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
     const Eigen::Vector3d dr = LogSO3(res.calibration.camera_from_lidar.linear() *
                                       initial.camera_from_lidar.linear().transpose());
     if (log) {
-      log->info("round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
-                "iterations, projection error {:.3f} px, rotation from the guess [{:.3f} {:.3f} "
-                "{:.3f}] deg ({:.2f} s KDE, {:.2f} s solve)",
-                h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
-                rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI,
-                dr.z() * 180 / M_PI, rep.kde_s, rep.solve_s);
+      log->info(
+          "round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
+          "iterations, projection error {:.3f} px, rotation from the guess [{:.3f} {:.3f} "
+          "{:.3f}] deg ({:.2f} s KDE, {:.2f} s solve)",
+          h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
+          rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI, dr.z() * 180 / M_PI,
+          rep.kde_s, rep.solve_s);
     }
     res.rounds.push_back(rep);
   }
@@ -223,8 +223,8 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
                                " deg from the initial guess, beyond bound_rotation_deg");
     }
   }
-  res.projection_error_px = res.rounds.empty() ? res.initial_projection_error_px
-                                               : res.rounds.back().projection_error_px;
+  res.projection_error_px =
+      res.rounds.empty() ? res.initial_projection_error_px : res.rounds.back().projection_error_px;
   res.points_used = used;
   res.converged = !res.rounds.empty() && res.rounds.back().converged;
   return res;
@@ -250,8 +250,8 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
 }
 
 std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-                                  const formats::Calibration& cal, const SolveOptions& o,
-                                  int steps, double rotation_deg, double translation_m) {
+                                  const formats::Calibration& cal, const SolveOptions& o, int steps,
+                                  double rotation_deg, double translation_m) {
   std::vector<CostCurve> curves;
   const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
   for (int k = 0; k < 6; ++k) {

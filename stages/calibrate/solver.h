@@ -15,18 +15,18 @@ namespace hm::calibrate {
 struct SolveOptions {
   std::vector<double> bandwidths_px;  // per round, decreasing [px]
   Kernel kernel = Kernel::kGaussian;
-  double step_per_bandwidth = 0;      // KDE grid coarsening [px/px]
-  std::string robust_loss;            // cauchy | huber | none
-  double robust_scale = 0;            // [-]
-  int max_iterations = 0;             // LM iterations per round [-]
-  int poly_degree = 0;                // n [-]
-  int intrinsics_from_round = 0;      // rounds before this index hold the intrinsics fixed [-]
-  double bound_centre_px = 0;         // [px]
-  std::vector<double> bound_a;        // per coefficient [px/radⁱ]
-  double bound_affine = 0;            // [-]
-  double bound_translation_m = 0;     // [m]
-  double bound_rotation_deg = 0;      // [deg]
-  double trim_fraction = 0;           // eq. (10) [-]
+  double step_per_bandwidth = 0;   // KDE grid coarsening [px/px]
+  std::string robust_loss;         // cauchy | huber | none
+  double robust_scale = 0;         // [-]
+  int max_iterations = 0;          // LM iterations per round [-]
+  int poly_degree = 0;             // n [-]
+  int intrinsics_from_round = 0;   // rounds before this index hold the intrinsics fixed [-]
+  double bound_centre_px = 0;      // [px]
+  std::vector<double> bound_a;     // per coefficient [px/radⁱ]
+  double bound_affine = 0;         // [-]
+  double bound_translation_m = 0;  // [m]
+  double bound_rotation_deg = 0;   // [deg]
+  double trim_fraction = 0;        // eq. (10) [-]
 };
 
 struct RoundReport {
@@ -34,10 +34,10 @@ struct RoundReport {
   double grid_step_px = 0;
   double initial_cost = 0, final_cost = 0;  // Ceres cost ½ Σ ρ(r²) [-]
   int iterations = 0;
-  bool converged = false;           // Ceres reported convergence (not the iteration cap)
-  double projection_error_px = 0;   // eq. (10) after the round [px]
-  double kde_s = 0, solve_s = 0;    // wall time [s]
-  std::string termination;          // Ceres' message
+  bool converged = false;          // Ceres reported convergence (not the iteration cap)
+  double projection_error_px = 0;  // eq. (10) after the round [px]
+  double kde_s = 0, solve_s = 0;   // wall time [s]
+  std::string termination;         // Ceres' message
 };
 
 struct SolveResult {
@@ -63,14 +63,14 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
 // Cost-vs-parameter curves around `cal` (Fig. 6 and 8): offsets of rx, ry, rz (rotation
 // vector applied on the left of R, [deg]) and tx, ty, tz ([m]).
 struct CostCurve {
-  std::string parameter;         // rx ry rz tx ty tz
-  std::string unit;              // deg or m
-  std::vector<double> offsets;   // [unit]
-  std::vector<double> costs;     // MeanCost
+  std::string parameter;        // rx ry rz tx ty tz
+  std::string unit;             // deg or m
+  std::vector<double> offsets;  // [unit]
+  std::vector<double> costs;    // MeanCost
 };
 std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-                                  const formats::Calibration& cal, const SolveOptions& o,
-                                  int steps, double rotation_deg, double translation_m);
+                                  const formats::Calibration& cal, const SolveOptions& o, int steps,
+                                  double rotation_deg, double translation_m);
 
 // The same camera with the affine's image rotation α = (e − d)/2 moved into the extrinsic:
 // camera_from_lidar ← Rz(α)·camera_from_lidar and d = e = (d + e)/2 (to first order in α,

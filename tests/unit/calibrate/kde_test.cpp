@@ -28,7 +28,9 @@ void ExpectGridMatchesDirect(Kernel kernel, double h, double step_per_bw, double
   EXPECT_LT(worst / g.max_value, tol) << "h=" << h << " step=" << g.step;
 }
 
-TEST(Kde, GaussianFineGridMatchesDirectSum) { ExpectGridMatchesDirect(Kernel::kGaussian, 2, 0.25, 0.02); }
+TEST(Kde, GaussianFineGridMatchesDirectSum) {
+  ExpectGridMatchesDirect(Kernel::kGaussian, 2, 0.25, 0.02);
+}
 TEST(Kde, GaussianCoarseGridMatchesDirectSum) {
   ExpectGridMatchesDirect(Kernel::kGaussian, 16, 0.25, 0.02);
   ExpectGridMatchesDirect(Kernel::kGaussian, 32, 0.25, 0.02);
@@ -63,7 +65,8 @@ TEST(ProjectionError, MeanDistanceToNearestEdgeWithTrim) {
   test::Synthetic s = test::MakeSynthetic(256, 5, 0.0);
   // One vertical edge column at v = 150 inside the ring.
   std::fill(s.camera_edges.data.begin(), s.camera_edges.data.end(), 0);
-  for (int u = 0; u < s.camera_edges.rows; ++u) s.camera_edges.data[size_t(u) * s.camera_edges.cols + 150] = 255;
+  for (int u = 0; u < s.camera_edges.rows; ++u)
+    s.camera_edges.data[size_t(u) * s.camera_edges.cols + 150] = 255;
   const EdgeDistance d = BuildEdgeDistance(s.camera_edges);
   // Points whose projection lies at v = 150 + 1.5 (and 10 % of them far off).
   formats::Calibration cal = s.truth;

@@ -32,7 +32,8 @@ TEST(LidarEdges, ReflectivityStepGivesEdgePointsOnIt) {
   for (int i = 0; i < 400000; ++i) {
     const double a = az(rng), e = el(rng);
     xyz.emplace_back(Eigen::Vector3d(4 * std::cos(e) * std::cos(a), 4 * std::cos(e) * std::sin(a),
-                                     4 * std::sin(e)).cast<float>());
+                                     4 * std::sin(e))
+                         .cast<float>());
     in.push_back(a > 0.5 ? 200.f : 40.f);  // step at azimuth 0.5 rad (and at ±π)
   }
   const LidarEdges le = ExtractLidarEdges(xyz, in, Opts());

@@ -1,9 +1,10 @@
 // The solve on a synthetic scene with exact edges: from a guess off by 1.5°, 3 cm and 4 px it
 // must recover the truth within the acceptance tolerances of issue 4.
+#include "stages/calibrate/solver.h"
+
 #include <gtest/gtest.h>
 
 #include "formats/yaml_util.h"
-#include "stages/calibrate/solver.h"
 #include "stages/common/geometry.h"
 #include "tests/unit/calibrate/synthetic.h"
 

@@ -37,10 +37,14 @@ Synthetic MakeSynthetic(int rows, unsigned seed, double noise_m) {
     const bool vertical = (i / 4) % 2 == 0;
     auto on_wall = [&](double a, double z) {
       switch (wall) {
-        case 0: return Eigen::Vector3d(lo.x() + a * (hi.x() - lo.x()), lo.y(), z);
-        case 1: return Eigen::Vector3d(lo.x() + a * (hi.x() - lo.x()), hi.y(), z);
-        case 2: return Eigen::Vector3d(lo.x(), lo.y() + a * (hi.y() - lo.y()), z);
-        default: return Eigen::Vector3d(hi.x(), lo.y() + a * (hi.y() - lo.y()), z);
+        case 0:
+          return Eigen::Vector3d(lo.x() + a * (hi.x() - lo.x()), lo.y(), z);
+        case 1:
+          return Eigen::Vector3d(lo.x() + a * (hi.x() - lo.x()), hi.y(), z);
+        case 2:
+          return Eigen::Vector3d(lo.x(), lo.y() + a * (hi.y() - lo.y()), z);
+        default:
+          return Eigen::Vector3d(hi.x(), lo.y() + a * (hi.y() - lo.y()), z);
       }
     };
     const double a = U(rng), z = lo.z() + U(rng) * (hi.z() - lo.z());
@@ -61,7 +65,8 @@ Synthetic MakeSynthetic(int rows, unsigned seed, double noise_m) {
     for (double t = 0; t <= len; t += 0.001) {
       const Eigen::Vector3d p = a + (b - a) * (t / len);
       Eigen::Vector2d uv;
-      if (!cam.Project(c.camera_from_lidar * p, &uv) || !InRing(c.image, c.intrinsics, uv)) continue;
+      if (!cam.Project(c.camera_from_lidar * p, &uv) || !InRing(c.image, c.intrinsics, uv))
+        continue;
       const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
       s.camera_edges.data[size_t(u) * c.image.cols + v] = 255;
     }
