@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "formats/atomic_file.h"
 #include "formats/csv.h"
@@ -166,10 +167,43 @@ void Run(const StageOptions& base, RunContext& ctx) {
       {opt.stitch_voxel_m, opt.stitch_max_correspondence_m, opt.stitch_max_iterations});
   metrics["stitch_s"] = Since(t0);
   metrics["stitched_points"] = stitched.xyz.size();
-  for (size_t i = 0; i < states.size(); ++i) {
-    log.info("stitch: state {} moved {:.3f} deg from the gimbal prior (GICP {})", st.scans[i].state,
-             stitched.correction_deg[i], stitched.converged[i] ? "converged" : "did not converge");
+  // With simulator truth: each state's stitched pose against the true relative pose.
+  std::vector<double> stitch_truth_deg(states.size(), NAN);
+  if (index.has_truth) {
+    const std::string spath = index.truth_dir + "/stations.yaml";
+    const YAML::Node tn = formats::LoadYamlFile(spath);
+    ctx.AddInput(spath);
+    std::map<int, Eigen::Isometry3d> map_from_lidar;
+    for (const auto& ts : tn["stations"]) {
+      if (ts["id"].as<std::string>() != st.id) continue;
+      for (const auto& x : ts["states"]) {
+        map_from_lidar[x["state"].as<int>()] =
+            formats::YamlRigid(x["map_from_lidar"], spath, "map_from_lidar");
+      }
+    }
+    const auto ref = map_from_lidar.find(st.scans[size_t(reference)].state);
+    for (size_t i = 0; i < states.size() && ref != map_from_lidar.end(); ++i) {
+      const auto it = map_from_lidar.find(st.scans[i].state);
+      if (it == map_from_lidar.end()) continue;
+      stitch_truth_deg[i] =
+          RotationAngle(stitched.ref_from_state[i], ref->second.inverse() * it->second) / kDeg;
+    }
   }
+  nlohmann::json stitch_json = nlohmann::json::array();
+  for (size_t i = 0; i < states.size(); ++i) {
+    log.info("stitch: state {} moved {:.3f} deg from the gimbal prior (GICP {}){}",
+             st.scans[i].state, stitched.correction_deg[i],
+             stitched.converged[i] ? "converged" : "did not converge",
+             std::isnan(stitch_truth_deg[i])
+                 ? std::string()
+                 : fmt::format("; {:.3f} deg from the truth", stitch_truth_deg[i]));
+    nlohmann::json sj = {{"state", st.scans[i].state},
+                         {"correction_deg", stitched.correction_deg[i]},
+                         {"converged", bool(stitched.converged[i])}};
+    if (!std::isnan(stitch_truth_deg[i])) sj["truth_error_deg"] = stitch_truth_deg[i];
+    stitch_json.push_back(sj);
+  }
+  metrics["stitch"] = stitch_json;
   t0 = std::chrono::steady_clock::now();
   const LidarEdgeOptions leo{opt.panorama_rows,    opt.panorama_cols,      opt.depth_tolerance,
                              opt.min_range_m,      opt.panorama_smooth_px, opt.lidar_canny_low,
