@@ -37,13 +37,24 @@ calibrate:
   # Move each camera edge pixel along its gradient to the sub-pixel peak of the gradient
   # magnitude; Canny's whole pixels are up to half a pixel off the step [true|false].
   subpixel_edges: true
-  # --- Stitching the calibration station's gimbal states (GICP from the gimbal prior) ---
+  # --- Stitching the calibration station's gimbal states (the project's GICP from the gimbal
+  # prior, stages/common/gicp.h) ---
   # Voxel size of the clouds that GICP aligns [m].
   stitch_voxel_m: 0.05
   # GICP correspondence distance [m].
   stitch_max_correspondence_m: 0.3
   # GICP iterations per gimbal state [-].
   stitch_max_iterations: 50
+  # Neighbours of each point's GICP covariance [-].
+  stitch_num_neighbors: 20
+  # GICP plane regularization: smallest covariance eigenvalue relative to the others [-].
+  stitch_covariance_epsilon: 0.001
+  # GICP converged when the step's rotation is below this [rad].
+  stitch_rotation_epsilon_rad: 1.0e-6
+  # GICP converged when the step's translation is below this [m].
+  stitch_translation_epsilon_m: 1.0e-6
+  # Fewer GICP pairs than this: the state did not converge [-].
+  stitch_min_inliers: 100
   # --- LiDAR edges P: azimuth/elevation image of mean reflectivity ---
   # Rows of the image, elevation -90..90 deg [px] (the seed used 2000).
   panorama_rows: 1000

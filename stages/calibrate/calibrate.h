@@ -19,9 +19,14 @@ struct CalibrateOptions : StageOptions {
   double ring_margin_px;  // edges closer than this to the ring mask's border are dropped [px]
   bool subpixel_edges;    // refine camera edge pixels to sub-pixel positions [-]
   // LiDAR stitching (GICP initialized by the gimbal angles).
-  double stitch_voxel_m;               // voxel size of the clouds GICP aligns [m]
-  double stitch_max_correspondence_m;  // GICP correspondence distance [m]
-  int stitch_max_iterations;           // GICP iterations per gimbal state [-]
+  double stitch_voxel_m;                // voxel size of the clouds GICP aligns [m]
+  double stitch_max_correspondence_m;   // GICP correspondence distance [m]
+  int stitch_max_iterations;            // GICP iterations per gimbal state [-]
+  int stitch_num_neighbors;             // neighbours of each point's GICP covariance [-]
+  double stitch_covariance_epsilon;     // GICP plane regularization [-]
+  double stitch_rotation_epsilon_rad;   // GICP convergence: step rotation below this [rad]
+  double stitch_translation_epsilon_m;  // ... and step translation below this [m]
+  int stitch_min_inliers;               // fewer GICP pairs: the state did not converge [-]
   // LiDAR edges (azimuth/elevation image).
   int panorama_rows;          // elevation bins over [−90°, 90°] [px]
   int panorama_cols;          // azimuth bins over [−180°, 180°) [px]

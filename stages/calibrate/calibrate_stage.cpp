@@ -162,9 +162,16 @@ void Run(const StageOptions& base, RunContext& ctx) {
   t0 = std::chrono::steady_clock::now();
   int reference = 0;
   const std::vector<StateCloud> states = ReadStates(st, meta, ctx, &reference);
-  const StitchResult stitched = StitchStates(
-      states, reference,
-      {opt.stitch_voxel_m, opt.stitch_max_correspondence_m, opt.stitch_max_iterations});
+  StitchOptions sto;
+  sto.voxel_m = opt.stitch_voxel_m;
+  sto.max_correspondence_m = opt.stitch_max_correspondence_m;
+  sto.max_iterations = opt.stitch_max_iterations;
+  sto.num_neighbors = opt.stitch_num_neighbors;
+  sto.covariance_epsilon = opt.stitch_covariance_epsilon;
+  sto.rotation_epsilon_rad = opt.stitch_rotation_epsilon_rad;
+  sto.translation_epsilon_m = opt.stitch_translation_epsilon_m;
+  sto.min_inliers = opt.stitch_min_inliers;
+  const StitchResult stitched = StitchStates(states, reference, sto);
   metrics["stitch_s"] = Since(t0);
   metrics["stitched_points"] = stitched.xyz.size();
   // With simulator truth: each state's stitched pose against the true relative pose.

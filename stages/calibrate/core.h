@@ -51,9 +51,14 @@ struct StateCloud {
   std::vector<float> intensity;                                       // 0–255
 };
 struct StitchOptions {
-  double voxel_m = 0;               // downsampling for GICP [m]
-  double max_correspondence_m = 0;  // [m]
-  int max_iterations = 0;           // [-]
+  double voxel_m = 0;                // downsampling for GICP [m]
+  double max_correspondence_m = 0;   // [m]
+  int max_iterations = 0;            // [-]
+  int num_neighbors = 0;             // neighbours of each point's covariance [-]
+  double covariance_epsilon = 0;     // GICP plane regularization [-]
+  double rotation_epsilon_rad = 0;   // convergence: step rotation below this [rad]
+  double translation_epsilon_m = 0;  // ... and step translation below this [m]
+  int min_inliers = 0;               // fewer pairs: not converged [-]
 };
 struct StitchResult {
   std::vector<Eigen::Vector3f> xyz;  // every state's points in the reference state's frame [m]
@@ -63,7 +68,7 @@ struct StitchResult {
   std::vector<bool> converged;
 };
 // Aligns every state to the reference state (the calibration capture), nearest states first,
-// each against the union of those already placed. GICP is behind this one function.
+// each against the union of those already placed (the project's GICP, stages/common/gicp.h).
 StitchResult StitchStates(const std::vector<StateCloud>& states, int reference,
                           const StitchOptions& o);
 

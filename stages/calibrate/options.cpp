@@ -21,6 +21,16 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            "GICP correspondence distance when stitching gimbal states", 0.01, 5);
   b.Int("stitch_max_iterations", &stitch_max_iterations, "", "GICP iterations per gimbal state", 1,
         1000);
+  b.Int("stitch_num_neighbors", &stitch_num_neighbors, "",
+        "Neighbours of each point's GICP covariance", 3, 200);
+  b.Double("stitch_covariance_epsilon", &stitch_covariance_epsilon, "",
+           "GICP plane regularization (smallest eigenvalue relative to the others)", 1e-6, 1);
+  b.Double("stitch_rotation_epsilon_rad", &stitch_rotation_epsilon_rad, "rad",
+           "GICP converged when the step's rotation is below this", 1e-12, 0.1);
+  b.Double("stitch_translation_epsilon_m", &stitch_translation_epsilon_m, "m",
+           "GICP converged when the step's translation is below this", 1e-12, 0.1);
+  b.Int("stitch_min_inliers", &stitch_min_inliers, "",
+        "Fewer GICP pairs: the state did not converge", 6, 100000000);
   b.Int("panorama_rows", &panorama_rows, "px",
         "Rows of the azimuth/elevation image (elevation -90..90 deg)", 16, 20000);
   b.Int("panorama_cols", &panorama_cols, "px",

@@ -1,10 +1,7 @@
 // Stitching the gimbal-state clouds of the calibration station: the gimbal kinematics give
-// each state's pose; GICP refines it. PCL's GICP stands in until the project's own
-// (stages/common/gicp.h, the fine issue) lands: only AlignGicp() below touches it.
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/registration/gicp.h>
+// each state's pose; the project's GICP (stages/common/gicp.h) refines it, each state against
+// the union of those already placed.
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,44 +10,34 @@
 
 #include "stages/calibrate/core.h"
 #include "stages/common/geometry.h"
+#include "stages/common/gicp.h"
 
 namespace hm::calibrate {
 namespace {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-Cloud::Ptr Downsample(const std::vector<Eigen::Vector3f>& xyz, const Eigen::Isometry3d& T,
-                      double voxel_m) {
-  Cloud::Ptr c(new Cloud);
-  c->reserve(xyz.size());
-  const Eigen::Isometry3f Tf = T.cast<float>();
-  for (const auto& p : xyz) {
-    const Eigen::Vector3f q = Tf * p;
-    c->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-  }
-  Cloud::Ptr out(new Cloud);
-  pcl::VoxelGrid<pcl::PointXYZ> vg;
-  vg.setInputCloud(c);
-  vg.setLeafSize(float(voxel_m), float(voxel_m), float(voxel_m));
-  vg.filter(*out);
-  return out;
+std::vector<Eigen::Vector3d> Downsample(const std::vector<Eigen::Vector3f>& xyz,
+                                        const Eigen::Isometry3d& T, double voxel_m) {
+  std::vector<Eigen::Vector3d> p;
+  p.reserve(xyz.size());
+  for (const auto& x : xyz) p.push_back(T * x.cast<double>());
+  return VoxelDownsample(p, voxel_m);
 }
 
-// target_from_source refinement of `guess` (source already expressed by guess).
-Eigen::Isometry3d AlignGicp(const Cloud::Ptr& source, const Cloud::Ptr& target,
-                            const StitchOptions& o, bool* converged) {
-  pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
-  gicp.setInputSource(source);
-  gicp.setInputTarget(target);
-  gicp.setMaxCorrespondenceDistance(o.max_correspondence_m);
-  gicp.setMaximumIterations(o.max_iterations);
-  gicp.setTransformationEpsilon(1e-8);
-  Cloud aligned;
-  gicp.align(aligned);
-  *converged = gicp.hasConverged();
-  Eigen::Isometry3d delta;
-  delta.matrix() = gicp.getFinalTransformation().cast<double>();
-  return delta;
+GicpOptions ToGicp(const StitchOptions& o) {
+  GicpOptions g{};
+  g.factor = GicpFactor::kGicp;
+  g.max_iterations = o.max_iterations;
+  g.max_correspondence_distance_m = o.max_correspondence_m;
+  g.num_neighbors = o.num_neighbors;
+  g.covariance_epsilon = o.covariance_epsilon;
+  g.rotation_epsilon_rad = o.rotation_epsilon_rad;
+  g.translation_epsilon_m = o.translation_epsilon_m;
+  g.damping = 0;
+  g.robust_kernel = RobustKernel::kNone;
+  g.robust_kernel_width_m = 0;
+  g.min_inliers = o.min_inliers;
+  g.num_threads = std::max(1, omp_get_max_threads());
+  return g;
 }
 
 }  // namespace
@@ -78,22 +65,26 @@ StitchResult StitchStates(const std::vector<StateCloud>& states, int reference,
     if (a == size_t(reference) || b == size_t(reference)) return a == size_t(reference);
     return angle[a] < angle[b];
   });
-  Cloud::Ptr placed(new Cloud);
+  const GicpOptions gopt = ToGicp(o);
+  std::string why;
+  if (!gopt.Check(&why)) throw std::invalid_argument("stitch: " + why);
+  std::vector<Eigen::Vector3d> placed;
   for (size_t k = 0; k < n; ++k) {
     const size_t i = order[k];
     const Eigen::Isometry3d prior = ref_from_base * states[i].base_from_lidar;
     Eigen::Isometry3d pose = prior;
     if (k > 0) {
-      Cloud::Ptr src = Downsample(states[i].xyz, prior, o.voxel_m);
-      bool ok = false;
-      const Eigen::Isometry3d delta = AlignGicp(src, placed, o, &ok);
-      pose = delta * prior;
-      res.converged[i] = ok;
+      const GicpCloud target(placed, gopt);
+      const GicpCloud source(Downsample(states[i].xyz, Eigen::Isometry3d::Identity(), o.voxel_m),
+                             gopt);
+      const GicpResult r = AlignGicp(target, source, prior, gopt);
+      pose = r.target_from_source;
+      res.converged[i] = r.converged;
       res.correction_deg[i] = RotationAngle(pose, prior) * 180.0 / M_PI;
     }
     res.ref_from_state[i] = pose;
-    Cloud::Ptr mine = Downsample(states[i].xyz, pose, o.voxel_m);
-    *placed += *mine;
+    const auto mine = Downsample(states[i].xyz, pose, o.voxel_m);
+    placed.insert(placed.end(), mine.begin(), mine.end());
   }
   size_t total = 0;
   for (const auto& s : states) total += s.xyz.size();
