@@ -264,6 +264,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   metrics["projection_error_px"] = res.projection_error_px;
   metrics["points_used"] = res.points_used;
   metrics["converged"] = res.converged;
+  metrics["parameters_at_bounds"] = res.at_bounds;
   nlohmann::json rounds = nlohmann::json::array();
   for (const auto& r : res.rounds) {
     rounds.push_back({{"bandwidth_px", r.bandwidth_px},
@@ -281,6 +282,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   extra["projection_error_definition"] =
       "eq. (10): mean Euclidean distance to the nearest camera edge pixel, largest " +
       formats::FormatDouble(100 * opt.trim_fraction) + " % dropped";
+  extra["parameters_at_bounds"] = res.at_bounds;
   extra["lidar_edge_points"] = int(le.points.size());
   extra["camera_edge_pixels"] = int(n_q);
   formats::WriteCalibration(ctx.StagePath("calibration.yaml"), cal, extra);

@@ -226,6 +226,27 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
   res.projection_error_px =
       res.rounds.empty() ? res.initial_projection_error_px : res.rounds.back().projection_error_px;
   res.points_used = used;
+  // Parameters that ended on a bound: the data pushed them there (a weak direction or a guess
+  // farther off than the bounds allow); worth a look.
+  auto at = [&](const char* name, double v, double v0, double half) {
+    if (half > 0 && std::abs(std::abs(v - v0) - half) <= 1e-9 * std::max(1.0, half)) {
+      res.at_bounds.push_back(name);
+    }
+  };
+  const char* tn[] = {"tx", "ty", "tz"};
+  for (int i = 0; i < 3; ++i) at(tn[i], p.t[i], p0.t[i], o.bound_translation_m);
+  at("u0", p.centre[0], p0.centre[0], o.bound_centre_px);
+  at("v0", p.centre[1], p0.centre[1], o.bound_centre_px);
+  at("c", p.affine[0], p0.affine[0], o.bound_affine);
+  at("d+e", p.affine[1], p0.affine[1], o.bound_affine);
+  for (int i = 0; i < nc; ++i) {
+    at(("a" + std::to_string(i)).c_str(), p.a[size_t(i)], p0.a[size_t(i)], o.bound_a[size_t(i)]);
+  }
+  if (log && !res.at_bounds.empty()) {
+    std::string names;
+    for (const auto& n : res.at_bounds) names += (names.empty() ? "" : ", ") + n;
+    log->warn("parameters on their bounds at the end: {}", names);
+  }
   res.converged = !res.rounds.empty() && res.rounds.back().converged;
   return res;
 }

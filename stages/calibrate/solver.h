@@ -45,7 +45,8 @@ struct SolveResult {
   std::vector<RoundReport> rounds;
   double initial_projection_error_px = 0;
   double projection_error_px = 0;
-  int points_used = 0;  // P inside the ring at the end
+  int points_used = 0;                 // P inside the ring at the end
+  std::vector<std::string> at_bounds;  // parameters that ended on a bound (tx, u0, a2, ...)
   bool converged = false;
 };
 
