@@ -15,3 +15,7 @@ target_link_libraries(gicp_bench PRIVATE hm_common ${PCL_LIBRARIES} hm_warnings)
 target_compile_options(gicp_bench PRIVATE -Wno-array-bounds)
 add_executable(calibrate_bench calibrate_bench.cpp)
 target_link_libraries(calibrate_bench PRIVATE hm_stage_calibrate hm_warnings)
+
+# Coarse LIO vs its LiDAR-only (constant-velocity) mode of the same code.
+add_executable(coarse_bench coarse_bench.cpp ${HM_ROOT}/tests/unit/coarse/synthetic.cpp)
+target_link_libraries(coarse_bench PRIVATE hm_stage_coarse hm_warnings)

@@ -10,6 +10,7 @@
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/calibrate/calibrate.h"
+#include "stages/coarse/coarse.h"
 #include "stages/ingest/ingest.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
@@ -134,8 +135,9 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                         &calibrate::CalibrateStage(),
-                                                         &reports::ReportStage()};
+                                                          &calibrate::CalibrateStage(),
+                                                          &coarse::CoarseStage(),
+                                                          &reports::ReportStage()};
   return kStages;
 }
 
