@@ -214,6 +214,244 @@ coarse:
   # Travelled distance of the relative pose error in the metrics [m].
   rpe_distance_m: 10
 
+fine:
+  # GICP (stages/common/gicp.h, plane-to-plane): Gauss-Newton iterations per alignment [count].
+  gicp_max_iterations: 100
+  # Neighbours (self included) of each point's covariance [count].
+  gicp_num_neighbors: 12
+  # Plane regularization: smallest covariance eigenvalue relative to the other two [unitless].
+  gicp_covariance_epsilon: 0.001
+  # GICP converged when the step's rotation is below this [rad] ...
+  gicp_rotation_epsilon_rad: 1.0e-5
+  # ... and its translation below this [m].
+  gicp_translation_epsilon_m: 1.0e-5
+  # Levenberg damping added to the GICP Hessian's diagonal [unitless].
+  gicp_damping: 1.0e-6
+  # IRLS kernel of the GICP pairs [none|huber|cauchy].
+  gicp_robust_kernel: huber
+  # Scale of that kernel on the pair residual [m].
+  gicp_robust_kernel_width_m: 0.05
+  # Fewer pairs than this: the alignment did not converge [count].
+  gicp_min_inliers: 200
+  # OpenMP threads of GICP and of the Ceres solve [count].
+  num_threads: 2
+  # Voxel edge of the clouds that are registered (the output map keeps every point) [m].
+  voxel_m: 0.04
+  # Shrinking correspondence distances of the pre-registration (chain of gimbal states and
+  # station cloud to coarse map): the first must exceed the prior's error at the walls [m].
+  map_correspondence_m: [1.0, 0.5, 0.25]
+  # Correspondence distance of the pose-graph edges (scan pairs, scan to coarse map) [m].
+  pair_correspondence_m: 0.1
+  # Coarse-map points farther than this from a station are not used [m].
+  map_crop_radius_m: 15
+  # Scans of two stations whose origins are farther apart than this get no edge [m].
+  max_pair_distance_m: 12
+  # An edge with fewer inliers than this share of its source points is rejected [0..1].
+  min_inlier_fraction: 0.3
+  # Stiffness of the gimbal's fixed transforms (session.yaml), rotation [deg] ...
+  mount_sigma_deg: 0.01
+  # ... and translation [m].
+  mount_sigma_m: 0.0005
+  # Prior that the standing base is level (roll and pitch, from the IMU's gravity) [deg].
+  level_sigma_deg: 0.01
+  # Weight of a scan-to-coarse-map edge relative to a scan pair: the coarse map carries the
+  # odometry's drift and a thicker surface, so it anchors the fine region without bending it
+  # [unitless].
+  map_information_scale: 0.05
+  # An edge whose residual after the solve exceeds this rotation is an outlier [deg] ...
+  outlier_rotation_deg: 0.1
+  # ... or this translation [m].
+  outlier_translation_m: 0.01
+  # Outlier edges rejected per round, one per re-solve [count].
+  max_rejections_per_round: 10
+  # Re-linearizations: GICP edges again from the solved poses, then a new solve [count].
+  refine_rounds: 2
+  # Ceres iterations per graph solve [count].
+  max_solver_iterations: 100
+  # Height (map z) of the horizontal slice drawn in before.svg / after.svg [m].
+  slice_z_m: 1.5
+  # Thickness of that slice [m].
+  slice_thickness_m: 0.05
+plan:
+  # Occupancy voxel edge [m]. Free space is carved along the mobile run's rays.
+  voxel_m: 0.1
+  # Coarse-map points that make a voxel occupied [points]; 2 ignores isolated stray returns
+  # (mixed returns at depth edges).
+  min_hits: 2
+  # Rays carve free space up to this distance before their point [m] (range noise, the
+  # sensor's motion during a frame).
+  carve_stop_m: 0.15
+  # Obstacles lower than this above the floor are ignored (thresholds, cables) [m].
+  step_height_m: 0.1
+  # The robot with its mast needs free space up to this height above the floor [m].
+  mast_height_m: 1.0
+  # Radius of the robot's footprint disc [m]; a viewpoint keeps this clear of obstacles.
+  footprint_radius_m: 0.5
+  # ROI polygon x0, y0, x1, y1, ... in the map frame [m]; [] = the roi of session.yaml.
+  roi_polygon: []
+  # ROI height range [z_min, z_max] [m]; [] = the roi of session.yaml.
+  roi_z: []
+  # ROI surface sampling cell [m]: one sample per cell that holds coarse-map points.
+  sample_spacing_m: 0.2
+  # Coarse-map points a sampling cell needs to become a sample [points].
+  sample_min_points: 3
+  # Radius of the neighbourhood whose PCA gives a sample's normal [m].
+  normal_radius_m: 0.25
+  # Nearest usable range of the scanner [m] (Mid-360: 0.1 m blind zone, plus the robot).
+  range_min_m: 0.5
+  # Farthest usable range [m] (well inside 40 m at 10 % reflectivity).
+  range_max_m: 15
+  # Half angle of the unseen cone about straight down [deg]: 360 x 300 deg FoV -> 30.
+  blind_cone_half_angle_deg: 30
+  # Largest incidence angle (ray vs surface normal) that counts as covered [deg].
+  max_incidence_deg: 70
+  # Angular spacing of a stationary scan's points [deg] (2 s per gimbal state fills 0.1 deg).
+  angular_step_deg: 0.1
+  # Required point spacing on the surface [m]: range * step / cos(incidence) must not exceed it.
+  max_point_spacing_m: 0.03
+  # Occupied voxels within margin / cos(incidence) of a sample do not occlude it [m].
+  occlusion_margin_m: 0.15
+  # Spacing of the candidate viewpoint lattice on the reachable floor [m].
+  candidate_spacing_m: 0.5
+  # Candidates lie within this distance of the ROI polygon [m].
+  candidate_margin_m: 2.0
+  # Stop adding viewpoints once this share of the ROI samples is covered [0..1].
+  target_coverage: 0.97
+  # Stop when the best viewpoint would add less than this share of the samples [0..1].
+  min_gain_share: 0.002
+  # Each new viewpoint shares at least this share (of the smaller scan's samples) with a
+  # chosen one, so that the scans can be registered [0..1].
+  min_overlap: 0.3
+  # Hard limit on the number of viewpoints [-].
+  max_viewpoints: 30
+  # Local improvement moves (drop a redundant viewpoint, swap one for a better candidate) [-].
+  improvement_rounds: 50
+  # Coarsest uniform grid tried for the baseline, in candidate lattice cells [cells].
+  max_grid_step: 12
+
+register:
+  # Map to register (PLY, PCD or LAS) []. Empty: W/fine/map.ply when present, else
+  # W/coarse/map.ply. A relative path is relative to the work dir.
+  map_path: ""
+  # Initial tls_from_map []: auto = tls.yaml's initial_guess, else its control_points (>= 3,
+  # Umeyama), else the global FPFH + RANSAC search; guess | control_points | global force one.
+  initial_alignment: auto
+  # Voxel edge for downsampling both clouds before GICP [m].
+  voxel_size_m: 0.03
+  # One GICP run per entry, each with this pair-distance limit, shrinking [m]. The first must
+  # exceed the initial error (the simulator's rough guess: 0.5 m, 2 deg).
+  gicp_max_correspondence_m: [1.0, 0.3, 0.1, 0.05]
+  # GICP iterations per run [-].
+  gicp_max_iterations: 100
+  # Neighbours for each point's covariance in GICP [-].
+  gicp_num_neighbors: 20
+  # GICP has converged when its step's translation is below this [m] ...
+  gicp_epsilon_m: 1.0e-5
+  # ... and its rotation below this [rad].
+  gicp_rotation_epsilon_rad: 1.0e-6
+  # GICP's plane regularization: the smallest covariance eigenvalue relative to the other
+  # two [-] (Segal et al. use 1e-3).
+  gicp_covariance_epsilon: 1.0e-3
+  # Levenberg damping added to the GICP Hessian's diagonal [-].
+  gicp_damping: 1.0e-6
+  # Fewer GICP pairs than this at any iteration: not converged [pairs].
+  gicp_min_inliers: 100
+  # Voxel edge for the global FPFH search [m].
+  global_voxel_size_m: 0.1
+  # Radius of the normals that FPFH uses [m].
+  fpfh_normal_radius_m: 0.25
+  # Radius of the FPFH descriptor [m].
+  fpfh_feature_radius_m: 0.6
+  # RANSAC hypotheses of the global search [-].
+  ransac_iterations: 50000
+  # A transformed feature point this close to its match is a RANSAC inlier [m].
+  ransac_inlier_distance_m: 0.15
+  # RANSAC accepts a pose when at least this share of the features are inliers [0..1].
+  ransac_min_inlier_fraction: 0.25
+  # A map point with a TLS point this close counts as overlapping; the residual statistics
+  # are over these points [m].
+  overlap_distance_m: 0.1
+  # The stage fails when the overlapping share of the map is below this [0..1].
+  min_overlap: 0.05
+  # Threads for features and nearest-neighbour searches [-].
+  num_threads: 2
+
+metrics:
+  # Fine map to measure (PLY, PCD or LAS) []. Empty: W/fine/map.ply when present. A relative
+  # path is relative to the work dir.
+  fine_map_path: ""
+  # Coarse map to measure []. Empty: W/coarse/map.ply when present.
+  coarse_map_path: ""
+  # Neighbourhood radius of the local planes whose thickness 4*sqrt(lambda3) is the
+  # precision [m].
+  plane_radius_m: 0.1
+  # Plane centres: one per voxel of this edge of the reference (>= plane_radius_m) [m].
+  plane_spacing_m: 0.25
+  # A cloud with fewer points in a plane's neighbourhood is not measured there [points].
+  min_plane_points: 30
+  # Planarity test on the reference: lambda3/lambda2 at most this [-].
+  max_planarity_ratio: 0.01
+  # ... and lambda2/lambda1 at least this (rejects strips along edges) [-].
+  min_spread_ratio: 0.3
+  # Reference points fitted to the local surface for the point-to-plane distance [points].
+  surface_neighbors: 10
+  # Accuracy: map points farther than this from the reference are outside the overlap [m].
+  max_distance_m: 0.1
+  # Threads [-].
+  num_threads: 2
+export:
+  # Colour points from the ring images [true|false]; false flags every point uncoloured.
+  colorize: true
+  # A mobile-run image colours points captured at most this long before or after it [s]. The
+  # building is static; the window only guards against things that moved (a map point's time
+  # is when it was first seen, often from afar, so a short window loses good views).
+  max_time_offset_s: 60
+  # Use the station images when W/fine/stations.yaml gives their poses [true|false].
+  use_station_images: true
+  # How a station state's exposure bracket becomes one image [radiometric|mertens|middle]:
+  # radiometric merges the well-exposed values through the gamma response and re-encodes them
+  # at the middle exposure (tones match single images); mertens is Mertens exposure fusion
+  # (detail everywhere, not radiometric); middle takes the middle exposure alone.
+  bracket_fusion: radiometric
+  # Camera encoding gamma, DN = 255 (E t)^(1/gamma), for the radiometric merge [-].
+  response_gamma: 2.2
+  # Points closer to the camera are neither coloured nor occluders (the robot itself) [m].
+  min_range_m: 0.3
+  # Points farther from the camera are not coloured by that image [m].
+  max_range_m: 15
+  # Edge of a z-buffer cell [px].
+  zbuffer_cell_px: 2
+  # Surface radius one map point covers in the z-buffer, about half the point spacing [m].
+  point_radius_m: 0.03
+  # Largest splat radius in the z-buffer; bounds the cost of very near points [cells].
+  max_splat_cells: 24
+  # A point at most this far (plus the incidence term below) behind the nearest depth of its
+  # z-buffer cell is visible [m].
+  depth_tolerance_m: 0.05
+  # Steepest surface the depth test allows for: the tolerance adds the range such a surface
+  # spans over a point's footprint and one z-buffer cell; steeper ones may count as hidden [deg].
+  max_incidence_deg: 75
+  # Best-resolved image samples averaged per point; 1 = the best image only [images].
+  blend_views: 3
+  # Samples this close to the ring mask's inner or outer edge are not used [px].
+  ring_margin_px: 2
+  # Fill colour of points no image sees (they are flagged too) [8-bit R, G, B].
+  uncolored_rgb: [128, 128, 128]
+  # WKT dialect of the CRS written to LAS and Draco [wkt1|wkt2]; wkt1 is GDAL's, read widely.
+  wkt_version: wkt1
+  # PLY positions [double|float]: float64 absolute, or float32 minus deliverables.json's offset.
+  ply_position: double
+  # LAS coordinate step on x, y and z [m].
+  las_scale_m: 0.001
+  # LAS intensity = map intensity (Mid-360 reflectivity 0..255) x this, clamped to 0..65535 [-].
+  las_intensity_scale: 257
+  # Draco position error bound over the map's extent, used when draco_position_bits is 0 [m].
+  draco_max_error_m: 0.001
+  # Draco position quantization [bits]; 0 = the fewest bits within draco_max_error_m.
+  draco_position_bits: 0
+  # Draco effort, 0 fastest .. 10 smallest [-].
+  draco_compression_level: 7
+
 report:
   # Calibration passes when the projection error (paper eq. 10) is at most this [px].
   max_projection_error_px: 3.0

@@ -11,7 +11,12 @@
 #include "reports/report.h"
 #include "stages/calibrate/calibrate.h"
 #include "stages/coarse/coarse.h"
+#include "stages/export/export.h"
+#include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
+#include "stages/metrics/metrics.h"
+#include "stages/plan/plan.h"
+#include "stages/register/register.h"
 #if HM_HAVE_SIM
 #include "sim/simulate.h"
 #endif
@@ -134,10 +139,17 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
+<<<<<<< HEAD
   static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
                                                           &calibrate::CalibrateStage(),
                                                           &coarse::CoarseStage(),
                                                           &reports::ReportStage()};
+=======
+  static const std::vector<const StageDef*> kStages = {
+      &ingest::IngestStage(),   &coarse::CoarseStage(),   &plan::PlanStage(),
+      &fine::FineStage(),       &reg::RegisterStage(),    &metrics::MetricsStage(),
+      &exporter::ExportStage(), &reports::ReportStage()};
+>>>>>>> main
   return kStages;
 }
 

@@ -1,0 +1,189 @@
+#include "stages/export/deliverables.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "formats/atomic_file.h"
+#include "formats/draco_io.h"
+#include "formats/las.h"
+#include "formats/ply.h"
+#include "formats/sha256.h"
+
+namespace hm::exporter {
+namespace {
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+uint16_t LasIntensity(float intensity, double scale) {
+  return static_cast<uint16_t>(std::clamp(std::round(double(intensity) * scale), 0.0, 65535.0));
+}
+
+// Fields shared by the PLY and Draco files (colour as uint8 red/green/blue).
+formats::PointCloud Fields(const ExportCloud& c) {
+  formats::PointCloud pc;
+  const size_t n = c.size();
+  pc.xyz.assign(n, Eigen::Vector3d::Zero());  // AddField sizes fields to the cloud
+  const std::vector<std::pair<const char*, formats::ScalarType>> fields = {
+      {"red", formats::ScalarType::kUInt8},       {"green", formats::ScalarType::kUInt8},
+      {"blue", formats::ScalarType::kUInt8},      {"intensity", formats::ScalarType::kFloat32},
+      {"scan_id", formats::ScalarType::kUInt32},  {"colored", formats::ScalarType::kUInt8},
+      {"gps_time", formats::ScalarType::kFloat64}};
+  pc.fields.reserve(fields.size());  // references below stay valid
+  for (const auto& f : fields) pc.AddField(f.first, f.second);
+  std::vector<double>& r = pc.fields[0].values;
+  std::vector<double>& g = pc.fields[1].values;
+  std::vector<double>& b = pc.fields[2].values;
+  for (size_t i = 0; i < n; ++i) {
+    r[i] = c.rgb[3 * i];
+    g[i] = c.rgb[3 * i + 1];
+    b[i] = c.rgb[3 * i + 2];
+    pc.fields[3].values[i] = c.intensity[i];
+    pc.fields[4].values[i] = c.scan_id[i];
+    pc.fields[5].values[i] = c.colored[i];
+    pc.fields[6].values[i] = c.time[i];
+  }
+  return pc;
+}
+
+formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c, const CrsInfo& crs,
+                                 const Eigen::Vector3d& offset, const DeliverableOptions& o) {
+  formats::LasWriteOptions lo;
+  lo.scale = o.las_scale_m;
+  lo.offset = offset;
+  lo.wkt = crs.wkt;
+  formats::LasWriter w(path, lo);
+  const size_t chunk = 1 << 16;
+  std::vector<formats::LasPoint> buf;
+  buf.reserve(chunk);
+  for (size_t i0 = 0; i0 < c.size(); i0 += chunk) {
+    buf.clear();
+    for (size_t i = i0; i < std::min(c.size(), i0 + chunk); ++i) {
+      formats::LasPoint p;
+      p.xyz = c.xyz[i];
+      p.intensity = LasIntensity(c.intensity[i], o.las_intensity_scale);
+      if (c.scan_id[i] > 65535) {
+        throw std::runtime_error(path + ": scan id " + std::to_string(c.scan_id[i]) + " of point " +
+                                 std::to_string(i) + " does not fit LAS's 16-bit point source ID");
+      }
+      p.point_source_id = static_cast<uint16_t>(c.scan_id[i]);
+      p.gps_time = c.time[i];
+      p.user_data = c.colored[i];  // bit 0: the colour comes from the images
+      p.red = static_cast<uint16_t>(c.rgb[3 * i] * 257);
+      p.green = static_cast<uint16_t>(c.rgb[3 * i + 1] * 257);
+      p.blue = static_cast<uint16_t>(c.rgb[3 * i + 2] * 257);
+      buf.push_back(p);
+    }
+    w.Write(buf);
+  }
+  return w.Close();
+}
+
+}  // namespace
+
+nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, const CrsInfo& crs,
+                                 const DeliverableOptions& o, const nlohmann::json& extra,
+                                 DeliverableTimes* times) {
+  DeliverableTimes local;
+  DeliverableTimes& tm = times ? *times : local;
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&t0]() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - t0).count();
+    t0 = now;
+    return s;
+  };
+  if (c.size() == 0) throw std::runtime_error("export: the map has no points");
+  Eigen::Vector3d lo = c.xyz[0], hi = c.xyz[0];
+  for (const auto& p : c.xyz) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // One offset for every file: the minimum corner floored to a metre (a multiple of any
+  // millimetre scale), so LAS, float PLY and Draco agree on it.
+  const Eigen::Vector3d offset = lo.array().floor().matrix();
+
+  lap();
+  const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
+  tm.las_s = lap();
+
+  formats::PointCloud pc = Fields(c);
+  if (o.ply_double) {
+    pc.xyz = c.xyz;
+    pc.position_type = formats::ScalarType::kFloat64;
+  } else {
+    for (size_t i = 0; i < c.size(); ++i) pc.xyz[i] = c.xyz[i] - offset;
+    pc.position_type = formats::ScalarType::kFloat32;
+  }
+  formats::WritePly(dir + "/map.ply", pc);
+  tm.ply_s = lap();
+
+  formats::DracoWriteOptions dopt;
+  dopt.position_bits = o.draco_position_bits;
+  dopt.max_position_error = o.draco_max_error_m;
+  dopt.compression_level = o.draco_compression_level;
+  dopt.offset = offset;
+  if (crs.georeferenced) {
+    dopt.metadata["crs"] = crs.crs;
+    dopt.metadata["crs_wkt"] = crs.wkt;
+  } else {
+    dopt.metadata["crs"] = "local";
+  }
+  // Draco carries colour, intensity and the colour flag; the float64 GPS time and the scan id
+  // would cost ~100 bits/point and push Draco to its sequential coder (docs/BENCHMARKS.md),
+  // so they are left to LAS and PLY.
+  formats::PointCloud dc;
+  dc.xyz = c.xyz;
+  dc.fields.reserve(5);
+  for (const char* f : {"red", "green", "blue", "colored"}) dc.fields.push_back(*pc.Find(f));
+  // Intensity as LAS stores it (uint16): a float32 generic attribute is coded losslessly at
+  // 32 bits/point, the integer one costs a few.
+  formats::ScalarField din{"intensity", formats::ScalarType::kUInt16, {}};
+  din.values.reserve(c.size());
+  for (float v : c.intensity) din.values.push_back(LasIntensity(v, o.las_intensity_scale));
+  dc.fields.push_back(std::move(din));
+  const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
+  tm.draco_s = lap();
+
+  size_t colored = 0;
+  for (uint8_t f : c.colored) colored += f;
+  nlohmann::json j = extra;
+  j["crs"] = crs.georeferenced
+                 ? nlohmann::json{{"frame", "utm"}, {"code", crs.crs}, {"wkt", crs.wkt}}
+                 : nlohmann::json{{"frame", "local map"}, {"code", nullptr}, {"wkt", nullptr}};
+  j["points"] = c.size();
+  j["colored_points"] = colored;
+  j["uncolored_points"] = c.size() - colored;
+  j["colour_coverage"] = double(colored) / double(c.size());
+  j["bbox"] = {{"min", Vec(lo)}, {"max", Vec(hi)}};
+  j["offset"] = Vec(offset);
+  j["files"]["map.las"] = {{"point_format", 7},
+                           {"scale_m", las.scale},
+                           {"offset", Vec(las.offset)},
+                           {"points", las.point_count},
+                           {"min", Vec(las.min)},
+                           {"max", Vec(las.max)},
+                           {"user_data_bit0", "1 = colour from the images"}};
+  j["files"]["map.ply"] = {
+      {"position_type", o.ply_double ? "float64 absolute" : "float32 minus offset"},
+      {"offset", o.ply_double ? Vec(Eigen::Vector3d::Zero()) : Vec(offset)},
+      {"fields", {"red", "green", "blue", "intensity", "scan_id", "colored", "gps_time"}}};
+  j["files"]["map.drc"] = {{"fields", {"red", "green", "blue", "colored", "intensity (as LAS)"}},
+                           {"position_bits", drc.position_bits},
+                           {"position_error_bound_m", drc.position_error_bound},
+                           {"offset", Vec(drc.offset)},
+                           {"bytes", drc.bytes},
+                           {"bits_per_point", drc.bits_per_point}};
+  formats::WriteFileAtomic(dir + "/deliverables.json", j.dump(2) + "\n");
+
+  std::string sums;
+  for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json"}) {
+    sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
+  }
+  formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);
+  tm.sums_s = lap();
+  return j;
+}
+
+}  // namespace hm::exporter
