@@ -1,9 +1,8 @@
 #include "pipeline/commands.h"
 
 #include <CLI/CLI.hpp>
-#include <iostream>
-
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "formats/atomic_file.h"
@@ -103,7 +102,8 @@ int RunReport(int argc, char** argv) {
   nlohmann::json j = reports::BatchStatusJson(rows);
   try {
     formats::WriteFileAtomic(out + "/status.json", j.dump(2) + "\n");
-    formats::WriteFileAtomic(out + "/index.html", reports::BatchPageHtml(rows, "hybridmap nightly summary"));
+    formats::WriteFileAtomic(out + "/index.html",
+                             reports::BatchPageHtml(rows, "hybridmap nightly summary"));
   } catch (const std::exception& e) {
     std::cerr << "report: " << e.what() << "\n";
     return 1;
@@ -139,17 +139,10 @@ void PrintUsage(std::ostream& os) {
 }  // namespace
 
 const std::vector<const StageDef*>& Stages() {
-<<<<<<< HEAD
-  static const std::vector<const StageDef*> kStages = {&ingest::IngestStage(),
-                                                          &calibrate::CalibrateStage(),
-                                                          &coarse::CoarseStage(),
-                                                          &reports::ReportStage()};
-=======
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(),   &coarse::CoarseStage(),   &plan::PlanStage(),
-      &fine::FineStage(),       &reg::RegisterStage(),    &metrics::MetricsStage(),
-      &exporter::ExportStage(), &reports::ReportStage()};
->>>>>>> main
+      &ingest::IngestStage(),   &calibrate::CalibrateStage(), &coarse::CoarseStage(),
+      &plan::PlanStage(),       &fine::FineStage(),           &reg::RegisterStage(),
+      &metrics::MetricsStage(), &exporter::ExportStage(),     &reports::ReportStage()};
   return kStages;
 }
 
