@@ -29,3 +29,11 @@ if(TARGET hm_test_scene)
   target_link_libraries(export_bench PRIVATE hm_stage_export hm_test_scene OpenMP::OpenMP_CXX
                         hm_warnings)
 endif()
+
+# calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
+if(TARGET hm_sim)
+  add_executable(calibrate_probe calibrate_probe.cpp)
+  target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS}
+                        hm_warnings)
+  target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()

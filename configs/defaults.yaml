@@ -74,6 +74,13 @@ calibrate:
   edge_voxel_m: 0.02
   # Cap on the number of edge points after sampling (evenly thinned) [-].
   max_edge_points: 20000
+  # Depth steps: an edge pixel with a nearer surface within this many pixels is the far side of
+  # the step (or a mixed return between the sides); seen from the camera, offset from the LiDAR,
+  # its edge is elsewhere, so it is dropped [px]; 0 = keep every edge pixel (the default: on the
+  # simulated sessions dropping them removed more good edges than it helped, docs/calibrate.md).
+  occlusion_window_px: 0
+  # Relative range step that counts as a nearer surface for occlusion_window_px [-].
+  occlusion_tolerance: 0.05
   # --- Model and solve, eq. (2)-(9) ---
   # Degree n of r(theta) = a0 + a1 theta + ... + an theta^n [-].
   poly_degree: 4

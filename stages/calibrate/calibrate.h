@@ -37,6 +37,8 @@ struct CalibrateOptions : StageOptions {
   double lidar_canny_high;    // Canny high threshold [0–255]
   double edge_voxel_m;        // uniform 3-D sampling of edge points: one per voxel [m]
   int max_edge_points;        // cap on P after sampling (evenly thinned) [-]
+  int occlusion_window_px;    // edge pixels with a nearer surface this close are dropped [px]
+  double occlusion_tolerance;  // relative range step that counts as nearer [-]
   // Model and solve.
   int poly_degree;                     // n of r(θ) = a0 + … + an θⁿ, eq. (4) [-]
   std::vector<double> bandwidths_px;   // KDE bandwidth per round, decreasing [px at ref rows]

@@ -214,7 +214,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   t0 = std::chrono::steady_clock::now();
   const LidarEdgeOptions leo{opt.panorama_rows,    opt.panorama_cols,      opt.depth_tolerance,
                              opt.min_range_m,      opt.panorama_smooth_px, opt.lidar_canny_low,
-                             opt.lidar_canny_high, opt.edge_voxel_m,       opt.max_edge_points};
+                             opt.lidar_canny_high, opt.edge_voxel_m,       opt.max_edge_points,
+                             opt.occlusion_window_px, opt.occlusion_tolerance};
   const LidarEdges le = ExtractLidarEdges(stitched.xyz, stitched.intensity, leo);
   metrics["lidar_edges_s"] = Since(t0);
   metrics["lidar_edge_points"] = le.points.size();

@@ -80,6 +80,11 @@ struct LidarEdgeOptions {
   double canny_low = 0, canny_high = 0;  // on reflectivity [0–255]
   double voxel_m = 0;                    // uniform 3-D sampling [m]
   int max_points = 0;                    // cap after sampling [-]
+  // An edge pixel whose nearest range exceeds the nearest range within this many pixels by more
+  // than occlusion_tolerance (relative) lies behind a depth step or is a mixed return: seen
+  // from the camera, offset from the LiDAR, it is not where the step's image is. 0 = keep all.
+  int occlusion_window_px = 0;     // [px]
+  double occlusion_tolerance = 0;  // [-]
 };
 struct LidarEdges {
   Image8 reflectivity;  // mean reflectivity per pixel (holes filled), for inspection

@@ -41,6 +41,25 @@ cv::Mat BlurWrapped(const cv::Mat& in, double sigma) {
   return blurred(cv::Rect(pad, 0, in.cols, in.rows)).clone();
 }
 
+// True when a nearer surface lies within occlusion_window_px of pixel (r, c): the pixel is the
+// far side of a depth step (or a mixed return between the two sides). Only the near side of a
+// step is the same 3-D edge from any viewpoint; the far side's edge moves with the parallax.
+bool BehindDepthStep(const std::vector<float>& nearest, const LidarEdgeOptions& o, int r, int c) {
+  const int w = o.occlusion_window_px;
+  if (w <= 0) return false;
+  const float here = nearest[size_t(r) * o.cols + c];
+  const float limit = here / float(1.0 + o.occlusion_tolerance);
+  for (int dr = -w; dr <= w; ++dr) {
+    const int rr = r + dr;
+    if (rr < 0 || rr >= o.rows) continue;
+    for (int dc = -w; dc <= w; ++dc) {
+      const int cc = ((c + dc) % o.cols + o.cols) % o.cols;  // azimuth wraps
+      if (nearest[size_t(rr) * o.cols + cc] < limit) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 LidarEdges ExtractLidarEdges(const std::vector<Eigen::Vector3f>& xyz,
@@ -100,6 +119,7 @@ LidarEdges ExtractLidarEdges(const std::vector<Eigen::Vector3f>& xyz,
       if (!edges.at<uint8_t>(r, c) || !valid.at<uint8_t>(r, c) || den.at<float>(r, c) < 0.5f) {
         continue;
       }
+      if (BehindDepthStep(nearest, o, r, c)) continue;
       out.edges.data[k] = 255;
       candidates.push_back(sum_p[k] / double(count.at<float>(r, c)));
     }

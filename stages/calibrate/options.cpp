@@ -47,6 +47,13 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            "Canny high threshold on reflectivity (0-255)", 0, 1000);
   b.Double("edge_voxel_m", &edge_voxel_m, "m",
            "Uniform 3-D sampling of LiDAR edge points: one per voxel of this size", 0.001, 1);
+  b.Int("occlusion_window_px", &occlusion_window_px, "px",
+        "A LiDAR edge pixel with a nearer surface within this many pixels (by more than "
+        "occlusion_tolerance) is the far side of a depth step or a mixed return and is dropped; "
+        "0 = keep all",
+        0, 50);
+  b.Double("occlusion_tolerance", &occlusion_tolerance, "",
+           "Relative range step that counts as a nearer surface for occlusion_window_px", 0, 10);
   b.Int("max_edge_points", &max_edge_points, "", "Cap on LiDAR edge points after sampling", 10,
         10000000);
   b.Int("poly_degree", &poly_degree, "", "Degree n of r(theta) = a0 + ... + an theta^n, eq. (4)", 1,

@@ -1,0 +1,446 @@
+// calibrate_probe W: where the calibrate data pull the solution, measured at the simulator's
+// TRUE calibration of an ingested simulated session (W/ingest, truth/ beside the session).
+// For combinations of camera edges (sub-pixel / whole-pixel) and LiDAR edge points (stitched
+// by GICP / by the true poses; as extracted / with the true range along their direction / only
+// those the camera sees) it reports the projection error at the truth, the signed distance of
+// the projected points from the nearest camera edge (mean, per ring sector and edge
+// orientation), and the point-to-edge least-squares optimum started at the truth: a data bias
+// shows as an optimum away from the truth. Debug tool, not a benchmark (docs/calibrate.md).
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "formats/calibration.h"
+#include "formats/pcd.h"
+#include "formats/session.h"
+#include "formats/session_index.h"
+#include "formats/yaml_util.h"
+#include "sim/camera.h"
+#include "sim/config.h"
+#include "sim/ray_caster.h"
+#include "sim/session_sim.h"
+#include "stages/calibrate/core.h"
+#include "stages/calibrate/outputs.h"
+#include "stages/calibrate/solver.h"
+#include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
+
+using namespace hm;
+using namespace hm::calibrate;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+// Image gradient of the blurred grey fused image (what the sub-pixel step uses).
+struct Gradient {
+  cv::Mat gu, gv;
+  Eigen::Vector2d At(const Eigen::Vector2d& q) const {
+    const int u = std::clamp(int(std::lround(q.x())), 0, gu.rows - 1);
+    const int v = std::clamp(int(std::lround(q.y())), 0, gu.cols - 1);
+    return Eigen::Vector2d(gu.at<float>(u, v), gv.at<float>(u, v));
+  }
+};
+
+Gradient MakeGradient(const Image8& fused, double blur) {
+  cv::Mat bgr(fused.rows, fused.cols, CV_8UC3, const_cast<uint8_t*>(fused.data.data())), grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  grey.convertTo(grey, CV_32F);
+  if (blur > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), blur);
+  Gradient g;
+  cv::Sobel(grey, g.gu, CV_32F, 0, 1, 3);
+  cv::Sobel(grey, g.gv, CV_32F, 1, 0, 3);
+  return g;
+}
+
+// δ = (ω: rotation vector on the left of R [rad], t [m], u0, v0 [px]) applied to `c`.
+formats::Calibration Apply(const formats::Calibration& c, const Eigen::Matrix<double, 8, 1>& d) {
+  formats::Calibration x = c;
+  x.camera_from_lidar.linear() = ExpSO3(d.head<3>()) * c.camera_from_lidar.linear();
+  x.camera_from_lidar.translation() += d.segment<3>(3);
+  x.intrinsics.u0 += d[6];
+  x.intrinsics.v0 += d[7];
+  return x;
+}
+
+bool Proj(const formats::Calibration& c, const Eigen::Vector3d& p, Eigen::Vector2d* uv) {
+  return RingCamera(c.intrinsics).Project(c.camera_from_lidar * p, uv) &&
+         InRing(c.image, c.intrinsics, *uv);
+}
+
+// 3-D edge tangents of P by PCA of the neighbours within `radius` (zero when not line-like).
+std::vector<Eigen::Vector3d> Tangents(const std::vector<Eigen::Vector3d>& P, double radius) {
+  std::vector<Eigen::Vector3d> t(P.size(), Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < P.size(); ++i) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<size_t> nb;
+    for (size_t j = 0; j < P.size(); ++j)
+      if ((P[j] - P[i]).squaredNorm() < radius * radius) nb.push_back(j);
+    if (nb.size() < 4) continue;
+    for (size_t j : nb) mean += P[j];
+    mean /= double(nb.size());
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (size_t j : nb) C += (P[j] - mean) * (P[j] - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    if (es.eigenvalues()[2] > 10 * es.eigenvalues()[1]) t[i] = es.eigenvectors().col(2);
+  }
+  return t;
+}
+bool g_orient = false;
+
+// Signed offsets at `cal` and the point-to-edge (normal distance) IRLS optimum from it.
+void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
+             const std::vector<Eigen::Vector3d>& P, const formats::Calibration& truth) {
+  const EdgeDistance dist = BuildEdgeDistance(q);
+  int used = 0;
+  const double pe = ProjectionError(dist, P, truth, 0.1, &used);
+  // Offsets at the truth.
+  const Eigen::Vector2d c0(truth.intrinsics.u0, truth.intrinsics.v0);
+  double sum_e = 0, n_e = 0;
+  double sec[8][2][3] = {};  // sector, orientation (0: normal radial, 1: tangential), (sum, n, |.|)
+  auto nearest = [&](const Eigen::Vector2d& uv) -> int {
+    const int u = int(std::lround(uv.x())), v = int(std::lround(uv.y()));
+    if (u < 0 || v < 0 || u >= dist.rows || v >= dist.cols) return -1;
+    return dist.nearest[size_t(u) * dist.cols + v];
+  };
+  for (const auto& p : P) {
+    Eigen::Vector2d uv;
+    if (!Proj(truth, p, &uv)) continue;
+    const int k = nearest(uv);
+    if (k < 0) continue;
+    const Eigen::Vector2d o = uv - dist.q[size_t(k)];
+    if (o.norm() > 2.0) continue;
+    Eigen::Vector2d n = grad.At(dist.q[size_t(k)]);
+    if (n.norm() < 1e-6) continue;
+    n.normalize();
+    const double e = n.dot(o);  // > 0: the point lies on the bright side of the edge
+    sum_e += e;
+    n_e += 1;
+    const Eigen::Vector2d rad = (uv - c0).normalized();
+    const Eigen::Vector2d tan(-rad.y(), rad.x());
+    const double phi = std::atan2(rad.y(), rad.x());
+    const int s = std::clamp(int((phi + M_PI) / (2 * M_PI) * 8), 0, 7);
+    const int orient = std::abs(n.dot(rad)) > std::abs(n.dot(tan)) ? 0 : 1;
+    // Offset along the normal, expressed along the fixed direction (radial or tangential) so
+    // that the sign no longer depends on which side is bright.
+    const Eigen::Vector2d axis = orient == 0 ? rad : tan;
+    sec[s][orient][0] += e * n.dot(axis) / std::abs(n.dot(axis)) * 1.0;
+    sec[s][orient][1] += 1;
+  }
+  std::printf("\n== %s: projection error at truth %.3f px (%d points), mean signed offset "
+              "toward bright %.3f px (%g pairs)\n",
+              name.c_str(), pe, used, sum_e / std::max(1.0, n_e), n_e);
+  std::printf("   sector (phi deg):      ");
+  for (int s = 0; s < 8; ++s) std::printf("%7.0f", -180 + 45 * (s + 0.5));
+  std::printf("\n   radial-normal mean:    ");
+  for (int s = 0; s < 8; ++s) std::printf("%7.3f", sec[s][0][0] / std::max(1.0, sec[s][0][1]));
+  std::printf("\n   tangential-normal mean:");
+  for (int s = 0; s < 8; ++s) std::printf("%7.3f", sec[s][1][0] / std::max(1.0, sec[s][1][1]));
+  std::printf("\n");
+  // IRLS on the normal distances (Huber 0.5 px), re-associating every iteration.
+  Eigen::Matrix<double, 8, 1> d = Eigen::Matrix<double, 8, 1>::Zero();
+  const std::vector<Eigen::Vector3d> tang = g_orient ? Tangents(P, 0.08) : std::vector<Eigen::Vector3d>();
+  int rejected = 0;
+  for (int it = 0; it < 15; ++it) {
+    rejected = 0;
+    const formats::Calibration cur = Apply(truth, d);
+    Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    for (const auto& p : P) {
+      Eigen::Vector2d uv;
+      if (!Proj(cur, p, &uv)) continue;
+      const int k = nearest(uv);
+      if (k < 0) continue;
+      const Eigen::Vector2d qk = dist.q[size_t(k)];
+      if ((uv - qk).norm() > 2.0) continue;
+      Eigen::Vector2d n = grad.At(qk);
+      if (n.norm() < 1e-6) continue;
+      n.normalize();
+      if (g_orient) {
+        const size_t ip = size_t(&p - P.data());
+        if (tang[ip].isZero()) { ++rejected; continue; }
+        Eigen::Vector2d u2;
+        RingCamera(cur.intrinsics).Project(cur.camera_from_lidar * (p + 0.02 * tang[ip]), &u2);
+        const Eigen::Vector2d dirp = (u2 - uv).normalized();
+        if (std::abs(dirp.dot(n)) > std::sin(30 * kDeg)) { ++rejected; continue; }
+      }
+      const double e = n.dot(uv - qk);
+      Eigen::Matrix<double, 1, 8> J;
+      for (int j = 0; j < 8; ++j) {
+        Eigen::Matrix<double, 8, 1> h = d;
+        const double eps = j < 3 ? 1e-6 : (j < 6 ? 1e-5 : 1e-3);
+        h[j] += eps;
+        Eigen::Vector2d up;
+        RingCamera(Apply(truth, h).intrinsics).Project(Apply(truth, h).camera_from_lidar * p, &up);
+        J[j] = n.dot(up - uv) / eps;
+      }
+      const double w = std::abs(e) < 0.5 ? 1.0 : 0.5 / std::abs(e);
+      H += w * J.transpose() * J;
+      b += w * J.transpose() * e;
+    }
+    H.diagonal() += 1e-9 * H.diagonal().maxCoeff() * Eigen::Matrix<double, 8, 1>::Ones();
+    d -= H.ldlt().solve(b);
+  }
+  {
+    // The stage's KDE solve started at the truth (last bandwidth only, everything free).
+    SolveOptions so;
+    const double h = std::getenv("PROBE_H") ? std::atof(std::getenv("PROBE_H")) : 1.0;
+    so.bandwidths_px = {h};
+    so.kernel = Kernel::kGaussian;
+    so.step_per_bandwidth = 0.25;
+    so.robust_loss = std::getenv("PROBE_LOSS") ? std::getenv("PROBE_LOSS") : "cauchy";
+    so.robust_scale = std::getenv("PROBE_LOSS_SCALE") ? std::atof(std::getenv("PROBE_LOSS_SCALE")) : 1.0;
+    so.max_iterations = 50;
+    so.poly_degree = 4;
+    so.intrinsics_from_round = 0;
+    so.bound_centre_px = 5;
+    so.bound_a = {20, 10, 5, 2.5, 1.25};
+    so.bound_affine = 0.01;
+    so.bound_translation_m = 0.05;
+    so.bound_rotation_deg = 8;
+    so.trim_fraction = 0.1;
+    formats::Calibration start = truth;
+    start.intrinsics.a.resize(5, 0.0);
+    const SolveResult r = Solve(q, P, start, so);
+    const double rot = RotationAngle(CanonicalGauge(r.calibration).camera_from_lidar,
+                                     CanonicalGauge(truth).camera_from_lidar) / kDeg;
+    std::printf("   KDE optimum (h=%.2g px) from the truth: rot %.3f deg, t %.4f m, intrinsics %.2f px\n",
+                h, rot, TranslationDistance(r.calibration.camera_from_lidar, truth.camera_from_lidar),
+                IntrinsicsDifferencePx(truth, r.calibration.intrinsics, 1));
+  }
+  if (g_orient) std::printf("   orientation: %d pairs rejected in the last iteration\n", rejected);
+  std::printf(
+      "   point-to-edge optimum from the truth: rot %.3f deg [%.3f %.3f %.3f], t %.4f m "
+      "[%.4f %.4f %.4f], centre [%.2f %.2f] px\n",
+      d.head<3>().norm() / kDeg, d[0] / kDeg, d[1] / kDeg, d[2] / kDeg, d.segment<3>(3).norm(),
+      d[3], d[4], d[5], d[6], d[7]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: calibrate_probe W [blur_px] [panorama_rows] [occlusion_window_px]\n");
+    return 2;
+  }
+  const std::string W = argv[1];
+  g_orient = std::getenv("PROBE_ORIENT") != nullptr;
+  const auto index = formats::ReadSessionIndex(W + "/ingest/index.json");
+  if (!index.has_truth) {
+    std::fprintf(stderr, "no truth/\n");
+    return 1;
+  }
+  formats::Diagnostics diag;
+  const auto meta = formats::SessionMetaFromYaml(formats::LoadYamlFile(index.session_yaml),
+                                                 index.session_yaml, &diag);
+  const formats::IndexedStation* st = nullptr;
+  for (const auto& s : index.stations)
+    if (s.id == meta.calibration.station) st = &s;
+  const int cal_state = meta.calibration.state;
+  const formats::Calibration truth = formats::ReadCalibration(index.truth_dir + "/calibration.yaml");
+
+  // Camera edges as the stage makes them (configs/defaults.yaml values).
+  std::vector<Image8> bracket;
+  for (const auto& im : st->images)
+    if (im.state == cal_state) bracket.push_back(ReadImage(im.path));
+  const Image8 fused = FuseExposures(bracket);
+  const double blur = argc > 2 ? std::atof(argv[2]) : 1.0;
+  const CameraEdgeOptions ceo{30, 90, blur, 8};
+  const Image8 edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
+  const EdgeSet q_sub = SubpixelEdges(fused, edges, blur), q_int = EdgeSetFromImage(edges);
+  const Gradient grad = MakeGradient(fused, blur);
+
+  // The states: truth poses and the stage's GICP stitching.
+  std::map<int, Eigen::Isometry3d> map_from_lidar;
+  const YAML::Node tn = formats::LoadYamlFile(index.truth_dir + "/stations.yaml");
+  for (const auto& ts : tn["stations"]) {
+    if (ts["id"].as<std::string>() != st->id) continue;
+    for (const auto& x : ts["states"])
+      map_from_lidar[x["state"].as<int>()] =
+          formats::YamlRigid(x["map_from_lidar"], "stations.yaml", "map_from_lidar");
+  }
+  std::vector<StateCloud> states;
+  int reference = 0;
+  std::vector<Eigen::Vector3f> xyz_truth;
+  std::vector<float> in_truth;
+  const Eigen::Isometry3d map_from_ref = map_from_lidar.at(cal_state);
+  for (const auto& scan : st->scans) {
+    const auto pc = formats::ReadPcd(scan.path);
+    const auto* in = pc.Find("intensity");
+    StateCloud s;
+    s.base_from_lidar =
+        BaseFromLidar(meta.gimbal.base_from_yaw, meta.gimbal.yaw_from_pitch,
+                      meta.gimbal.pitch_from_lidar, scan.pitch_deg * kDeg, scan.yaw_deg * kDeg);
+    const Eigen::Isometry3f T = (map_from_ref.inverse() * map_from_lidar.at(scan.state)).cast<float>();
+    for (size_t i = 0; i < pc.size(); ++i) {
+      s.xyz.push_back(pc.xyz[i].cast<float>());
+      s.intensity.push_back(float(in->values[i]));
+      xyz_truth.push_back(T * s.xyz.back());
+      in_truth.push_back(s.intensity.back());
+    }
+    if (scan.state == cal_state) reference = int(states.size());
+    states.push_back(std::move(s));
+  }
+  const StitchOptions sto{0.05, 0.3, 50, 20, 1e-3, 1e-6, 1e-6, 100};
+  const StitchResult gicp = StitchStates(states, reference, sto);
+  const int prow = argc > 3 ? std::atoi(argv[3]) : 1000;
+  const int occ_w = argc > 4 ? std::atoi(argv[4]) : 0;
+  const LidarEdgeOptions leo{prow, 2 * prow, 0.03, 0.3, 1.0, 20, 60, 0.02, 20000, occ_w, 0.05};
+  const LidarEdges le_gicp = ExtractLidarEdges(gicp.xyz, gicp.intensity, leo);
+  const LidarEdges le_truth = ExtractLidarEdges(xyz_truth, in_truth, leo);
+
+  // The true scene (rebuilt from truth/sim.yaml) for ranges and visibility.
+  const YAML::Node simy = formats::LoadYamlFile(index.truth_dir + "/sim.yaml");
+  YAML::Node resolved;
+  sim::SimOptions so = sim::BindSimOptions(simy["options"], &resolved);
+  so.seed = simy["seed"].as<uint64_t>();
+  const sim::Scenario sc = sim::PrepareScenario(so, nullptr);
+  const sim::RayCaster caster(sc.scene);
+  const Eigen::Vector3d cam_origin =
+      map_from_ref * truth.camera_from_lidar.inverse().translation();
+  auto variants = [&](const std::vector<Eigen::Vector3d>& P, std::vector<Eigen::Vector3d>* ranged,
+                      std::vector<Eigen::Vector3d>* visible) {
+    double sum = 0, n = 0, far = 0;
+    for (const auto& p : P) {
+      const Eigen::Vector3d pm = map_from_ref * p;
+      const Eigen::Vector3d dir = (pm - map_from_ref.translation()).normalized();
+      sim::Hit h;
+      if (!caster.Cast(map_from_ref.translation(), dir, &h)) continue;
+      const double err = p.norm() - h.range;
+      sum += err, n += 1, far += std::abs(err) > 0.05;
+      ranged->push_back(p.normalized() * h.range);
+      sim::Hit hc;
+      const Eigen::Vector3d to = pm - cam_origin;
+      if (caster.Cast(cam_origin, to, &hc) && hc.range > to.norm() - 0.03) visible->push_back(p);
+    }
+    std::printf("range of P - true range: mean %.4f m, %.1f %% off by > 5 cm; %zu of %zu seen "
+                "by the camera\n",
+                sum / n, 100 * far / n, visible->size(), P.size());
+  };
+  std::printf("camera edges: %zu; LiDAR edge points: GICP %zu, truth-stitched %zu\n",
+              q_sub.q.size(), le_gicp.points.size(), le_truth.points.size());
+  std::vector<Eigen::Vector3d> r_g, v_g, r_t, v_t, rv_t;
+  variants(le_gicp.points, &r_g, &v_g);
+  variants(le_truth.points, &r_t, &v_t);
+  {
+    std::vector<Eigen::Vector3d> dummy;
+    variants(v_t, &rv_t, &dummy);
+  }
+  if (const char* ov = std::getenv("PROBE_OVERLAY")) {
+    // ×4 overlay at the truth: camera edges cyan, projected P red (debugging by eye).
+    const int k = 4;
+    cv::Mat bgr(fused.rows, fused.cols, CV_8UC3, const_cast<uint8_t*>(fused.data.data())), big;
+    cv::resize(bgr, big, cv::Size(), k, k, cv::INTER_NEAREST);
+    big *= 0.5;
+    auto dot = [&](const Eigen::Vector2d& uv, cv::Scalar c) {
+      cv::circle(big, cv::Point(int(k * uv.y() + k / 2), int(k * uv.x() + k / 2)), 1, c, -1);
+    };
+    for (const auto& q : q_sub.q) dot(q, cv::Scalar(255, 255, 0));
+    for (const auto& p : le_truth.points) {
+      Eigen::Vector2d uv;
+      if (Proj(truth, p, &uv)) dot(uv, cv::Scalar(0, 0, 255));
+    }
+    Image8 out{big.rows, big.cols, 3, std::vector<uint8_t>(big.data, big.data + big.total() * 3)};
+    WritePng(ov, out);
+  }
+  // Ideal camera edges: a noise-free render at `ss`× the resolution (point-sampled like the
+  // simulator), Canny on it, positions mapped back to the image's pixels.
+  const int ss = std::getenv("PROBE_SS") ? std::atoi(std::getenv("PROBE_SS")) : 4;
+  formats::Calibration big = truth;
+  big.image.rows *= ss;
+  big.image.cols *= ss;
+  big.image.ring_min_px *= ss;
+  big.image.ring_max_px *= ss;
+  big.intrinsics.u0 = ss * truth.intrinsics.u0 + 0.5 * (ss - 1);
+  big.intrinsics.v0 = ss * truth.intrinsics.v0 + 0.5 * (ss - 1);
+  for (auto& a : big.intrinsics.a) a *= ss;
+  const sim::Radiance rad = sim::RenderRadiance(sc.scene, caster, big,
+                                                map_from_ref * truth.camera_from_lidar.inverse(),
+                                                so.camera);
+  cv::Mat ideal(rad.rows, rad.cols, CV_8U);
+  const double gain = so.camera.exposure_us / so.camera.saturation_us;
+  for (int i = 0; i < rad.rows * rad.cols; ++i) {
+    const double lum = 0.299 * rad.rgb[3 * i] + 0.587 * rad.rgb[3 * i + 1] + 0.114 * rad.rgb[3 * i + 2];
+    ideal.data[i] = uint8_t(std::lround(255 * std::pow(std::clamp(gain * lum, 0.0, 1.0), 1 / 2.2)));
+  }
+  cv::Mat ideal_edges;
+  cv::GaussianBlur(ideal, ideal, cv::Size(0, 0), 0.5 * ss);
+  cv::Canny(ideal, ideal_edges, 30 / 4.0, 90 / 4.0, 3, true);  // ss-fold blur: weaker gradients
+  EdgeSet q_ideal{fused.rows, fused.cols, {}};
+  for (int u = 0; u < ideal_edges.rows; ++u)
+    for (int v = 0; v < ideal_edges.cols; ++v) {
+      if (!ideal_edges.at<uint8_t>(u, v)) continue;
+      const Eigen::Vector2d q((u - 0.5 * (ss - 1)) / ss, (v - 0.5 * (ss - 1)) / ss);
+      const double r = (q - Eigen::Vector2d(meta.camera.intrinsics.u0, meta.camera.intrinsics.v0)).norm();
+      if (r < meta.camera.image.ring_min_px + 8 || r > meta.camera.image.ring_max_px - 8) continue;
+      q_ideal.q.push_back(q);
+    }
+  std::printf("ideal camera edges: %zu (at %dx)\n", q_ideal.q.size(), ss);
+  {
+    // Actual camera edges against the ideal ones: signed offset along the gradient.
+    const EdgeDistance di = BuildEdgeDistance(q_ideal);
+    double sum = 0, n = 0, sum_abs = 0, sec[8][2] = {};
+    const Eigen::Vector2d c0(truth.intrinsics.u0, truth.intrinsics.v0);
+    for (const auto& q : q_sub.q) {
+      const int u = int(std::lround(q.x())), v = int(std::lround(q.y()));
+      const int k = di.nearest[size_t(u) * di.cols + v];
+      if (k < 0) continue;
+      const Eigen::Vector2d o = q - di.q[size_t(k)];
+      if (o.norm() > 1.5) continue;
+      Eigen::Vector2d g = grad.At(q);
+      if (g.norm() < 1e-6) continue;
+      g.normalize();
+      const Eigen::Vector2d rad_dir = (q - c0).normalized();
+      const double e = g.dot(o) * (g.dot(rad_dir) >= 0 ? 1 : -1);  // outward-signed
+      sum += e, sum_abs += std::abs(g.dot(o)), n += 1;
+      const int s = std::clamp(int((std::atan2(rad_dir.y(), rad_dir.x()) + M_PI) / (2 * M_PI) * 8), 0, 7);
+      sec[s][0] += e, sec[s][1] += 1;
+    }
+    std::printf("camera edges vs ideal: %g matched, mean outward offset %.3f px, mean |normal "
+                "offset| %.3f px; per sector:", n, sum / n, sum_abs / n);
+    for (int s = 0; s < 8; ++s) std::printf(" %.3f", sec[s][0] / std::max(1.0, sec[s][1]));
+    std::printf("\n");
+  }
+  std::vector<Eigen::Vector3d> p_matched;  // P whose ideal camera edge the image also shows
+  {
+    const EdgeDistance di = BuildEdgeDistance(q_ideal), da = BuildEdgeDistance(q_sub);
+    int n = 0, both = 0, cam_missing = 0, lidar_only = 0, mid = 0;
+    for (const auto& p : le_gicp.points) {
+      Eigen::Vector2d uv;
+      if (!Proj(truth, p, &uv)) continue;
+      const size_t k = size_t(std::lround(uv.x())) * di.cols + size_t(std::lround(uv.y()));
+      const double d_i = di.nearest[k] < 0 ? 1e9 : (uv - di.q[size_t(di.nearest[k])]).norm();
+      const double d_a = da.nearest[k] < 0 ? 1e9 : (uv - da.q[size_t(da.nearest[k])]).norm();
+      ++n;
+      if (d_i > 1.5) {
+        ++lidar_only;
+      } else if (d_i < 0.7 && d_a < 1.0) {
+        ++both;
+        p_matched.push_back(p);
+      } else if (d_i < 0.7 && d_a > 2.0) {
+        ++cam_missing;
+      } else {
+        ++mid;
+      }
+    }
+    std::printf("P at truth: %d in ring; on an ideal edge and near an image edge %d, on an ideal "
+                "edge the image misses %d, no ideal edge within 1.5 px %d, other %d\n",
+                n, both, cam_missing, lidar_only, mid);
+  }
+  Analyze("GICP-stitched P matched (diagnostic), sub-pixel Q", q_sub, grad, p_matched, truth);
+  Analyze("GICP-stitched P, ideal Q", q_ideal, grad, le_gicp.points, truth);
+  Analyze("truth-stitched P, true range, ideal Q", q_ideal, grad, r_t, truth);
+  Analyze("GICP-stitched P, sub-pixel Q", q_sub, grad, le_gicp.points, truth);
+  Analyze("GICP-stitched P, whole-pixel Q", q_int, grad, le_gicp.points, truth);
+  Analyze("truth-stitched P, sub-pixel Q", q_sub, grad, le_truth.points, truth);
+  Analyze("truth-stitched P with true range, sub-pixel Q", q_sub, grad, r_t, truth);
+  Analyze("truth-stitched P seen by the camera, sub-pixel Q", q_sub, grad, v_t, truth);
+  Analyze("truth-stitched P seen, true range, sub-pixel Q", q_sub, grad, rv_t, truth);
+  return 0;
+}
