@@ -9,7 +9,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Eigenvalues>
-
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -133,9 +132,10 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
     sec[s][orient][0] += e * n.dot(axis) / std::abs(n.dot(axis)) * 1.0;
     sec[s][orient][1] += 1;
   }
-  std::printf("\n== %s: projection error at truth %.3f px (%d points), mean signed offset "
-              "toward bright %.3f px (%g pairs)\n",
-              name.c_str(), pe, used, sum_e / std::max(1.0, n_e), n_e);
+  std::printf(
+      "\n== %s: projection error at truth %.3f px (%d points), mean signed offset "
+      "toward bright %.3f px (%g pairs)\n",
+      name.c_str(), pe, used, sum_e / std::max(1.0, n_e), n_e);
   std::printf("   sector (phi deg):      ");
   for (int s = 0; s < 8; ++s) std::printf("%7.0f", -180 + 45 * (s + 0.5));
   std::printf("\n   radial-normal mean:    ");
@@ -145,7 +145,8 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
   std::printf("\n");
   // IRLS on the normal distances (Huber 0.5 px), re-associating every iteration.
   Eigen::Matrix<double, 8, 1> d = Eigen::Matrix<double, 8, 1>::Zero();
-  const std::vector<Eigen::Vector3d> tang = g_orient ? Tangents(P, 0.08) : std::vector<Eigen::Vector3d>();
+  const std::vector<Eigen::Vector3d> tang =
+      g_orient ? Tangents(P, 0.08) : std::vector<Eigen::Vector3d>();
   int rejected = 0;
   for (int it = 0; it < 15; ++it) {
     rejected = 0;
@@ -164,11 +165,17 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
       n.normalize();
       if (g_orient) {
         const size_t ip = size_t(&p - P.data());
-        if (tang[ip].isZero()) { ++rejected; continue; }
+        if (tang[ip].isZero()) {
+          ++rejected;
+          continue;
+        }
         Eigen::Vector2d u2;
         RingCamera(cur.intrinsics).Project(cur.camera_from_lidar * (p + 0.02 * tang[ip]), &u2);
         const Eigen::Vector2d dirp = (u2 - uv).normalized();
-        if (std::abs(dirp.dot(n)) > std::sin(30 * kDeg)) { ++rejected; continue; }
+        if (std::abs(dirp.dot(n)) > std::sin(30 * kDeg)) {
+          ++rejected;
+          continue;
+        }
       }
       const double e = n.dot(uv - qk);
       Eigen::Matrix<double, 1, 8> J;
@@ -195,7 +202,8 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
     so.kernel = Kernel::kGaussian;
     so.step_per_bandwidth = 0.25;
     so.robust_loss = std::getenv("PROBE_LOSS") ? std::getenv("PROBE_LOSS") : "cauchy";
-    so.robust_scale = std::getenv("PROBE_LOSS_SCALE") ? std::atof(std::getenv("PROBE_LOSS_SCALE")) : 1.0;
+    so.robust_scale =
+        std::getenv("PROBE_LOSS_SCALE") ? std::atof(std::getenv("PROBE_LOSS_SCALE")) : 1.0;
     so.max_iterations = 50;
     so.poly_degree = 4;
     so.intrinsics_from_round = 0;
@@ -209,10 +217,12 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
     start.intrinsics.a.resize(5, 0.0);
     const SolveResult r = Solve(q, P, start, so);
     const double rot = RotationAngle(CanonicalGauge(r.calibration).camera_from_lidar,
-                                     CanonicalGauge(truth).camera_from_lidar) / kDeg;
-    std::printf("   KDE optimum (h=%.2g px) from the truth: rot %.3f deg, t %.4f m, intrinsics %.2f px\n",
-                h, rot, TranslationDistance(r.calibration.camera_from_lidar, truth.camera_from_lidar),
-                IntrinsicsDifferencePx(truth, r.calibration.intrinsics, 1));
+                                     CanonicalGauge(truth).camera_from_lidar) /
+                       kDeg;
+    std::printf(
+        "   KDE optimum (h=%.2g px) from the truth: rot %.3f deg, t %.4f m, intrinsics %.2f px\n",
+        h, rot, TranslationDistance(r.calibration.camera_from_lidar, truth.camera_from_lidar),
+        IntrinsicsDifferencePx(truth, r.calibration.intrinsics, 1));
   }
   if (g_orient) std::printf("   orientation: %d pairs rejected in the last iteration\n", rejected);
   std::printf(
@@ -226,7 +236,8 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: calibrate_probe W [blur_px] [panorama_rows] [occlusion_window_px]\n");
+    std::fprintf(stderr,
+                 "usage: calibrate_probe W [blur_px] [panorama_rows] [occlusion_window_px]\n");
     return 2;
   }
   const std::string W = argv[1];
@@ -243,7 +254,8 @@ int main(int argc, char** argv) {
   for (const auto& s : index.stations)
     if (s.id == meta.calibration.station) st = &s;
   const int cal_state = meta.calibration.state;
-  const formats::Calibration truth = formats::ReadCalibration(index.truth_dir + "/calibration.yaml");
+  const formats::Calibration truth =
+      formats::ReadCalibration(index.truth_dir + "/calibration.yaml");
 
   // Camera edges as the stage makes them (configs/defaults.yaml values).
   std::vector<Image8> bracket;
@@ -277,7 +289,8 @@ int main(int argc, char** argv) {
     s.base_from_lidar =
         BaseFromLidar(meta.gimbal.base_from_yaw, meta.gimbal.yaw_from_pitch,
                       meta.gimbal.pitch_from_lidar, scan.pitch_deg * kDeg, scan.yaw_deg * kDeg);
-    const Eigen::Isometry3f T = (map_from_ref.inverse() * map_from_lidar.at(scan.state)).cast<float>();
+    const Eigen::Isometry3f T =
+        (map_from_ref.inverse() * map_from_lidar.at(scan.state)).cast<float>();
     for (size_t i = 0; i < pc.size(); ++i) {
       s.xyz.push_back(pc.xyz[i].cast<float>());
       s.intensity.push_back(float(in->values[i]));
@@ -302,8 +315,7 @@ int main(int argc, char** argv) {
   so.seed = simy["seed"].as<uint64_t>();
   const sim::Scenario sc = sim::PrepareScenario(so, nullptr);
   const sim::RayCaster caster(sc.scene);
-  const Eigen::Vector3d cam_origin =
-      map_from_ref * truth.camera_from_lidar.inverse().translation();
+  const Eigen::Vector3d cam_origin = map_from_ref * truth.camera_from_lidar.inverse().translation();
   auto variants = [&](const std::vector<Eigen::Vector3d>& P, std::vector<Eigen::Vector3d>* ranged,
                       std::vector<Eigen::Vector3d>* visible) {
     double sum = 0, n = 0, far = 0;
@@ -319,9 +331,10 @@ int main(int argc, char** argv) {
       const Eigen::Vector3d to = pm - cam_origin;
       if (caster.Cast(cam_origin, to, &hc) && hc.range > to.norm() - 0.03) visible->push_back(p);
     }
-    std::printf("range of P - true range: mean %.4f m, %.1f %% off by > 5 cm; %zu of %zu seen "
-                "by the camera\n",
-                sum / n, 100 * far / n, visible->size(), P.size());
+    std::printf(
+        "range of P - true range: mean %.4f m, %.1f %% off by > 5 cm; %zu of %zu seen "
+        "by the camera\n",
+        sum / n, 100 * far / n, visible->size(), P.size());
   };
   std::printf("camera edges: %zu; LiDAR edge points: GICP %zu, truth-stitched %zu\n",
               q_sub.q.size(), le_gicp.points.size(), le_truth.points.size());
@@ -360,13 +373,13 @@ int main(int argc, char** argv) {
   big.intrinsics.u0 = ss * truth.intrinsics.u0 + 0.5 * (ss - 1);
   big.intrinsics.v0 = ss * truth.intrinsics.v0 + 0.5 * (ss - 1);
   for (auto& a : big.intrinsics.a) a *= ss;
-  const sim::Radiance rad = sim::RenderRadiance(sc.scene, caster, big,
-                                                map_from_ref * truth.camera_from_lidar.inverse(),
-                                                so.camera);
+  const sim::Radiance rad = sim::RenderRadiance(
+      sc.scene, caster, big, map_from_ref * truth.camera_from_lidar.inverse(), so.camera);
   cv::Mat ideal(rad.rows, rad.cols, CV_8U);
   const double gain = so.camera.exposure_us / so.camera.saturation_us;
   for (int i = 0; i < rad.rows * rad.cols; ++i) {
-    const double lum = 0.299 * rad.rgb[3 * i] + 0.587 * rad.rgb[3 * i + 1] + 0.114 * rad.rgb[3 * i + 2];
+    const double lum =
+        0.299 * rad.rgb[3 * i] + 0.587 * rad.rgb[3 * i + 1] + 0.114 * rad.rgb[3 * i + 2];
     ideal.data[i] = uint8_t(std::lround(255 * std::pow(std::clamp(gain * lum, 0.0, 1.0), 1 / 2.2)));
   }
   cv::Mat ideal_edges;
@@ -377,7 +390,8 @@ int main(int argc, char** argv) {
     for (int v = 0; v < ideal_edges.cols; ++v) {
       if (!ideal_edges.at<uint8_t>(u, v)) continue;
       const Eigen::Vector2d q((u - 0.5 * (ss - 1)) / ss, (v - 0.5 * (ss - 1)) / ss);
-      const double r = (q - Eigen::Vector2d(meta.camera.intrinsics.u0, meta.camera.intrinsics.v0)).norm();
+      const double r =
+          (q - Eigen::Vector2d(meta.camera.intrinsics.u0, meta.camera.intrinsics.v0)).norm();
       if (r < meta.camera.image.ring_min_px + 8 || r > meta.camera.image.ring_max_px - 8) continue;
       q_ideal.q.push_back(q);
     }
@@ -399,11 +413,14 @@ int main(int argc, char** argv) {
       const Eigen::Vector2d rad_dir = (q - c0).normalized();
       const double e = g.dot(o) * (g.dot(rad_dir) >= 0 ? 1 : -1);  // outward-signed
       sum += e, sum_abs += std::abs(g.dot(o)), n += 1;
-      const int s = std::clamp(int((std::atan2(rad_dir.y(), rad_dir.x()) + M_PI) / (2 * M_PI) * 8), 0, 7);
+      const int s =
+          std::clamp(int((std::atan2(rad_dir.y(), rad_dir.x()) + M_PI) / (2 * M_PI) * 8), 0, 7);
       sec[s][0] += e, sec[s][1] += 1;
     }
-    std::printf("camera edges vs ideal: %g matched, mean outward offset %.3f px, mean |normal "
-                "offset| %.3f px; per sector:", n, sum / n, sum_abs / n);
+    std::printf(
+        "camera edges vs ideal: %g matched, mean outward offset %.3f px, mean |normal "
+        "offset| %.3f px; per sector:",
+        n, sum / n, sum_abs / n);
     for (int s = 0; s < 8; ++s) std::printf(" %.3f", sec[s][0] / std::max(1.0, sec[s][1]));
     std::printf("\n");
   }
@@ -429,9 +446,10 @@ int main(int argc, char** argv) {
         ++mid;
       }
     }
-    std::printf("P at truth: %d in ring; on an ideal edge and near an image edge %d, on an ideal "
-                "edge the image misses %d, no ideal edge within 1.5 px %d, other %d\n",
-                n, both, cam_missing, lidar_only, mid);
+    std::printf(
+        "P at truth: %d in ring; on an ideal edge and near an image edge %d, on an ideal "
+        "edge the image misses %d, no ideal edge within 1.5 px %d, other %d\n",
+        n, both, cam_missing, lidar_only, mid);
   }
   Analyze("GICP-stitched P matched (diagnostic), sub-pixel Q", q_sub, grad, p_matched, truth);
   Analyze("GICP-stitched P, ideal Q", q_ideal, grad, le_gicp.points, truth);

@@ -95,6 +95,10 @@ calibrate:
   min_bandwidth_px: 1.0
   # KDE kernel: gaussian | epanechnikov.
   kernel: gaussian
+  # Residual of a LiDAR edge point: exp(-f / (this * the density of one straight camera edge)),
+  # so a point on any edge scores about as well as one in dense texture and texture the LiDAR
+  # does not see cannot pull the projected points into it; 0 = the paper's 1 - f/f_max [-].
+  kde_saturation: 0
   # Coarse KDE grid for large bandwidths: step = max(1, floor(this * h)) [px per px of h].
   kde_grid_step_per_bandwidth: 0.25
   # Robust loss on the residuals 1 - f/f_max: cauchy | huber | none.

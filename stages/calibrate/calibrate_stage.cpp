@@ -37,6 +37,7 @@ SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   for (double h : o.bandwidths_px) s.bandwidths_px.push_back(ScaledBandwidth(o, h, rows));
   s.kernel = KernelFromName(o.kernel);
   s.step_per_bandwidth = o.kde_grid_step_per_bandwidth;
+  s.kde_saturation = o.kde_saturation;
   s.robust_loss = o.robust_loss;
   s.robust_scale = o.robust_scale;
   s.max_iterations = o.max_iterations;
@@ -212,9 +213,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   }
   metrics["stitch"] = stitch_json;
   t0 = std::chrono::steady_clock::now();
-  const LidarEdgeOptions leo{opt.panorama_rows,    opt.panorama_cols,      opt.depth_tolerance,
-                             opt.min_range_m,      opt.panorama_smooth_px, opt.lidar_canny_low,
-                             opt.lidar_canny_high, opt.edge_voxel_m,       opt.max_edge_points,
+  const LidarEdgeOptions leo{opt.panorama_rows,       opt.panorama_cols,      opt.depth_tolerance,
+                             opt.min_range_m,         opt.panorama_smooth_px, opt.lidar_canny_low,
+                             opt.lidar_canny_high,    opt.edge_voxel_m,       opt.max_edge_points,
                              opt.occlusion_window_px, opt.occlusion_tolerance};
   const LidarEdges le = ExtractLidarEdges(stitched.xyz, stitched.intensity, leo);
   metrics["lidar_edges_s"] = Since(t0);

@@ -107,6 +107,7 @@ struct KdeGrid {
   double step = 1;             // grid step [px]
   double bandwidth_px = 0;     // h [px]
   double max_value = 0;        // largest f on the grid [1/px²]
+  double line_value = 0;       // f on a straight edge of one edge point per px [1/px²]
   std::vector<double> values;  // f at cell centres, row-major [1/px²]
   // Cell coordinates of pixel (u, v): cell (i, j) is centred at (s·i + (s−1)/2, s·j + (s−1)/2).
   double Row(double u) const { return (u - 0.5 * (step - 1)) / step; }

@@ -85,6 +85,9 @@ KdeGrid BuildKde(const EdgeSet& edges, double bandwidth_px, Kernel kernel,
   }
   g.values.assign(density.begin<double>(), density.end<double>());
   g.max_value = *std::max_element(g.values.begin(), g.values.end());
+  // A line of edge points 1 px apart integrates the kernel across it: ∫K along the line / h.
+  const double along = kernel == Kernel::kGaussian ? 1.0 / std::sqrt(2 * M_PI) : 8.0 / (3 * M_PI);
+  g.line_value = along / (n * bandwidth_px);
   return g;
 }
 

@@ -69,6 +69,10 @@ void CalibrateOptions::Bind(OptionBinder& b) {
   b.Double("min_bandwidth_px", &min_bandwidth_px, "px",
            "Scaled bandwidths are not taken below this", 0.3, 100);
   b.String("kernel", &kernel, "KDE kernel, eq. (7)-(9)", {"gaussian", "epanechnikov"});
+  b.Double("kde_saturation", &kde_saturation, "",
+           "Residual exp(-f/(this * density of one straight edge)): points on any edge score "
+           "alike, dense texture the LiDAR misses cannot pull them; 0 = the paper's 1 - f/f_max",
+           0, 100);
   b.Double("kde_grid_step_per_bandwidth", &kde_grid_step_per_bandwidth, "px/px",
            "Coarse KDE grid for large bandwidths: step = max(1, floor(this*h)) px (0 = fine)", 0,
            0.5);

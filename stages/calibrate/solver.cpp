@@ -41,6 +41,7 @@ struct KdeResidual {
   Eigen::Vector3d p;
   int n_coeffs;
   double alpha;
+  double saturation;  // > 0: r = exp(−f / (saturation · line density)); 0: r = 1 − f/f_max
 
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
@@ -57,7 +58,13 @@ struct KdeResidual {
     const T off(0.5 * (g.step - 1));
     T f;
     density->interp.Evaluate((u - off) / T(g.step), (v - off) / T(g.step), &f);
-    r[0] = T(1) - f / T(g.max_value);
+    if (saturation > 0) {
+      // Saturating: a point on one edge scores nearly as well as one in dense clutter, so
+      // clutter the LiDAR does not see (texture) cannot pull the projected points into it.
+      r[0] = exp(-f / T(saturation * g.line_value));
+    } else {
+      r[0] = T(1) - f / T(g.max_value);
+    }
     return true;
   }
 };
@@ -158,7 +165,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
       Eigen::Vector2d uv;
       if (!ProjectInRing(res.calibration, pt, &uv)) continue;
       auto* cost = new ceres::DynamicAutoDiffCostFunction<KdeResidual, 8>(
-          new KdeResidual{&density, pt, nc, p0.alpha});
+          new KdeResidual{&density, pt, nc, p0.alpha, o.kde_saturation});
       for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
       cost->SetNumResiduals(1);
       problem.AddResidualBlock(cost, MakeLoss(o.robust_loss, o.robust_scale),
@@ -253,7 +260,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
 
 double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
                 const formats::Calibration& cal, const std::string& robust_loss,
-                double robust_scale) {
+                double robust_scale, double saturation) {
   const Density density(grid);
   std::unique_ptr<ceres::LossFunction> loss(MakeLoss(robust_loss, robust_scale));
   const Params p(cal);
@@ -262,7 +269,8 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
   for (const auto& pt : points) {
     double r = 1;
     Eigen::Vector2d uv;
-    if (ProjectInRing(cal, pt, &uv)) KdeResidual{&density, pt, int(p.a.size()), p.alpha}(x, &r);
+    if (ProjectInRing(cal, pt, &uv))
+      KdeResidual{&density, pt, int(p.a.size()), p.alpha, saturation}(x, &r);
     double rho[3] = {r * r, 1, 0};
     if (loss) loss->Evaluate(r * r, rho);
     sum += rho[0];
@@ -292,7 +300,7 @@ std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::
         x.camera_from_lidar.translation() += e;
       }
       c.offsets.push_back(off);
-      c.costs.push_back(MeanCost(grid, points, x, o.robust_loss, o.robust_scale));
+      c.costs.push_back(MeanCost(grid, points, x, o.robust_loss, o.robust_scale, o.kde_saturation));
     }
     curves.push_back(std::move(c));
   }

@@ -16,6 +16,7 @@ struct SolveOptions {
   std::vector<double> bandwidths_px;  // per round, decreasing [px]
   Kernel kernel = Kernel::kGaussian;
   double step_per_bandwidth = 0;   // KDE grid coarsening [px/px]
+  double kde_saturation = 0;       // r = exp(−f/(this·line density)); 0: r = 1 − f/f_max [-]
   std::string robust_loss;         // cauchy | huber | none
   double robust_scale = 0;         // [-]
   int max_iterations = 0;          // LM iterations per round [-]
@@ -56,10 +57,11 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
                   const formats::Calibration& initial, const SolveOptions& o,
                   spdlog::logger* log = nullptr);
 
-// Cost (mean of ρ(r²), r = 1 − f/f_max) of `cal` on a grid; what the solver minimizes.
+// Cost (mean of ρ(r²), r as in SolveOptions::kde_saturation) of `cal` on a grid; what the
+// solver minimizes.
 double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
                 const formats::Calibration& cal, const std::string& robust_loss,
-                double robust_scale);
+                double robust_scale, double saturation);
 
 // Cost-vs-parameter curves around `cal` (Fig. 6 and 8): offsets of rx, ry, rz (rotation
 // vector applied on the left of R, [deg]) and tx, ty, tz ([m]).

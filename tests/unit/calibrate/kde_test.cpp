@@ -28,6 +28,23 @@ void ExpectGridMatchesDirect(Kernel kernel, double h, double step_per_bw, double
   EXPECT_LT(worst / g.max_value, tol) << "h=" << h << " step=" << g.step;
 }
 
+// line_value (the scale of kde_saturation) is the density on a long straight edge of one edge
+// point per pixel, for both kernels and on coarse grids too.
+TEST(Kde, LineValueIsTheDensityOnAStraightEdge) {
+  EdgeSet e{200, 400, {}};
+  for (int v = 0; v < 400; ++v) e.q.emplace_back(100.0, double(v));
+  // (Epanechnikov from h = 8 px: at 2 px the kernel's sum over whole pixels is 6 % below its
+  // integral, a property of the discrete edge set, not of the grid.)
+  for (Kernel k : {Kernel::kGaussian, Kernel::kEpanechnikov}) {
+    for (double h : {2.0, 8.0, 16.0}) {
+      if (k == Kernel::kEpanechnikov && h < 8) continue;
+      const KdeGrid g = BuildKde(e, h, k, 0.25);
+      EXPECT_NEAR(EvaluateKde(g, 100, 200) / g.line_value, 1.0, 0.03) << "h=" << h;
+      EXPECT_NEAR(DirectKde(e.q, 100, 200, h, k) / g.line_value, 1.0, 0.01) << "h=" << h;
+    }
+  }
+}
+
 TEST(Kde, GaussianFineGridMatchesDirectSum) {
   ExpectGridMatchesDirect(Kernel::kGaussian, 2, 0.25, 0.02);
 }

@@ -70,5 +70,39 @@ TEST(LidarEdges, HiddenPointsDoNotBlendIn) {
   }
 }
 
+TEST(LidarEdges, FarSideOfADepthStepIsDroppedOnRequest) {
+  // A panel at 2 m (azimuth < 0) in front of a wall at 4 m. The wall has two reflectivity
+  // steps: one a pixel beyond the panel's silhouette (where, seen from another viewpoint, the
+  // panel's edge would cover or reveal it) and one far from it. With occlusion_window_px the
+  // first goes, the second stays.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> az(-1.0, 1.0), el(-0.4, 0.4);
+  std::vector<Eigen::Vector3f> xyz;
+  std::vector<float> in;
+  const double deg = M_PI / 180;
+  for (int i = 0; i < 300000; ++i) {
+    const double a = az(rng), e = el(rng);
+    const Eigen::Vector3d dir(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+    xyz.push_back(((a < 0 ? 2.0 : 4.0) * dir).cast<float>());
+    in.push_back(a < 0 ? 60.f : (a < 1.5 * deg || a > 0.5 ? 30.f : 120.f));
+  }
+  auto count = [&](const LidarEdges& le, double lo, double hi) {
+    int n = 0;
+    for (const auto& p : le.points) {
+      const double a = std::atan2(p.y(), p.x());
+      n += p.norm() > 3 && a > lo && a < hi;
+    }
+    return n;
+  };
+  LidarEdgeOptions o = Opts();  // 1 deg per pixel
+  const LidarEdges all = ExtractLidarEdges(xyz, in, o);
+  o.occlusion_window_px = 3;
+  o.occlusion_tolerance = 0.05;
+  const LidarEdges kept = ExtractLidarEdges(xyz, in, o);
+  EXPECT_GT(count(all, 0.5 * deg, 3 * deg), 10);  // the step beside the silhouette
+  EXPECT_EQ(count(kept, -1, 3 * deg), 0);
+  EXPECT_GT(count(kept, 0.5 - 3 * deg, 0.5 + 3 * deg), 10);  // the step away from it stays
+}
+
 }  // namespace
 }  // namespace hm::calibrate
