@@ -33,7 +33,7 @@ endif()
 # calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
 if(TARGET hm_sim)
   add_executable(calibrate_probe calibrate_probe.cpp)
-  target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS}
+  target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS} OpenMP::OpenMP_CXX
                         hm_warnings)
   target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()

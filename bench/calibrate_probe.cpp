@@ -263,7 +263,9 @@ int main(int argc, char** argv) {
     if (im.state == cal_state) bracket.push_back(ReadImage(im.path));
   const Image8 fused = FuseExposures(bracket);
   const double blur = argc > 2 ? std::atof(argv[2]) : 1.0;
-  const CameraEdgeOptions ceo{30, 90, blur, 8};
+  const double c_lo =
+      std::getenv("PROBE_CANNY_LOW") ? std::atof(std::getenv("PROBE_CANNY_LOW")) : 30;
+  const CameraEdgeOptions ceo{c_lo, 3 * c_lo, blur, 8};
   const Image8 edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
   const EdgeSet q_sub = SubpixelEdges(fused, edges, blur), q_int = EdgeSetFromImage(edges);
   const Gradient grad = MakeGradient(fused, blur);
@@ -345,23 +347,6 @@ int main(int argc, char** argv) {
     std::vector<Eigen::Vector3d> dummy;
     variants(v_t, &rv_t, &dummy);
   }
-  if (const char* ov = std::getenv("PROBE_OVERLAY")) {
-    // ×4 overlay at the truth: camera edges cyan, projected P red (debugging by eye).
-    const int k = 4;
-    cv::Mat bgr(fused.rows, fused.cols, CV_8UC3, const_cast<uint8_t*>(fused.data.data())), big;
-    cv::resize(bgr, big, cv::Size(), k, k, cv::INTER_NEAREST);
-    big *= 0.5;
-    auto dot = [&](const Eigen::Vector2d& uv, cv::Scalar c) {
-      cv::circle(big, cv::Point(int(k * uv.y() + k / 2), int(k * uv.x() + k / 2)), 1, c, -1);
-    };
-    for (const auto& q : q_sub.q) dot(q, cv::Scalar(255, 255, 0));
-    for (const auto& p : le_truth.points) {
-      Eigen::Vector2d uv;
-      if (Proj(truth, p, &uv)) dot(uv, cv::Scalar(0, 0, 255));
-    }
-    Image8 out{big.rows, big.cols, 3, std::vector<uint8_t>(big.data, big.data + big.total() * 3)};
-    WritePng(ov, out);
-  }
   // Ideal camera edges: a noise-free render at `ss`× the resolution (point-sampled like the
   // simulator), Canny on it, positions mapped back to the image's pixels.
   const int ss = std::getenv("PROBE_SS") ? std::atoi(std::getenv("PROBE_SS")) : 4;
@@ -424,6 +409,7 @@ int main(int argc, char** argv) {
     for (int s = 0; s < 8; ++s) std::printf(" %.3f", sec[s][0] / std::max(1.0, sec[s][1]));
     std::printf("\n");
   }
+  std::vector<Eigen::Vector3d> p_no_yellow, p_no_red;
   std::vector<Eigen::Vector3d> p_matched;  // P whose ideal camera edge the image also shows
   {
     const EdgeDistance di = BuildEdgeDistance(q_ideal), da = BuildEdgeDistance(q_sub);
@@ -435,6 +421,8 @@ int main(int argc, char** argv) {
       const double d_i = di.nearest[k] < 0 ? 1e9 : (uv - di.q[size_t(di.nearest[k])]).norm();
       const double d_a = da.nearest[k] < 0 ? 1e9 : (uv - da.q[size_t(da.nearest[k])]).norm();
       ++n;
+      if (d_i <= 1.5) p_no_yellow.push_back(p);
+      if (!(d_i < 0.7 && d_a > 2.0)) p_no_red.push_back(p);
       if (d_i > 1.5) {
         ++lidar_only;
       } else if (d_i < 0.7 && d_a < 1.0) {
@@ -446,11 +434,78 @@ int main(int argc, char** argv) {
         ++mid;
       }
     }
+    if (const char* ov = std::getenv("PROBE_OVERLAY")) {
+      // x4 overlay at the truth: image edges cyan; P green (on an ideal edge the image shows),
+      // red (on an ideal edge the image misses), yellow (no ideal edge near), grey (other).
+      const int k = 4;
+      cv::Mat bgr(fused.rows, fused.cols, CV_8UC3, const_cast<uint8_t*>(fused.data.data())), ov4;
+      cv::resize(bgr, ov4, cv::Size(), k, k, cv::INTER_NEAREST);
+      ov4 *= 0.4;
+      auto dot = [&](const Eigen::Vector2d& uv, cv::Scalar c, int r) {
+        cv::circle(ov4, cv::Point(int(k * uv.y() + k / 2), int(k * uv.x() + k / 2)), r, c, -1);
+      };
+      for (const auto& q : q_sub.q) dot(q, cv::Scalar(255, 255, 0), 1);
+      for (const auto& p : le_gicp.points) {
+        Eigen::Vector2d uv;
+        if (!Proj(truth, p, &uv)) continue;
+        const size_t kk = size_t(std::lround(uv.x())) * di.cols + size_t(std::lround(uv.y()));
+        const double d_i = di.nearest[kk] < 0 ? 1e9 : (uv - di.q[size_t(di.nearest[kk])]).norm();
+        const double d_a = da.nearest[kk] < 0 ? 1e9 : (uv - da.q[size_t(da.nearest[kk])]).norm();
+        cv::Scalar c(128, 128, 128);
+        if (d_i > 1.5)
+          c = cv::Scalar(0, 255, 255);
+        else if (d_i < 0.7 && d_a < 1.0)
+          c = cv::Scalar(0, 255, 0);
+        else if (d_i < 0.7 && d_a > 2.0)
+          c = cv::Scalar(0, 0, 255);
+        dot(uv, c, 2);
+      }
+      Image8 out{ov4.rows, ov4.cols, 3, std::vector<uint8_t>(ov4.data, ov4.data + ov4.total() * 3)};
+      WritePng(ov, out);
+    }
     std::printf(
         "P at truth: %d in ring; on an ideal edge and near an image edge %d, on an ideal "
         "edge the image misses %d, no ideal edge within 1.5 px %d, other %d\n",
         n, both, cam_missing, lidar_only, mid);
   }
+  {
+    // Ideal LiDAR edges: a noise-free dense cloud cast from the reference LiDAR origin (2x2 rays
+    // per panorama pixel, elevation +-50 deg), reflectivity 150 nir cos(i), through the stage's
+    // edge extraction.
+    std::vector<Eigen::Vector3f> ix;
+    std::vector<float> ii;
+    const int R = leo.rows, C = leo.cols;
+    std::vector<std::vector<std::pair<Eigen::Vector3f, float>>> rows(static_cast<size_t>(R));
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int r = R * 2 / 9; r < R * 7 / 9; ++r) {
+      for (int c = 0; c < C; ++c) {
+        for (int sr = 0; sr < 2; ++sr) {
+          for (int sc2 = 0; sc2 < 2; ++sc2) {
+            const double el = M_PI / 2 - (r + 0.25 + 0.5 * sr) / R * M_PI;
+            const double az = (c + 0.25 + 0.5 * sc2) / C * 2 * M_PI - M_PI;
+            const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                    std::sin(el));
+            sim::Hit h;
+            const Eigen::Vector3d dm = map_from_ref.linear() * d;
+            if (!caster.Cast(map_from_ref.translation(), dm, &h)) continue;
+            const double ci = std::abs(h.normal.dot(dm));
+            rows[size_t(r)].push_back(
+                {(h.range * d).cast<float>(), float(150 * sc.scene.Nir(h.face, h.point) * ci)});
+          }
+        }
+      }
+    }
+    for (const auto& row : rows)
+      for (const auto& x : row) ix.push_back(x.first), ii.push_back(x.second);
+    const LidarEdges le_ideal = ExtractLidarEdges(ix, ii, leo);
+    std::printf("ideal LiDAR edge points: %zu from %zu rays\n", le_ideal.points.size(), ix.size());
+    Analyze("ideal P, sub-pixel Q", q_sub, grad, le_ideal.points, truth);
+    Analyze("ideal P, ideal Q", q_ideal, grad, le_ideal.points, truth);
+  }
+  Analyze("GICP-stitched P without those far from ideal edges, sub-pixel Q", q_sub, grad,
+          p_no_yellow, truth);
+  Analyze("GICP-stitched P without those on edges the image misses, sub-pixel Q", q_sub, grad,
+          p_no_red, truth);
   Analyze("GICP-stitched P matched (diagnostic), sub-pixel Q", q_sub, grad, p_matched, truth);
   Analyze("GICP-stitched P, ideal Q", q_ideal, grad, le_gicp.points, truth);
   Analyze("truth-stitched P, true range, ideal Q", q_ideal, grad, r_t, truth);
