@@ -370,7 +370,7 @@ int main(int argc, char** argv) {
   cv::Mat ideal_edges;
   cv::GaussianBlur(ideal, ideal, cv::Size(0, 0), 0.5 * ss);
   cv::Canny(ideal, ideal_edges, 30 / 4.0, 90 / 4.0, 3, true);  // ss-fold blur: weaker gradients
-  EdgeSet q_ideal{fused.rows, fused.cols, {}};
+  EdgeSet q_ideal{fused.rows, fused.cols, {}, {}};
   for (int u = 0; u < ideal_edges.rows; ++u)
     for (int v = 0; v < ideal_edges.cols; ++v) {
       if (!ideal_edges.at<uint8_t>(u, v)) continue;

@@ -130,6 +130,14 @@ calibrate:
   min_overlap: 0.05
   # Share of the largest distances dropped in the projection error, eq. (10) [-].
   trim_fraction: 0.1
+  # Point-to-edge refinement after the KDE rounds: the normal distance of each projected LiDAR
+  # edge point from its nearest camera edge (Huber), re-associated this many times; the KDE's
+  # pull toward dense edge clutter does not act on it (docs/calibrate.md); 0 = none [-].
+  refine_iterations: 3
+  # Refinement pairs farther apart than this times the last round's bandwidth are dropped [-].
+  refine_gate_bandwidths: 2
+  # Huber scale of the refinement's point-to-edge distance [px].
+  refine_huber_px: 0.25
   # --- Diagnostics ---
   # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8), scaled like
   # bandwidths_px [px].

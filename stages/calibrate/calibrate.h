@@ -57,10 +57,13 @@ struct CalibrateOptions : StageOptions {
   double bound_translation_m;   // |t − t⁰| per axis ≤ this [m]
   double bound_rotation_deg;    // angle(R, R⁰) ≤ this [deg]; checked after each round
   // Acceptance of the inputs and the result.
-  int min_camera_edges;  // fewer camera edge pixels fail [-]
-  int min_lidar_edges;   // fewer LiDAR edge points fail [-]
-  double min_overlap;    // share of P that must project into the ring initially [-]
-  double trim_fraction;  // share of largest distances dropped in eq. (10) [-]
+  int min_camera_edges;           // fewer camera edge pixels fail [-]
+  int min_lidar_edges;            // fewer LiDAR edge points fail [-]
+  double min_overlap;             // share of P that must project into the ring initially [-]
+  double trim_fraction;           // share of largest distances dropped in eq. (10) [-]
+  int refine_iterations;          // point-to-edge refinements after the KDE rounds [-]
+  double refine_gate_bandwidths;  // association gate, × the last round's bandwidth [-]
+  double refine_huber_px;         // Huber scale of the point-to-edge distance [px]
   // Diagnostics.
   std::vector<double> curve_bandwidths_px;  // cost-vs-parameter curve bandwidths [px at ref rows]
   int curve_steps;                          // samples per curve (odd) [-]

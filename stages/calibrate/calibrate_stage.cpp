@@ -52,6 +52,9 @@ SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   s.bound_translation_m = o.bound_translation_m;
   s.bound_rotation_deg = o.bound_rotation_deg;
   s.trim_fraction = o.trim_fraction;
+  s.refine_iterations = o.refine_iterations;
+  s.refine_gate_bandwidths = o.refine_gate_bandwidths;
+  s.refine_huber_px = o.refine_huber_px;
   return s;
 }
 
@@ -144,8 +147,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   t0 = std::chrono::steady_clock::now();
   const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
   const Image8 cam_edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
-  const EdgeSet q_set = opt.subpixel_edges ? SubpixelEdges(fused, cam_edges, opt.image_blur_px)
-                                           : EdgeSetFromImage(cam_edges);
+  EdgeSet q_set = opt.subpixel_edges ? SubpixelEdges(fused, cam_edges, opt.image_blur_px)
+                                     : EdgeSetFromImage(cam_edges);
+  if (opt.refine_iterations > 0) AddEdgeNormals(fused, opt.image_blur_px, &q_set);
   const size_t n_q = q_set.q.size();
   metrics["camera_edges_s"] = Since(t0);
   metrics["camera_edge_pixels"] = n_q;

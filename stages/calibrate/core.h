@@ -37,7 +37,10 @@ std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges);
 struct EdgeSet {
   int rows = 0, cols = 0;          // image size [px]
   std::vector<Eigen::Vector2d> q;  // (u, v) [px]
+  std::vector<Eigen::Vector2d> n;  // unit image gradient at each q (empty when not computed)
 };
+// Sets `set->n` from the gradient of the grey fused image (blurred like Canny's input).
+void AddEdgeNormals(const Image8& fused, double blur_px, EdgeSet* set);
 EdgeSet EdgeSetFromImage(const Image8& edges);
 // Canny marks whole pixels, half a pixel off the true step on one side or the other depending
 // on the gradient's sign. Each edge pixel is moved along its gradient to the vertex of the

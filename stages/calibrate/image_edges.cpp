@@ -1,5 +1,6 @@
 // Camera edges Q (section III-A): Mertens exposure fusion of the bracket, then Canny on the
 // fused grey image inside the ring mask.
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
@@ -71,7 +72,7 @@ Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
 }
 
 EdgeSet EdgeSetFromImage(const Image8& edges) {
-  return EdgeSet{edges.rows, edges.cols, EdgePixels(edges)};
+  return EdgeSet{edges.rows, edges.cols, EdgePixels(edges), {}};
 }
 
 EdgeSet SubpixelEdges(const Image8& fused, const Image8& edges, double blur_px) {
@@ -94,7 +95,7 @@ EdgeSet SubpixelEdges(const Image8& fused, const Image8& edges, double blur_px) 
     return (1 - fu) * ((1 - fv) * mag.at<float>(u0, v0) + fv * mag.at<float>(u0, v0 + 1)) +
            fu * ((1 - fv) * mag.at<float>(u0 + 1, v0) + fv * mag.at<float>(u0 + 1, v0 + 1));
   };
-  EdgeSet out{edges.rows, edges.cols, {}};
+  EdgeSet out{edges.rows, edges.cols, {}, {}};
   for (int u = 0; u < edges.rows; ++u) {
     for (int v = 0; v < edges.cols; ++v) {
       if (!edges.data[size_t(u) * edges.cols + v]) continue;
@@ -111,6 +112,26 @@ EdgeSet SubpixelEdges(const Image8& fused, const Image8& edges, double blur_px) 
     }
   }
   return out;
+}
+
+void AddEdgeNormals(const Image8& fused, double blur_px, EdgeSet* set) {
+  cv::Mat grey, gu, gv;
+  if (fused.channels == 3) {
+    cv::cvtColor(AsMat(fused), grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = AsMat(fused).clone();
+  }
+  grey.convertTo(grey, CV_32F);
+  if (blur_px > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), blur_px);
+  cv::Sobel(grey, gu, CV_32F, 0, 1, 3);
+  cv::Sobel(grey, gv, CV_32F, 1, 0, 3);
+  set->n.clear();
+  for (const auto& q : set->q) {
+    const int u = std::clamp(int(std::lround(q[0])), 0, gu.rows - 1);
+    const int v = std::clamp(int(std::lround(q[1])), 0, gu.cols - 1);
+    Eigen::Vector2d g(gu.at<float>(u, v), gv.at<float>(u, v));
+    set->n.push_back(g.norm() > 1e-9 ? Eigen::Vector2d(g.normalized()) : Eigen::Vector2d::Zero());
+  }
 }
 
 std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges) {

@@ -106,6 +106,15 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            "Share of LiDAR edge points that must project into the ring at the initial guess", 0, 1);
   b.Double("trim_fraction", &trim_fraction, "",
            "Share of the largest distances dropped in the projection error, eq. (10)", 0, 0.9);
+  b.Int("refine_iterations", &refine_iterations, "",
+        "Point-to-edge refinements after the KDE rounds (normal distance to the nearest camera "
+        "edge, re-associated each time); 0 = none",
+        0, 20);
+  b.Double("refine_gate_bandwidths", &refine_gate_bandwidths, "",
+           "Refinement pairs farther apart than this times the last round's bandwidth are dropped",
+           0.5, 100);
+  b.Double("refine_huber_px", &refine_huber_px, "px",
+           "Huber scale of the refinement's point-to-edge distance", 0.01, 100);
   b.Doubles("curve_bandwidths_px", &curve_bandwidths_px, "px",
             "Bandwidths of the cost-vs-parameter curves (Fig. 6 and 8)", 0, 10, 0.3, 1000);
   b.Int("curve_steps", &curve_steps, "", "Samples per cost curve", 3, 1001);

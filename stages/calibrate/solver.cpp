@@ -69,6 +69,31 @@ struct KdeResidual {
   }
 };
 
+// Point-to-edge refinement: the normal distance [px] of Π(R P + t) from the associated camera
+// edge point q (the line through q across its gradient n). Near the optimum this is what the
+// KDE's gradient approximates as h → 0, without the KDE's pull toward dense clutter.
+struct EdgeResidual {
+  Eigen::Vector3d p;
+  Eigen::Vector2d q, n;
+  int n_coeffs;
+  double alpha;
+
+  template <typename T>
+  bool operator()(T const* const* x, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> qr(x[0]);
+    const Eigen::Matrix<T, 3, 1> pc =
+        qr * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
+    T u, v;
+    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
+    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
+      r[0] = T(0);
+      return true;
+    }
+    r[0] = T(n[0]) * (u - T(q[0])) + T(n[1]) * (v - T(q[1]));
+    return true;
+  }
+};
+
 // The rotation bound as a one-sided penalty on the quaternion: zero while angle(R, R⁰) ≤ the
 // bound, growing linearly in sin(angle/2) beyond it (a quaternion has no box bounds).
 struct RotationBound {
@@ -219,6 +244,65 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
           h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
           rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI, dr.z() * 180 / M_PI,
           rep.kde_s, rep.solve_s);
+    }
+    res.rounds.push_back(rep);
+  }
+  const bool can_refine =
+      camera_edges.n.size() == camera_edges.q.size() && !o.bandwidths_px.empty();
+  for (int it = 0; it < o.refine_iterations && can_refine; ++it) {
+    RoundReport rep;
+    rep.bandwidth_px = 0;  // marks the point-to-edge refinement
+    auto t0 = std::chrono::steady_clock::now();
+    const double gate = o.refine_gate_bandwidths * o.bandwidths_px.back();
+    ceres::Problem problem;
+    int n_res = 0;
+    for (const auto& pt : points) {
+      Eigen::Vector2d uv;
+      if (!ProjectInRing(res.calibration, pt, &uv)) continue;
+      const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
+      if (u < 0 || v < 0 || u >= dist.rows || v >= dist.cols) continue;
+      const int k = dist.nearest[size_t(u) * dist.cols + v];
+      if (k < 0) continue;
+      const Eigen::Vector2d& q = camera_edges.q[size_t(k)];
+      const Eigen::Vector2d& n = camera_edges.n[size_t(k)];
+      if ((uv - q).norm() > gate || n.isZero()) continue;
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<EdgeResidual, 8>(
+          new EdgeResidual{pt, q, n, nc, p0.alpha});
+      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
+      cost->SetNumResiduals(1);
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(o.refine_huber_px),
+                               {p.q, p.t, p.centre, p.affine, p.a.data()});
+      ++n_res;
+    }
+    if (n_res < 20) break;  // nothing left to refine against
+    problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
+    for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
+    for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
+    for (int i = 0; i < 2; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
+    for (int i = 0; i < nc; ++i)
+      Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
+    ceres::Solver::Options sopts;
+    sopts.linear_solver_type = ceres::DENSE_QR;
+    sopts.max_num_iterations = o.max_iterations;
+    sopts.num_threads = 2;
+    sopts.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(sopts, &problem, &summary);
+    rep.solve_s = Seconds(t0);
+    rep.initial_cost = summary.initial_cost / n_res;
+    rep.final_cost = summary.final_cost / n_res;
+    rep.iterations = int(summary.iterations.size()) - 1;
+    rep.converged = summary.termination_type == ceres::CONVERGENCE;
+    rep.termination = summary.message;
+    p.To(&res.calibration);
+    rep.projection_error_px =
+        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
+    if (log) {
+      log->info(
+          "point-to-edge refinement {} (gate {:.2f} px): {} pairs, cost {:.4f} -> {:.4f} px², {} "
+          "iterations, projection error {:.3f} px ({:.2f} s)",
+          it + 1, gate, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
+          rep.projection_error_px, rep.solve_s);
     }
     res.rounds.push_back(rep);
   }

@@ -28,6 +28,11 @@ struct SolveOptions {
   double bound_translation_m = 0;  // [m]
   double bound_rotation_deg = 0;   // [deg]
   double trim_fraction = 0;        // eq. (10) [-]
+  // Point-to-edge refinement after the KDE rounds: each point's normal distance to its nearest
+  // camera edge (needs EdgeSet::n), re-associated this many times; 0 = none [-].
+  int refine_iterations = 0;
+  double refine_gate_bandwidths = 0;  // pairs farther apart than this × the last h are dropped [-]
+  double refine_huber_px = 0;         // Huber scale of the normal distance [px]
 };
 
 struct RoundReport {

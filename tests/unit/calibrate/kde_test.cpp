@@ -31,7 +31,7 @@ void ExpectGridMatchesDirect(Kernel kernel, double h, double step_per_bw, double
 // line_value (the scale of kde_saturation) is the density on a long straight edge of one edge
 // point per pixel, for both kernels and on coarse grids too.
 TEST(Kde, LineValueIsTheDensityOnAStraightEdge) {
-  EdgeSet e{200, 400, {}};
+  EdgeSet e{200, 400, {}, {}};
   for (int v = 0; v < 400; ++v) e.q.emplace_back(100.0, double(v));
   // (Epanechnikov from h = 8 px: at 2 px the kernel's sum over whole pixels is 6 % below its
   // integral, a property of the discrete edge set, not of the grid.)

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "formats/yaml_util.h"
 #include "stages/common/geometry.h"
 #include "tests/unit/calibrate/synthetic.h"
@@ -58,6 +60,46 @@ TEST(Solve, RecoversTruthOnSyntheticEdges) {
   EXPECT_LT(IntrinsicsDifferencePx(s.truth, r.calibration.intrinsics, 2), 1.0);
   EXPECT_LT(r.projection_error_px, 1.0);
   EXPECT_GT(r.initial_projection_error_px, 3 * r.projection_error_px);
+}
+
+// Normals of a 1-px edge image from the local direction of its pixel chains (a PCA of the edge
+// pixels within 3 px): the synthetic scene has no grey image to take a gradient of.
+EdgeSet WithChainNormals(const Image8& edges) {
+  EdgeSet e = EdgeSetFromImage(edges);
+  for (const auto& q : e.q) {
+    Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+    int n = 0;
+    for (int du = -3; du <= 3; ++du) {
+      for (int dv = -3; dv <= 3; ++dv) {
+        const int u = int(q[0]) + du, v = int(q[1]) + dv;
+        if (u < 0 || v < 0 || u >= edges.rows || v >= edges.cols) continue;
+        if (!edges.data[size_t(u) * edges.cols + v]) continue;
+        const Eigen::Vector2d d(du, dv);
+        C += d * d.transpose();
+        ++n;
+      }
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    e.n.push_back(n >= 3 ? Eigen::Vector2d(es.eigenvectors().col(0)) : Eigen::Vector2d::Zero());
+  }
+  return e;
+}
+
+TEST(Solve, PointToEdgeRefinementKeepsTheTruthOnSyntheticEdges) {
+  const test::Synthetic s = test::MakeSynthetic(1024, 11, 0.002);
+  const formats::Calibration guess = Perturbed(s.truth);
+  SolveOptions o = Defaults();
+  o.refine_iterations = 3;
+  o.refine_gate_bandwidths = 2;
+  o.refine_huber_px = 0.25;
+  const SolveResult r = Solve(WithChainNormals(s.camera_edges), s.points, guess, o);
+  ASSERT_GT(r.rounds.size(), 5u);
+  EXPECT_EQ(r.rounds.back().bandwidth_px, 0.0);  // the refinement ran
+  const formats::Calibration est = CanonicalGauge(r.calibration), tru = CanonicalGauge(s.truth);
+  EXPECT_LT(RotationAngle(est.camera_from_lidar, tru.camera_from_lidar) * 180 / M_PI, 0.1);
+  EXPECT_LT(TranslationDistance(r.calibration.camera_from_lidar, s.truth.camera_from_lidar), 0.01);
+  EXPECT_LT(IntrinsicsDifferencePx(s.truth, r.calibration.intrinsics, 2), 1.0);
+  EXPECT_LT(r.projection_error_px, 1.0);
 }
 
 TEST(Solve, CostCurvesHaveTheirMinimumAtTheResult) {
