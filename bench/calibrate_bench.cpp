@@ -124,6 +124,9 @@ int main(int argc, char** argv) {
   so.bound_translation_m = 0.05;
   so.bound_rotation_deg = 8;
   so.trim_fraction = 0.1;
+  so.refine_iterations = 3;  // point-to-edge refinement, as configs/defaults.yaml
+  so.refine_gate_bandwidths = 2;
+  so.refine_huber_px = 0.25;
   hm::formats::Calibration guess = truth;
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
   delta.linear() = hm::formats::RotationFromRxRyRz(0.02, -0.015, 0.025);
@@ -132,13 +135,14 @@ int main(int argc, char** argv) {
   guess.intrinsics.u0 += 4, guess.intrinsics.v0 -= 3;
   guess.intrinsics.c = 1, guess.intrinsics.d = guess.intrinsics.e = 0;
   t0 = std::chrono::steady_clock::now();
-  const auto qs = hm::calibrate::SubpixelEdges(fused, edges, 1.0);
+  auto qs = hm::calibrate::SubpixelEdges(fused, edges, 1.0);
+  hm::calibrate::AddEdgeNormals(fused, 1.0, &qs);
   const auto res = hm::calibrate::Solve(qs, le.points, guess, so);
   const double total_solve = Since(t0);
   for (const auto& r : res.rounds) {
     std::printf(
-        "  round h=%4.1f px: KDE %6.3f s (grid step %g px), solve %6.3f s, %d iterations,"
-        " projection error %.3f px\n",
+        "  round h=%4.1f px (0 = point-to-edge refinement): KDE %6.3f s (grid step %g px), "
+        "solve %6.3f s, %d iterations, projection error %.3f px\n",
         r.bandwidth_px, r.kde_s, r.grid_step_px, r.solve_s, r.iterations, r.projection_error_px);
   }
   const auto est = hm::calibrate::CanonicalGauge(res.calibration);

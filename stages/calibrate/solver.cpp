@@ -158,6 +158,14 @@ void Bound(ceres::Problem* pb, double* block, int i, double centre, double half)
   pb->SetParameterUpperBound(block, i, centre + half);
 }
 
+// Bounds about the initial guess (the seed's defaults, configs/defaults.yaml).
+void SetBounds(ceres::Problem* pb, Params* p, const Params& p0, const SolveOptions& o) {
+  for (int i = 0; i < 3; ++i) Bound(pb, p->t, i, p0.t[i], o.bound_translation_m);
+  for (int i = 0; i < 2; ++i) Bound(pb, p->centre, i, p0.centre[i], o.bound_centre_px);
+  for (int i = 0; i < 2; ++i) Bound(pb, p->affine, i, p0.affine[i], o.bound_affine);
+  for (size_t i = 0; i < p->a.size(); ++i) Bound(pb, p->a.data(), int(i), p0.a[i], o.bound_a[i]);
+}
+
 }  // namespace
 
 SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
@@ -210,12 +218,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
       // is narrow enough to resolve them.
       for (double* b : {p.affine, p.a.data()}) problem.SetParameterBlockConstant(b);
     }
-    // Bounds about the initial guess (the seed's defaults, configs/defaults.yaml).
-    for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
-    for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
-    for (int i = 0; i < 2; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
-    for (int i = 0; i < nc; ++i)
-      Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
+    SetBounds(&problem, &p, p0, o);
     ceres::Solver::Options sopts;
     sopts.minimizer_type = ceres::TRUST_REGION;
     sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -276,11 +279,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
     }
     if (n_res < 20) break;  // nothing left to refine against
     problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
-    for (int i = 0; i < 3; ++i) Bound(&problem, p.t, i, p0.t[i], o.bound_translation_m);
-    for (int i = 0; i < 2; ++i) Bound(&problem, p.centre, i, p0.centre[i], o.bound_centre_px);
-    for (int i = 0; i < 2; ++i) Bound(&problem, p.affine, i, p0.affine[i], o.bound_affine);
-    for (int i = 0; i < nc; ++i)
-      Bound(&problem, p.a.data(), i, p0.a[size_t(i)], o.bound_a[size_t(i)]);
+    SetBounds(&problem, &p, p0, o);
     ceres::Solver::Options sopts;
     sopts.linear_solver_type = ceres::DENSE_QR;
     sopts.max_num_iterations = o.max_iterations;
