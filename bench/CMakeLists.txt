@@ -13,6 +13,8 @@ target_link_libraries(gicp_bench PRIVATE hm_common ${PCL_LIBRARIES} hm_warnings)
 # GCC 12 reports a false -Warray-bounds deep inside Eigen's umeyama, which PCL's GICP template
 # instantiates in this file; the code is third-party, so only this target silences it.
 target_compile_options(gicp_bench PRIVATE -Wno-array-bounds)
+add_executable(calibrate_bench calibrate_bench.cpp)
+target_link_libraries(calibrate_bench PRIVATE hm_stage_calibrate hm_warnings)
 
 # Coarse LIO vs its LiDAR-only (constant-velocity) mode of the same code.
 add_executable(coarse_bench coarse_bench.cpp ${HM_ROOT}/tests/unit/coarse/synthetic.cpp)
@@ -26,4 +28,12 @@ if(TARGET hm_test_scene)
   add_executable(export_bench export_bench.cpp)
   target_link_libraries(export_bench PRIVATE hm_stage_export hm_test_scene OpenMP::OpenMP_CXX
                         hm_warnings)
+endif()
+
+# calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
+if(TARGET hm_sim)
+  add_executable(calibrate_probe calibrate_probe.cpp)
+  target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS} OpenMP::OpenMP_CXX
+                        hm_warnings)
+  target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()

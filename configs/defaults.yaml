@@ -23,6 +23,132 @@ ingest:
   # Read every image header to check size and bit depth [true|false].
   check_images: true
 
+calibrate:
+  # --- Camera edges Q: Mertens fusion of the bracket, Canny inside the ring mask ---
+  # Canny hysteresis low threshold on the fused 8-bit grey image [DN].
+  canny_low: 30
+  # Canny hysteresis high threshold [DN].
+  canny_high: 90
+  # Gaussian sigma applied to the fused image before Canny [px]; 0 = none.
+  image_blur_px: 1.0
+  # Camera edges closer than this to the ring mask's border are dropped [px] (the border is an
+  # artificial edge and the initial centre may be a few px off).
+  ring_margin_px: 8
+  # Move each camera edge pixel along its gradient to the sub-pixel peak of the gradient
+  # magnitude; Canny's whole pixels are up to half a pixel off the step [true|false].
+  subpixel_edges: true
+  # --- Stitching the calibration station's gimbal states (the project's GICP from the gimbal
+  # prior, stages/common/gicp.h) ---
+  # Voxel size of the clouds that GICP aligns [m].
+  stitch_voxel_m: 0.05
+  # GICP correspondence distance [m].
+  stitch_max_correspondence_m: 0.3
+  # GICP iterations per gimbal state [-].
+  stitch_max_iterations: 50
+  # Neighbours of each point's GICP covariance [-].
+  stitch_num_neighbors: 20
+  # GICP plane regularization: smallest covariance eigenvalue relative to the others [-].
+  stitch_covariance_epsilon: 0.001
+  # GICP converged when the step's rotation is below this [rad].
+  stitch_rotation_epsilon_rad: 1.0e-6
+  # GICP converged when the step's translation is below this [m].
+  stitch_translation_epsilon_m: 1.0e-6
+  # Fewer GICP pairs than this: the state did not converge [-].
+  stitch_min_inliers: 100
+  # --- LiDAR edges P: azimuth/elevation image of mean reflectivity ---
+  # Rows of the image, elevation -90..90 deg [px] (the seed used 2000).
+  panorama_rows: 1000
+  # Columns of the image, azimuth -180..180 deg [px] (the seed used 4000).
+  panorama_cols: 2000
+  # Depth-consistency test: a point joins its pixel when its range <= nearest * (1 + this) [-].
+  depth_tolerance: 0.03
+  # LiDAR points closer than this are ignored [m].
+  min_range_m: 0.3
+  # Sigma of the normalized convolution that fills the holes between scan lines [px].
+  panorama_smooth_px: 1.0
+  # Canny low threshold on the reflectivity image [0-255 units].
+  lidar_canny_low: 20
+  # Canny high threshold on the reflectivity image [0-255 units].
+  lidar_canny_high: 60
+  # Uniform 3-D sampling of the edge points: one point per voxel of this size [m].
+  edge_voxel_m: 0.02
+  # Cap on the number of edge points after sampling (evenly thinned) [-].
+  max_edge_points: 20000
+  # Depth steps: an edge pixel with a nearer surface within this many pixels is the far side of
+  # the step (or a mixed return between the sides); seen from the camera, offset from the LiDAR,
+  # its edge is elsewhere, so it is dropped [px]; 0 = keep every edge pixel (the default: on the
+  # simulated sessions dropping them removed more good edges than it helped, docs/calibrate.md).
+  occlusion_window_px: 0
+  # Relative range step that counts as a nearer surface for occlusion_window_px [-].
+  occlusion_tolerance: 0.05
+  # --- Model and solve, eq. (2)-(9) ---
+  # Degree n of r(theta) = a0 + a1 theta + ... + an theta^n [-].
+  poly_degree: 4
+  # KDE bandwidth of each Levenberg-Marquardt round, decreasing [px of an image with
+  # bandwidth_reference_rows rows].
+  bandwidths_px: [32, 16, 8, 4, 2]
+  # Bandwidths (and curve_bandwidths_px) scale with image rows / this, so that a round covers
+  # the same angle on any sensor; 0 = use them as given [px].
+  bandwidth_reference_rows: 2048
+  # Scaled bandwidths are not taken below this: a kernel narrower than a pixel has no useful
+  # gradient between edge pixels [px].
+  min_bandwidth_px: 1.0
+  # KDE kernel: gaussian | epanechnikov.
+  kernel: gaussian
+  # Residual of a LiDAR edge point: exp(-f / (this * the density of one straight camera edge)),
+  # so a point on any edge scores about as well as one in dense texture and texture the LiDAR
+  # does not see cannot pull the projected points into it; 0 = the paper's 1 - f/f_max [-].
+  kde_saturation: 0
+  # Coarse KDE grid for large bandwidths: step = max(1, floor(this * h)) [px per px of h].
+  kde_grid_step_per_bandwidth: 0.25
+  # Robust loss on the residuals 1 - f/f_max: cauchy | huber | none.
+  robust_loss: cauchy
+  # Scale of the robust loss [-].
+  robust_scale: 1.0
+  # Levenberg-Marquardt iterations per round at most [-].
+  max_iterations: 50
+  # Rounds before this one (0-based) hold r(theta) and the affine at the guess and solve the
+  # extrinsic and the centre: wide kernels see the coarse layout, not the lens [-].
+  intrinsics_from_round: 2
+  # Bound on u0 and v0 about the initial guess [px] (not scaled).
+  bound_centre_px: 5
+  # Bound on a0, a1, ... about the initial guess [px, px/rad, px/rad^2, ...], for an image of
+  # bandwidth_reference_rows rows (scaled with the image like the bandwidths).
+  bound_a: [160, 80, 40, 20, 10]
+  # Bound on c, d and e about the initial guess [-].
+  bound_affine: 0.01
+  # Bound on each translation component about the initial guess [m].
+  bound_translation_m: 0.05
+  # Largest rotation away from the initial guess [deg]; beyond it the stage fails.
+  bound_rotation_deg: 8
+  # --- Acceptance of inputs and result ---
+  # Fewer camera edge pixels in the ring fail the stage [-].
+  min_camera_edges: 500
+  # Fewer LiDAR edge points fail the stage [-].
+  min_lidar_edges: 300
+  # Share of LiDAR edge points that must project into the ring at the initial guess [-].
+  min_overlap: 0.05
+  # Share of the largest distances dropped in the projection error, eq. (10) [-].
+  trim_fraction: 0.1
+  # Point-to-edge refinement after the KDE rounds: the normal distance of each projected LiDAR
+  # edge point from its nearest camera edge (Huber), re-associated this many times; the KDE's
+  # pull toward dense edge clutter does not act on it (docs/calibrate.md); 0 = none [-].
+  refine_iterations: 3
+  # Refinement pairs farther apart than this times the last round's bandwidth are dropped [-].
+  refine_gate_bandwidths: 2
+  # Huber scale of the refinement's point-to-edge distance [px].
+  refine_huber_px: 0.25
+  # --- Diagnostics ---
+  # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8), scaled like
+  # bandwidths_px [px].
+  curve_bandwidths_px: [32, 4]
+  # Samples per cost curve [-].
+  curve_steps: 41
+  # Cost curves of rx, ry, rz span +- this about the result [deg].
+  curve_rotation_deg: 3
+  # Cost curves of tx, ty, tz span +- this about the result [m].
+  curve_translation_m: 0.1
+
 coarse:
   # lio: tightly coupled LiDAR-inertial IESKF (FAST-LIO2 style); lidar_only: the same code
   # without IMU (constant-velocity prediction, KISS-ICP style baseline); external: no odometry,

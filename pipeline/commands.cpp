@@ -1,14 +1,14 @@
 #include "pipeline/commands.h"
 
 #include <CLI/CLI.hpp>
-#include <iostream>
-
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "formats/atomic_file.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "stages/calibrate/calibrate.h"
 #include "stages/coarse/coarse.h"
 #include "stages/export/export.h"
 #include "stages/fine/fine.h"
@@ -102,7 +102,8 @@ int RunReport(int argc, char** argv) {
   nlohmann::json j = reports::BatchStatusJson(rows);
   try {
     formats::WriteFileAtomic(out + "/status.json", j.dump(2) + "\n");
-    formats::WriteFileAtomic(out + "/index.html", reports::BatchPageHtml(rows, "hybridmap nightly summary"));
+    formats::WriteFileAtomic(out + "/index.html",
+                             reports::BatchPageHtml(rows, "hybridmap nightly summary"));
   } catch (const std::exception& e) {
     std::cerr << "report: " << e.what() << "\n";
     return 1;
@@ -139,9 +140,9 @@ void PrintUsage(std::ostream& os) {
 
 const std::vector<const StageDef*>& Stages() {
   static const std::vector<const StageDef*> kStages = {
-      &ingest::IngestStage(),   &coarse::CoarseStage(),   &plan::PlanStage(),
-      &fine::FineStage(),       &reg::RegisterStage(),    &metrics::MetricsStage(),
-      &exporter::ExportStage(), &reports::ReportStage()};
+      &ingest::IngestStage(),   &calibrate::CalibrateStage(), &coarse::CoarseStage(),
+      &plan::PlanStage(),       &fine::FineStage(),           &reg::RegisterStage(),
+      &metrics::MetricsStage(), &exporter::ExportStage(),     &reports::ReportStage()};
   return kStages;
 }
 

@@ -1,6 +1,7 @@
 # The nightly batch (included by the top-level Makefile):
 #
-#   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N] [CONFIG=...] [SET=...]
+#   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N] [STAGES=...] [CONFIG=...]
+#                [SET=...]
 #
 # Every sub-folder of INBOX is a session. Each one's chain (pipeline/session.mk) runs as a
 # sub-make sharing Make's jobserver, so sessions run in parallel under -j. A failing session
@@ -18,13 +19,13 @@ NIGHTLY_OUT := $(abspath $(OUT))
 .PHONY: nightly
 nightly: $(addprefix nightly-session/,$(NIGHTLY_SESSIONS)) | $(HM)
 	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }
-	$(HM) report --batch --out $(NIGHTLY_OUT) --stages "$(ALL_STAGES)" \
+	$(HM) report --batch --out $(NIGHTLY_OUT) --stages "$(STAGES)" \
 	  $(addprefix $(NIGHTLY_OUT)/,$(NIGHTLY_SESSIONS))
 
 nightly-session/%: FORCE | $(HM)
 	@mkdir -p $(NIGHTLY_OUT)/$*
 	+@$(MAKE) --no-print-directory -f $(NIGHTLY_MK_DIR)session.mk run HM=$(HM) \
-	  SESSION=$(abspath $(INBOX))/$* WORK=$(NIGHTLY_OUT)/$* \
+	  SESSION=$(abspath $(INBOX))/$* WORK=$(NIGHTLY_OUT)/$* STAGES="$(STAGES)" \
 	  $(if $(CONFIG),CONFIG=$(abspath $(CONFIG))) $(if $(SET),SET="$(SET)") \
 	  > $(NIGHTLY_OUT)/$*/.chain.log 2>&1; \
 	rc=$$?; echo $$rc > $(NIGHTLY_OUT)/$*/.chain.rc; \

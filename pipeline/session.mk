@@ -17,8 +17,7 @@ HM ?= $(HYBRIDMAP)
 # and a spinning barrier then burns the time another stage needs (libgomp reads this before
 # main, so it has to be the environment).
 export OMP_WAIT_POLICY ?= PASSIVE
-# calibrate and export join once the calibrate stage lands on main.
-ALL_STAGES := ingest coarse plan fine register metrics report
+ALL_STAGES := ingest calibrate coarse plan fine register metrics export report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
@@ -38,13 +37,15 @@ SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \)
 $(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
 	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
-# export: fine's outputs are used when fine has run (its manifest is then a prerequisite).
-# Not in ALL_STAGES until the calibrate rule is merged.
+# export colours the fine map when fine is in the chain, else the coarse map.
 $(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifest.json \
     $(WORK)/calibrate/manifest.json $(WORK)/coarse/manifest.json \
-    $(wildcard $(WORK)/fine/manifest.json) | $(HM)
+    $(foreach s,$(filter fine,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
 	$(HM) export --work $(WORK) $(HM_CONFIG_ARGS)
 
+
+$(WORK)/calibrate/manifest.json: $(WORK)/.config/calibrate.yaml $(WORK)/ingest/manifest.json | $(HM)
+	$(HM) calibrate --work $(WORK) $(HM_CONFIG_ARGS)
 
 $(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
 	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
@@ -66,12 +67,12 @@ $(WORK)/register/manifest.json: $(WORK)/.config/register.yaml $(WORK)/ingest/man
 	$(HM) register --work $(WORK) $(HM_CONFIG_ARGS)
 
 $(WORK)/metrics/manifest.json: $(WORK)/.config/metrics.yaml $(WORK)/register/manifest.json \
-    $(MAP_MANIFESTS) $(wildcard $(WORK)/calibrate/manifest.json) | $(HM)
+    $(MAP_MANIFESTS) $(foreach s,$(filter calibrate,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
 	$(HM) metrics --work $(WORK) $(HM_CONFIG_ARGS)
 
-# The report reads every other stage's manifest of the chain.
+# The report reads the manifests of the stages of this run (STAGES; all of them by default).
 $(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
-    $(foreach s,$(filter-out report,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
+    $(foreach s,$(filter-out report,$(STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
 	$(HM) report --work $(WORK) $(HM_CONFIG_ARGS)
 	@echo "report: $(abspath $(WORK))/report/index.html"
 else

@@ -1,5 +1,6 @@
 add_subdirectory(common)
 add_subdirectory(ingest)
+add_subdirectory(calibrate)
 add_subdirectory(coarse)
 add_subdirectory(fine)
 add_subdirectory(plan)

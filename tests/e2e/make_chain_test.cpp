@@ -22,7 +22,7 @@ class MakeChain : public ::testing::Test {
   test::CommandResult Make(const std::string& extra = "") {
     return test::RunCommand("make --no-print-directory -f '" + test::SourceDir() +
                             "/pipeline/session.mk' run HM='" + test::HybridmapPath() +
-                            "' SESSION='" + S() + "' WORK='" + W() + "' " + extra);
+                            "' SESSION='" + S() + "' WORK='" + W() + "' STAGES=ingest " + extra);
   }
   fs::file_time_type ManifestTime() { return fs::last_write_time(W() + "/ingest/manifest.json"); }
   std::unique_ptr<test::TempDir> dir_;

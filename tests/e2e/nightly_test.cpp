@@ -1,5 +1,7 @@
 // The nightly batch (pipeline/nightly.mk): an inbox of three sessions, one broken, gives two
 // complete sessions, one clear failure, a summary page and status.json; a rerun runs nothing.
+// The fixture sessions' flat images have no edges for calibrate: this tests the batch mechanics
+// over a part of the chain; tests/e2e/chain_test.cpp runs the whole chain on simulated ones.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -18,7 +20,7 @@ TEST(Nightly, TwoGoodOneBrokenThenNothingToDo) {
   fs::remove(inbox + "/site_b/imu.csv");  // broken
   const std::string cmd = "make --no-print-directory -C '" + test::SourceDir() +
                           "' nightly -j2 HM='" + test::HybridmapPath() + "' INBOX='" + inbox +
-                          "' OUT='" + out + "'";
+                          "' OUT='" + out + "' STAGES='ingest coarse report'";
   auto r = test::RunCommand(cmd);
   EXPECT_NE(r.exit_code, 0) << r.output;  // a session failed
   EXPECT_NE(r.output.find("session site_b FAILED"), std::string::npos) << r.output;

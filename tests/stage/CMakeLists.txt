@@ -28,3 +28,10 @@ target_link_libraries(export_stage_test PRIVATE hm_stage_export hm_test_scene hm
 target_include_directories(export_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(export_stage_test hybridmap)
 gtest_discover_tests(export_stage_test DISCOVERY_TIMEOUT 60)
+
+if(TARGET hm_sim)
+  add_executable(calibrate_stage_test calibrate_test.cpp)
+  target_link_libraries(calibrate_stage_test PRIVATE hm_test_support GTest::gtest_main hm_warnings)
+  add_dependencies(calibrate_stage_test hybridmap)
+  gtest_discover_tests(calibrate_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+endif()
