@@ -100,7 +100,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     }
   }
   fine.fields = {fid, fin};
-  formats::WritePly(ctx.StagePath("fine_map.ply"), fine);
+  formats::WritePly(ctx.StagePath("map.ply"), fine);
   formats::PointCloud merged;
   formats::ScalarField min{"intensity", formats::ScalarType::kFloat32, {}};
   formats::ScalarField msrc{"source", formats::ScalarType::kUInt8, {}};  // 0 coarse, 1 fine
@@ -124,8 +124,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
                 r.map_from_lidar_init, opt.slice_z_m, opt.slice_thickness_m);
   WriteSliceSvg(ctx.StagePath("after.svg"), "fine pose graph", scans, r.map_from_lidar,
                 opt.slice_z_m, opt.slice_thickness_m);
-  for (const char* f : {"fine_map.ply", "merged_map.ply", "stations.yaml", "edges.csv",
-                        "before.svg", "after.svg"}) {
+  for (const char* f :
+       {"map.ply", "merged_map.ply", "stations.yaml", "edges.csv", "before.svg", "after.svg"}) {
     ctx.AddOutput(ctx.StagePath(f));
   }
   int rejected = 0;
@@ -166,7 +166,7 @@ const StageDef& FineStage() {
         "solves a Ceres pose graph over all scan poses (GICP edges within and across stations "
         "and to the coarse map, information from the GICP Hessian; gimbal kinematics and "
         "encoder priors) with outlier rejection and re-linearization (docs/fine.md). Writes "
-        "W/fine/: fine_map.ply (ROI, scan_id, intensity), merged_map.ply, stations.yaml, "
+        "W/fine/: map.ply (the fine map: ROI, scan_id, intensity), merged_map.ply, stations.yaml, "
         "edges.csv, before.svg, after.svg; pose errors vs truth in the manifest.";
     d.info.version = 1;
     d.make_options = [] { return std::make_unique<FineOptions>(); };
