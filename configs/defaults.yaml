@@ -161,6 +161,11 @@ fine:
   refine_rounds: 2
   # Ceres iterations per graph solve [count].
   max_solver_iterations: 100
+  # The fine map keeps scan points up to this far outside the ROI prism (polygon grown by it,
+  # z range widened by it). The ROI's edge often runs along a wall's face: an exact crop cuts
+  # the far half of that wall's range noise and leaves its points biased towards the sensor by
+  # ~0.8 sigma; 0.1 m is > 5 sigma of the station scanner's range noise [m].
+  roi_margin_m: 0.1
   # Height (map z) of the horizontal slice drawn in before.svg / after.svg [m].
   slice_z_m: 1.5
   # Thickness of that slice [m].
@@ -290,6 +295,10 @@ metrics:
   surface_neighbors: 10
   # Accuracy: map points farther than this from the reference are outside the overlap [m].
   max_distance_m: 0.1
+  # The coarse map is also measured inside the session's ROI (map `coarse_roi`, the fine map's
+  # region), the ROI grown by this, as fine.roi_margin_m: an exact crop along a wall's face
+  # would cut half of that wall's noise and bias its signed distances [m].
+  roi_margin_m: 0.1
   # Threads [-].
   num_threads: 2
 export:

@@ -8,10 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "formats/session.h"
 #include "stages/common/gicp.h"
 #include "stages/common/stage.h"
 
 namespace hm::fine {
+
+// Inside the ROI prism grown by `margin` [m]: z within [z_min − margin, z_max + margin] and the
+// point inside the polygon (even-odd rule) or within `margin` of one of its edges (the polygon
+// ⊕ a disk). Always true without an ROI. The fine map's crop; metrics crops the coarse map alike.
+bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin);
 
 struct FineOptions : StageOptions {
   GicpOptions gicp;  // the registration core; max_correspondence_distance_m is set per round
@@ -31,6 +37,7 @@ struct FineOptions : StageOptions {
   int max_rejections_per_round;  // outlier edges rejected (one per re-solve) per round [-]
   int refine_rounds;             // re-linearizations (GICP again from the solved poses) [-]
   int max_solver_iterations;     // Ceres iterations per solve [-]
+  double roi_margin_m;           // the fine map keeps points this far outside the ROI [m]
   double slice_z_m;              // height of the horizontal slice in the pictures [m]
   double slice_thickness_m;      // thickness of that slice [m]
 

@@ -57,6 +57,10 @@ void FineOptions::Bind(OptionBinder& b) {
         20);
   b.Int("max_solver_iterations", &max_solver_iterations, "", "Ceres iterations per solve", 1,
         10000);
+  b.Double(
+      "roi_margin_m", &roi_margin_m, "m",
+      "The fine map keeps points up to this far outside the ROI (noise tails of boundary walls)", 0,
+      10);
   b.Double("slice_z_m", &slice_z_m, "m", "Height (map z) of the slice drawn in the pictures", -1000,
            1000);
   b.Double("slice_thickness_m", &slice_thickness_m, "m", "Thickness of that slice", 0.001, 10);

@@ -2,7 +2,9 @@
 // W/coarse/map.ply, runs RunFine, writes W/fine/.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "formats/pcd.h"
 #include "formats/ply.h"
@@ -13,24 +15,30 @@
 #include "stages/fine/outputs.h"
 
 namespace hm::fine {
-namespace {
 
-bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p) {
+bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin) {
   if (!roi.present) return true;
-  if (p.z() < roi.z_min || p.z() > roi.z_max) return false;
-  // Even-odd rule on the polygon's edges.
+  if (p.z() < roi.z_min - margin || p.z() > roi.z_max + margin) return false;
   bool in = false;
+  double d2 = std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d q = p.head<2>();
   const size_t n = roi.polygon.size();
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
     const Eigen::Vector2d& a = roi.polygon[i];
     const Eigen::Vector2d& b = roi.polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > q.y()) != (b.y() > q.y()) &&
+        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       in = !in;
     }
+    const Eigen::Vector2d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    d2 = std::min(d2, (a + t * ab - q).squaredNorm());
   }
-  return in;
+  return in || d2 <= margin * margin;
 }
+
+namespace {
 
 void Run(const StageOptions& base, RunContext& ctx) {
   const auto& opt = static_cast<const FineOptions&>(base);
@@ -93,7 +101,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     const formats::ScalarField* in = raw[k].Find("intensity");
     for (size_t i = 0; i < raw[k].size(); ++i) {
       const Eigen::Vector3d p = r.map_from_lidar[k] * raw[k].xyz[i];
-      if (!InRoi(meta.roi, p)) continue;
+      if (!InRoi(meta.roi, p, opt.roi_margin_m)) continue;
       fine.xyz.push_back(p);
       fid.values.push_back(static_cast<double>(k));
       fin.values.push_back(in ? in->values[i] : 0.0);
@@ -106,7 +114,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   formats::ScalarField msrc{"source", formats::ScalarType::kUInt8, {}};  // 0 coarse, 1 fine
   const formats::ScalarField* cin = coarse.cloud.Find("intensity");
   for (size_t i = 0; i < coarse.cloud.size(); ++i) {
-    if (meta.roi.present && InRoi(meta.roi, coarse.cloud.xyz[i])) continue;
+    if (meta.roi.present && InRoi(meta.roi, coarse.cloud.xyz[i], opt.roi_margin_m)) continue;
     merged.xyz.push_back(coarse.cloud.xyz[i]);
     min.values.push_back(cin ? cin->values[i] : 0.0);
     msrc.values.push_back(0);

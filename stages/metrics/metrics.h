@@ -29,6 +29,7 @@ struct MetricsOptions : StageOptions {
   int surface_neighbors;        // reference points for the local surface (point-to-plane) [count]
   double max_distance_m;        // accuracy: map points farther from the reference are outside
                                 // the overlap and excluded [m]
+  double roi_margin_m;          // coarse_roi: the ROI grown by this, as the fine map's crop [m]
   int num_threads;              // threads [count]
 
   void Bind(OptionBinder& b) override;
@@ -62,9 +63,12 @@ struct Accuracy {
 };
 Accuracy MeasureAccuracy(const Points& map, const Points& reference, const MetricsOptions& o);
 
-// Unsigned distances of points to a triangle mesh (CGAL AABB tree) [m].
-std::vector<double> MeshDistances(const Points& vertices, const std::vector<Eigen::Vector3i>& faces,
-                                  const Points& points, int threads);
+// Signed distances of points to a triangle mesh (CGAL AABB tree) [m]: positive on the side
+// the closest triangle's normal (counter-clockwise winding) points to. The simulator winds its
+// faces towards free space, so + is in front of the surface (towards the sensor).
+std::vector<double> SignedMeshDistances(const Points& vertices,
+                                        const std::vector<Eigen::Vector3i>& faces,
+                                        const Points& points, int threads);
 
 // The stage definition for the command table.
 const StageDef& MetricsStage();

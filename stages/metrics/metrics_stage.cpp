@@ -1,4 +1,7 @@
 // The metrics stage adapter: which maps and references, metrics.json and the CSVs.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -8,7 +11,9 @@
 #include "formats/las.h"
 #include "formats/pcd.h"
 #include "formats/ply.h"
+#include "formats/session.h"
 #include "formats/session_index.h"
+#include "stages/fine/fine.h"
 #include "stages/metrics/metrics.h"
 
 namespace hm::metrics {
@@ -33,6 +38,8 @@ void MetricsOptions::Bind(OptionBinder& b) {
         "Reference points fitted to the local surface for point-to-plane", 3, 1000);
   b.Double("max_distance_m", &max_distance_m, "m",
            "Accuracy: map points farther than this from the reference are excluded", 1e-4, 100);
+  b.Double("roi_margin_m", &roi_margin_m, "m",
+           "coarse_roi: the coarse map inside the ROI grown by this (as fine.roi_margin_m)", 0, 10);
   b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
 }
 
@@ -63,6 +70,17 @@ std::string Resolve(const std::string& opt, const std::string& dflt, RunContext&
     return s;
   }
   return fs::exists(ctx.WorkPath(dflt)) ? ctx.WorkPath(dflt) : "";
+}
+
+// The ROI of W/ingest/session.yaml (absent when the file or its roi is missing).
+formats::Roi SessionRoi(RunContext& ctx) {
+  const std::string path = ctx.WorkPath("ingest/session.yaml");
+  if (!fs::exists(path)) return {};
+  formats::Diagnostics diag;
+  const formats::SessionMeta meta = formats::SessionMetaFromYaml(YAML::LoadFile(path), path, &diag);
+  if (!diag.ok()) throw DataError(diag.problems().front().ToString());
+  ctx.AddInput(path);
+  return meta.roi;
 }
 
 nlohmann::json StatsJson(const Stats& s, double unit) {
@@ -133,6 +151,17 @@ void Run(const StageOptions& base, RunContext& ctx) {
     ctx.AddInput(p);
     ctx.log().info("{} map: {} ({} points)", name, p, maps.back().points.size());
   }
+  // The coarse map cropped to the session's ROI: the region the fine map covers, so that the
+  // accuracy figures of the two maps are of the same surfaces.
+  const formats::Roi roi = SessionRoi(ctx);
+  if (roi.present && !maps.empty() && maps.front().name == "coarse") {
+    Map crop{"coarse_roi", maps.front().path, {}};
+    for (const auto& p : maps.front().points) {
+      if (fine::InRoi(roi, p, o.roi_margin_m)) crop.points.push_back(p);
+    }
+    ctx.log().info("coarse map inside the ROI: {} points", crop.points.size());
+    if (!crop.points.empty()) maps.insert(maps.begin() + 1, std::move(crop));
+  }
   if (maps.empty()) {
     throw DataError("metrics: no map to measure: neither " + ctx.WorkPath("fine/map.ply") +
                     " nor " + ctx.WorkPath("coarse/map.ply") + " exists");
@@ -200,17 +229,27 @@ void Run(const StageOptions& base, RunContext& ctx) {
     if (index.has_truth && fs::exists(mesh)) {
       const formats::PlyData ply = formats::ReadPly(mesh);
       if (m.name == maps.front().name) ctx.AddInput(mesh);
-      std::vector<double> d =
-          MeshDistances(ply.mesh.vertices.empty() ? ply.cloud.xyz : ply.mesh.vertices,
-                        ply.mesh.faces, m.points, o.num_threads);
-      d.erase(std::remove_if(d.begin(), d.end(), [&](double x) { return x > o.max_distance_m; }),
-              d.end());
-      const Stats s = Summarize(d);
+      std::vector<double> sd =
+          SignedMeshDistances(ply.mesh.vertices.empty() ? ply.cloud.xyz : ply.mesh.vertices,
+                              ply.mesh.faces, m.points, o.num_threads);
+      sd.erase(std::remove_if(sd.begin(), sd.end(),
+                              [&](double x) { return std::abs(x) > o.max_distance_m; }),
+               sd.end());
+      std::vector<double> d(sd.size());
+      std::transform(sd.begin(), sd.end(), d.begin(), [](double x) { return std::abs(x); });
+      const Stats s = Summarize(d), ss = Summarize(sd);
       out["accuracy"][m.name]["truth_mesh"] = {{"inside", s.n},
-                                               {"distance_mm", StatsJson(s, 1000)}};
+                                               {"distance_mm", StatsJson(s, 1000)},
+                                               {"signed_distance_mm", StatsJson(ss, 1000)}};
       acc << m.name << ",truth_mesh,distance," << s.n << "," << 1000 * s.mean << ","
           << 1000 * s.sigma << "," << 1000 * s.rmse << "," << 1000 * s.p95 << "\n";
+      acc << m.name << ",truth_mesh,signed_distance," << ss.n << "," << 1000 * ss.mean << ","
+          << 1000 * ss.sigma << "," << 1000 * ss.rmse << "," << 1000 * ss.p95 << "\n";
       mt[m.name + "_truth_mesh_mean_mm"] = 1000 * s.mean;
+      mt[m.name + "_truth_mesh_signed_mean_mm"] = 1000 * ss.mean;
+      mt[m.name + "_truth_mesh_signed_sigma_mm"] = 1000 * ss.sigma;
+      ctx.log().info("{} vs true mesh: signed mean {:.2f} mm, sigma {:.2f} mm ({} points)", m.name,
+                     1000 * ss.mean, 1000 * ss.sigma, ss.n);
     }
   }
 

@@ -72,13 +72,16 @@ TEST(Accuracy, PointToPlaneOfGaussianNoiseIsSigmaSqrtTwoOverPi) {
   EXPECT_NEAR(s.rmse, sigma, 0.05 * sigma);
 }
 
-TEST(Accuracy, MeshDistancesOfPointsAboveASquare) {
+TEST(Accuracy, SignedMeshDistancesOfPointsAboveASquare) {
   const Points v = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
   const std::vector<Eigen::Vector3i> f = {{0, 1, 2}, {0, 2, 3}};
-  const auto d = MeshDistances(v, f, {{0.5, 0.5, 0.02}, {0.2, 0.7, -0.005}, {2, 0.5, 0}}, 1);
-  EXPECT_NEAR(d[0], 0.02, 1e-12);
-  EXPECT_NEAR(d[1], 0.005, 1e-12);
-  EXPECT_NEAR(d[2], 1.0, 1e-12);
+  const auto d = SignedMeshDistances(v, f, {{0.5, 0.5, 0.02}, {0.2, 0.7, -0.005}, {2, 0.5, 0}}, 1);
+  EXPECT_NEAR(d[0], 0.02, 1e-12);    // above: the normal (0, 0, 1) side
+  EXPECT_NEAR(d[1], -0.005, 1e-12);  // below
+  EXPECT_NEAR(d[2], 1.0, 1e-12);     // beside the square, in its plane: + by convention
+  // Flipping the winding flips the sign.
+  const std::vector<Eigen::Vector3i> g = {{0, 2, 1}, {0, 3, 2}};
+  EXPECT_NEAR(SignedMeshDistances(v, g, {{0.5, 0.5, 0.02}}, 1)[0], -0.02, 1e-12);
 }
 
 TEST(Stats, QuartilesAndMoments) {
