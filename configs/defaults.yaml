@@ -281,7 +281,9 @@ metrics:
   # Coarse map to measure []. Empty: W/coarse/map.ply when present.
   coarse_map_path: ""
   # Neighbourhood radius of the local planes whose thickness 4*sqrt(lambda3) is the
-  # precision [m].
+  # precision. Keep it below the thinnest wall: a larger sphere on one face also holds the
+  # other face in a map that saw both sides (0.2 m on the demo's 0.15 m walls doubled the
+  # coarse map's upper quartile, docs/BENCHMARKS.md) [m].
   plane_radius_m: 0.1
   # Plane centres: one per voxel of this edge of the reference (>= plane_radius_m) [m].
   plane_spacing_m: 0.25
