@@ -30,6 +30,9 @@ coarse:
   mode: lio
   # TUM file (map_from_base) used by mode external, relative to the working directory [path].
   external_trajectory: ""
+  # Threads of the per-frame undistortion and correspondence search; the trajectory does not
+  # depend on it. Idle threads sleep (no spinning), so a loaded machine loses nothing [count].
+  num_threads: 2
   # Static window at the start of the IMU for gravity and gyro bias [s].
   init_duration_s: 1.0
   # Fewest IMU samples in the static window; fewer is an error naming imu.csv [samples].
@@ -38,6 +41,9 @@ coarse:
   init_max_gyro_std_radps: 0.1
   # Largest per-axis accelerometer spread in the static window [m/s^2].
   init_max_acc_std_mps2: 0.6
+  # A longer gap between two IMU samples during the run is an error naming imu.csv: the
+  # propagation would have to invent the motion in it (10 samples at 200 Hz) [s].
+  imu_max_gap_s: 0.05
   # Gyro white noise of one sample (density × sqrt(rate)) [rad/s].
   gyro_noise_radps: 0.03
   # Accelerometer white noise of one sample [m/s^2].
@@ -301,6 +307,11 @@ metrics:
   # region), the ROI grown by this, as fine.roi_margin_m: an exact crop along a wall's face
   # would cut half of that wall's noise and bias its signed distances [m].
   roi_margin_m: 0.1
+  # Cell of the top-view grid of the point-to-plane error vs TLS (error_grid_<map>.csv,
+  # drawn as the report's heat map of mean |d|) [m].
+  error_grid_cell_m: 0.25
+  # Bin of the histogram of |d| over [0, max_distance_m] (error_histogram_<map>.csv) [m].
+  error_histogram_bin_m: 0.001
   # Threads [-].
   num_threads: 2
 export:
@@ -367,3 +378,6 @@ report:
   max_accuracy_mm: 3
   # Export passes when at least this share of the points has a colour [0..1].
   min_colour_coverage: 0.9
+  # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
+  # many pixels on their longest side, to keep the page small [px].
+  thumbnail_px: 900

@@ -19,18 +19,20 @@ namespace hm::metrics {
 using Points = std::vector<Eigen::Vector3d>;
 
 struct MetricsOptions : StageOptions {
-  std::string fine_map_path;    // "" = W/fine/map.ply when present; relative to the work dir
-  std::string coarse_map_path;  // "" = W/coarse/map.ply when present
-  double plane_radius_m;        // neighbourhood radius of the local planes [m]
-  double plane_spacing_m;       // plane centres: one per voxel of this edge of the reference [m]
-  int min_plane_points;         // fewer points of a cloud in a neighbourhood: skipped [count]
-  double max_planarity_ratio;   // reference λ3/λ2 above this: not a plane [-]
-  double min_spread_ratio;      // reference λ2/λ1 below this: a strip, not a plane [-]
-  int surface_neighbors;        // reference points for the local surface (point-to-plane) [count]
-  double max_distance_m;        // accuracy: map points farther from the reference are outside
-                                // the overlap and excluded [m]
-  double roi_margin_m;          // coarse_roi: the ROI grown by this, as the fine map's crop [m]
-  int num_threads;              // threads [count]
+  std::string fine_map_path;     // "" = W/fine/map.ply when present; relative to the work dir
+  std::string coarse_map_path;   // "" = W/coarse/map.ply when present
+  double plane_radius_m;         // neighbourhood radius of the local planes [m]
+  double plane_spacing_m;        // plane centres: one per voxel of this edge of the reference [m]
+  int min_plane_points;          // fewer points of a cloud in a neighbourhood: skipped [count]
+  double max_planarity_ratio;    // reference λ3/λ2 above this: not a plane [-]
+  double min_spread_ratio;       // reference λ2/λ1 below this: a strip, not a plane [-]
+  int surface_neighbors;         // reference points for the local surface (point-to-plane) [count]
+  double max_distance_m;         // accuracy: map points farther from the reference are outside
+                                 // the overlap and excluded [m]
+  double roi_margin_m;           // coarse_roi: the ROI grown by this, as the fine map's crop [m]
+  double error_grid_cell_m;      // cell of the top-view error grid for the report [m]
+  double error_histogram_bin_m;  // bin of the |error| histogram for the report [m]
+  int num_threads;               // threads [count]
 
   void Bind(OptionBinder& b) override;
   bool Check(std::string* why) const override;
@@ -69,6 +71,13 @@ Accuracy MeasureAccuracy(const Points& map, const Points& reference, const Metri
 std::vector<double> SignedMeshDistances(const Points& vertices,
                                         const std::vector<Eigen::Vector3i>& faces,
                                         const Points& points, int threads);
+
+// Report tables of the point-to-plane error of `map` (points `inside` only): a top-view grid
+// (x_m, y_m, cell_m, n, mean_mm, mean_abs_mm; the sign follows the reference's unoriented PCA
+// normal) and a histogram of |d| over [0, limit_m] (lo_mm, hi_mm, count; the last bin holds
+// the tail).
+std::string ErrorGridCsv(const Points& map, const Accuracy& a, double cell_m);
+std::string ErrorHistogramCsv(const Accuracy& a, double limit_m, double bin_m);
 
 // The stage definition for the command table.
 const StageDef& MetricsStage();
