@@ -293,6 +293,11 @@ fine:
   refine_rounds: 2
   # Ceres iterations per graph solve [count].
   max_solver_iterations: 100
+  # The fine map keeps scan points up to this far outside the ROI prism (polygon grown by it,
+  # z range widened by it). The ROI's edge often runs along a wall's face: an exact crop cuts
+  # the far half of that wall's range noise and leaves its points biased towards the sensor by
+  # ~0.8 sigma; 0.1 m is > 5 sigma of the station scanner's range noise [m].
+  roi_margin_m: 0.1
   # Height (map z) of the horizontal slice drawn in before.svg / after.svg [m].
   slice_z_m: 1.5
   # Thickness of that slice [m].
@@ -408,7 +413,9 @@ metrics:
   # Coarse map to measure []. Empty: W/coarse/map.ply when present.
   coarse_map_path: ""
   # Neighbourhood radius of the local planes whose thickness 4*sqrt(lambda3) is the
-  # precision [m].
+  # precision. Keep it below the thinnest wall: a larger sphere on one face also holds the
+  # other face in a map that saw both sides (0.2 m on the demo's 0.15 m walls doubled the
+  # coarse map's upper quartile, docs/BENCHMARKS.md) [m].
   plane_radius_m: 0.1
   # Plane centres: one per voxel of this edge of the reference (>= plane_radius_m) [m].
   plane_spacing_m: 0.25
@@ -422,6 +429,10 @@ metrics:
   surface_neighbors: 10
   # Accuracy: map points farther than this from the reference are outside the overlap [m].
   max_distance_m: 0.1
+  # The coarse map is also measured inside the session's ROI (map `coarse_roi`, the fine map's
+  # region), the ROI grown by this, as fine.roi_margin_m: an exact crop along a wall's face
+  # would cut half of that wall's noise and bias its signed distances [m].
+  roi_margin_m: 0.1
   # Cell of the top-view grid of the point-to-plane error vs TLS (error_grid_<map>.csv,
   # drawn as the report's heat map of mean |d|) [m].
   error_grid_cell_m: 0.25

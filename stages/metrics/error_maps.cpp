@@ -1,8 +1,8 @@
 // Tables behind the report's accuracy plots (the paper's Fig. 11c): a top-view grid of the
 // point-to-plane error against the registered TLS and a histogram of its magnitude. The
 // reference's PCA normals are not oriented, so only |d| and per-cell mean |d| carry meaning
-// across surfaces (the signed per-cell mean is kept for a surface seen from one side). Pure: points and
-// distances in, CSV text out; metrics_stage.cpp writes the files.
+// across surfaces (the signed per-cell mean is kept for a surface seen from one side). Pure: points
+// and distances in, CSV text out; metrics_stage.cpp writes the files.
 #include <algorithm>
 #include <cmath>
 #include <map>
