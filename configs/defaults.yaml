@@ -258,7 +258,7 @@ fine:
   gicp_robust_kernel_width_m: 0.05
   # Fewer pairs than this: the alignment did not converge [count].
   gicp_min_inliers: 200
-  # OpenMP threads of GICP and of the Ceres solve [count].
+  # Threads of GICP and of the Ceres solve [count].
   num_threads: 2
   # Voxel edge of the clouds that are registered (the output map keeps every point) [m].
   voxel_m: 0.04

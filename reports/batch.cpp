@@ -83,9 +83,9 @@ std::string BatchPageHtml(const std::vector<SessionStatus>& sessions, const std:
     << "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse}"
     << "td,th{border:1px solid #ccc;padding:4px 10px;text-align:left}"
     << ".pass{color:#0a0;font-weight:bold}.fail{color:#c00;font-weight:bold}"
-    << "</style></head><body>\n<h1>" << HtmlEscape(title) << "</h1>\n<p>"
-    << sessions.size() << " session(s), " << failed << " failed. Generated "
-    << HtmlEscape(NowIsoUtc()) << " by " << HtmlEscape(SoftwareVersion()) << ".</p>\n"
+    << "</style></head><body>\n<h1>" << HtmlEscape(title) << "</h1>\n<p>" << sessions.size()
+    << " session(s), " << failed << " failed. Generated " << HtmlEscape(NowIsoUtc()) << " by "
+    << HtmlEscape(SoftwareVersion()) << ".</p>\n"
     << "<table><tr><th>session</th><th>result</th><th>stage reached</th><th>error</th>"
     << "<th>report</th></tr>\n";
   for (const auto& s : sessions) {

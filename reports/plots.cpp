@@ -121,8 +121,8 @@ std::string SvgBoxPlot(const std::vector<BoxSample>& samples, const std::string&
   auto Y = [&](double y) { return H - B - (y - ymin) / (ymax - ymin) * (H - T - B); };
   const double step = TickStep(ymax - ymin, 6);
   for (double y = std::ceil(ymin / step) * step; y <= ymax + 1e-9; y += step) {
-    o << "<line x1=\"" << L - 4 << "\" x2=\"" << W - 10 << "\" y1=\"" << Y(y) << "\" y2=\""
-      << Y(y) << "\" stroke=\"#ddd\"/><text x=\"" << L - 6 << "\" y=\"" << Y(y) + 4
+    o << "<line x1=\"" << L - 4 << "\" x2=\"" << W - 10 << "\" y1=\"" << Y(y) << "\" y2=\"" << Y(y)
+      << "\" stroke=\"#ddd\"/><text x=\"" << L - 6 << "\" y=\"" << Y(y) + 4
       << "\" text-anchor=\"end\">" << Num(y) << "</text>";
   }
   o << "<text x=\"12\" y=\"" << (T + H - B) / 2 << "\" transform=\"rotate(-90 12 "
@@ -145,8 +145,7 @@ std::string SvgBoxPlot(const std::vector<BoxSample>& samples, const std::string&
   return o.str() + "</svg>";
 }
 
-std::string SvgHeatMap(const std::vector<HeatCell>& cells, double limit,
-                       const std::string& unit) {
+std::string SvgHeatMap(const std::vector<HeatCell>& cells, double limit, const std::string& unit) {
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const auto& c : cells) {
     x0 = std::min(x0, c.x - c.cell / 2);

@@ -1,5 +1,7 @@
 #include "reports/report.h"
 
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -10,7 +12,6 @@
 #include "formats/yaml_util.h"
 #include "reports/html.h"
 #include "reports/sections.h"
-#include <spdlog/spdlog.h>
 
 namespace hm::reports {
 namespace fs = std::filesystem;
@@ -18,12 +19,13 @@ namespace fs = std::filesystem;
 void ReportOptions::Bind(OptionBinder& b) {
   b.Double("max_projection_error_px", &max_projection_error_px, "px",
            "Calibration passes when the projection error (eq. 10) is at most this", 0, 100);
-  b.Double("max_ate_m", &max_ate_m, "m", "Coarse passes when the ATE vs truth is at most this",
-           0, 10);
+  b.Double("max_ate_m", &max_ate_m, "m", "Coarse passes when the ATE vs truth is at most this", 0,
+           10);
   b.Double("max_fine_precision_mm", &max_fine_precision_mm, "mm",
            "Fine map passes when the median plane thickness 4*sqrt(l3) is at most this", 0, 1000);
   b.Double("max_accuracy_mm", &max_accuracy_mm, "mm",
-           "Fine map passes when the mean |distance| to the TLS reference is at most this", 0, 1000);
+           "Fine map passes when the mean |distance| to the TLS reference is at most this", 0,
+           1000);
   b.Double("min_colour_coverage", &min_colour_coverage, "",
            "Export passes when at least this share of points has a colour", 0, 1);
   b.Int("thumbnail_px", &thumbnail_px, "px",
@@ -31,8 +33,8 @@ void ReportOptions::Bind(OptionBinder& b) {
 }
 
 const std::vector<std::string>& ChainStages() {
-  static const std::vector<std::string> k = {"ingest", "calibrate", "coarse",  "plan",  "fine",
-                                             "register", "metrics", "export"};
+  static const std::vector<std::string> k = {"ingest", "calibrate", "coarse",  "plan",
+                                             "fine",   "register",  "metrics", "export"};
   return k;
 }
 
@@ -66,20 +68,22 @@ std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& 
   double v = 0;
   std::vector<Check> out;
   bool have = Metric(m, "calibrate", "projection_error_px", &v);
-  out.push_back(MakeCheck("Projection error (eq. 10)", have, v, o.max_projection_error_px, true, "px", 2));
+  out.push_back(
+      MakeCheck("Projection error (eq. 10)", have, v, o.max_projection_error_px, true, "px", 2));
   have = Metric(m, "coarse", "ate_m", &v);
   out.push_back(MakeCheck("Coarse ATE vs truth", have, v, o.max_ate_m, true, "m", 3));
   have = Metric(m, "metrics", "fine_precision_median_mm", &v);
-  out.push_back(MakeCheck("Fine precision (median 4√λ3)", have, v, o.max_fine_precision_mm, true, "mm", 1));
+  out.push_back(
+      MakeCheck("Fine precision (median 4√λ3)", have, v, o.max_fine_precision_mm, true, "mm", 1));
   have = Metric(m, "metrics", "fine_accuracy_mean_abs_mm", &v);
-  out.push_back(MakeCheck("Fine accuracy vs TLS (mean |d|)", have, v, o.max_accuracy_mm, true, "mm", 1));
+  out.push_back(
+      MakeCheck("Fine accuracy vs TLS (mean |d|)", have, v, o.max_accuracy_mm, true, "mm", 1));
   have = Metric(m, "export", "colour_coverage", &v);
   out.push_back(MakeCheck("Colour coverage", have, v, o.min_colour_coverage, false, "", 3));
   return out;
 }
 
-std::string RenderReport(const ReportOptions& o, const std::string& work_dir,
-                         spdlog::logger* log) {
+std::string RenderReport(const ReportOptions& o, const std::string& work_dir, spdlog::logger* log) {
   nlohmann::json metrics = nlohmann::json::object();
   std::vector<std::vector<std::string>> run_rows;
   std::vector<std::pair<std::string, double>> times;
@@ -114,27 +118,33 @@ std::string RenderReport(const ReportOptions& o, const std::string& work_dir,
     << "<th>result</th></tr>\n";
   for (const Check& c : EvaluateChecks(o, metrics)) {
     const std::string cls = c.verdict == "n/a" ? "na" : c.verdict;
-    h << "<tr><td>" << HtmlEscape(c.name) << "</td><td>" << HtmlEscape(c.value.empty() ? "not available" : c.value)
-      << "</td><td>" << HtmlEscape(c.threshold) << "</td><td class=\"" << cls << "\">"
-      << HtmlEscape(c.verdict) << "</td></tr>\n";
+    h << "<tr><td>" << HtmlEscape(c.name) << "</td><td>"
+      << HtmlEscape(c.value.empty() ? "not available" : c.value) << "</td><td>"
+      << HtmlEscape(c.threshold) << "</td><td class=\"" << cls << "\">" << HtmlEscape(c.verdict)
+      << "</td></tr>\n";
   }
   h << "</table>\n";
-  if (metrics.contains("ingest")) h << "<p>Session input (ingest):</p>" << MetricsDetails(metrics["ingest"]);
+  if (metrics.contains("ingest"))
+    h << "<p>Session input (ingest):</p>" << MetricsDetails(metrics["ingest"]);
   h << "</section>\n";
   const SectionInput in{work_dir, metrics, o.thumbnail_px};
   // A section whose files cannot be read says so in its place; the rest of the page stands.
   const std::vector<std::pair<const char*, std::string (*)(const SectionInput&)>> sections = {
-      {"calibration", CalibrationSection}, {"coarse", CoarseSection},
-      {"plan", PlanSection},               {"fine", FineSection},
-      {"precision", PrecisionSection},     {"accuracy", AccuracySection},
+      {"calibration", CalibrationSection},
+      {"coarse", CoarseSection},
+      {"plan", PlanSection},
+      {"fine", FineSection},
+      {"precision", PrecisionSection},
+      {"accuracy", AccuracySection},
       {"deliverables", DeliverablesSection}};
   for (const auto& [id, section] : sections) {
     try {
       h << section(in);
     } catch (const std::exception& e) {
       if (log) log->warn("report: section {}: {}", id, e.what());
-      h << SectionStart(id, id) << "<p class=\"fail\">This section could not be drawn: "
-        << HtmlEscape(e.what()) << "</p></section>\n";
+      h << SectionStart(id, id)
+        << "<p class=\"fail\">This section could not be drawn: " << HtmlEscape(e.what())
+        << "</p></section>\n";
     }
   }
   h << "<section id=\"run\"><h2>Run</h2>\n"
@@ -148,7 +158,8 @@ namespace {
 void Run(const StageOptions& base, RunContext& ctx) {
   const auto& o = static_cast<const ReportOptions&>(base);
   if (!fs::exists(ctx.WorkPath("ingest/manifest.json"))) {
-    throw DataError("report: " + ctx.WorkPath("ingest/manifest.json") + " is missing (run ingest first)");
+    throw DataError("report: " + ctx.WorkPath("ingest/manifest.json") +
+                    " is missing (run ingest first)");
   }
   for (const std::string& st : ChainStages()) {
     const std::string p = ctx.WorkPath(st + "/manifest.json");

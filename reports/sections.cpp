@@ -58,8 +58,7 @@ void Flatten(const nlohmann::json& j, const std::string& prefix,
 double Num(const nlohmann::json& j, const std::string& key, double dflt = std::nan("")) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : dflt;
 }
-std::string Val(const nlohmann::json& j, const std::string& key, int decimals,
-                double scale = 1) {
+std::string Val(const nlohmann::json& j, const std::string& key, int decimals, double scale = 1) {
   const double v = Num(j, key);
   return std::isfinite(v) ? Fixed(scale * v, decimals) : "—";
 }
@@ -89,9 +88,11 @@ std::string CalibrationSection(const SectionInput& in) {
     h += "<p>Against the simulator's truth:</p>" +
          Table({"", "rotation [deg]", "translation [mm]", "intrinsics, largest over the ring [px]"},
                {{"initial guess", Val(m, "initial_rotation_error_deg", 3),
-                 Val(m, "initial_translation_error_m", 1, 1000), Val(m, "initial_intrinsics_max_px", 2)},
+                 Val(m, "initial_translation_error_m", 1, 1000),
+                 Val(m, "initial_intrinsics_max_px", 2)},
                 {"result", Val(m, "truth_rotation_error_deg", 3),
-                 Val(m, "truth_translation_error_m", 1, 1000), Val(m, "truth_intrinsics_max_px", 2)}});
+                 Val(m, "truth_translation_error_m", 1, 1000),
+                 Val(m, "truth_intrinsics_max_px", 2)}});
   }
   if (m.contains("parameters_at_bounds") && !m["parameters_at_bounds"].empty()) {
     h += "<p class=\"fail\">Parameters on their bounds: " +
@@ -101,7 +102,8 @@ std::string CalibrationSection(const SectionInput& in) {
   if (m.contains("rounds")) {
     for (const auto& r : m["rounds"]) {
       rounds.push_back({Val(r, "bandwidth_px", 1), Val(r, "iterations", 0), Val(r, "final_cost", 4),
-                        Val(r, "projection_error_px", 2), Val(r, "kde_s", 3), Val(r, "solve_s", 2)});
+                        Val(r, "projection_error_px", 2), Val(r, "kde_s", 3),
+                        Val(r, "solve_s", 2)});
     }
   }
   h += "<h3>Rounds of decreasing bandwidth</h3>" +
@@ -125,10 +127,10 @@ std::string CoarseSection(const SectionInput& in) {
                Val(m, "processing_s", 1), Val(m, "realtime_factor", 2), Val(m, "map_points", 0)}});
   if (m.contains("truth")) {
     const auto& t = m["truth"];
-    h += Table({"ATE RMSE [mm]", "ATE max [mm]", "RPE per 10 m [%]", "RPE rotation [deg]",
-                "path [m]"},
-               {{Val(t, "ate_rmse_m", 1, 1000), Val(t, "ate_max_m", 1, 1000),
-                 Val(t, "rpe_trans_pct", 3), Val(t, "rpe_rot_deg", 3), Val(t, "path_length_m", 1)}});
+    h += Table(
+        {"ATE RMSE [mm]", "ATE max [mm]", "RPE per 10 m [%]", "RPE rotation [deg]", "path [m]"},
+        {{Val(t, "ate_rmse_m", 1, 1000), Val(t, "ate_max_m", 1, 1000), Val(t, "rpe_trans_pct", 3),
+          Val(t, "rpe_rot_deg", 3), Val(t, "path_length_m", 1)}});
   }
   return h + SvgFile(in.work + "/coarse/topview.svg") + MetricsDetails(m) + "</section>\n";
 }
@@ -150,8 +152,9 @@ std::string PlanSection(const SectionInput& in) {
     const YAML::Node y = formats::LoadYamlFile(vp);
     for (const auto& v : y["viewpoints"]) {
       std::vector<std::string> r;
-      for (const char* k : {"id", "x", "y", "z", "yaw_deg", "expected_coverage",
-                            "cumulative_coverage", "overlap_with_previous", "path_from_previous_m"}) {
+      for (const char* k :
+           {"id", "x", "y", "z", "yaw_deg", "expected_coverage", "cumulative_coverage",
+            "overlap_with_previous", "path_from_previous_m"}) {
         r.push_back(v[k] ? v[k].as<std::string>() : "");
       }
       rows.push_back(r);
@@ -197,9 +200,9 @@ std::string FineSection(const SectionInput& in) {
                       Val(s, "initial_trans_mm", 1), Val(s, "rot_deg", 3), Val(s, "trans_mm", 1)});
     }
     h += "<h3>Scan poses against truth</h3>" +
-         Table({"station", "state", "initial [deg]", "initial [mm]", "refined [deg]",
-                "refined [mm]"},
-               rows);
+         Table(
+             {"station", "state", "initial [deg]", "initial [mm]", "refined [deg]", "refined [mm]"},
+             rows);
   }
   const std::string edges = in.work + "/fine/edges.csv";
   if (fs::exists(edges)) {

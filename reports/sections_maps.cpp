@@ -69,8 +69,8 @@ std::string AccuracySection(const SectionInput& in) {
   if (in.metrics.contains("register")) {
     const auto& r = in.metrics["register"];
     h += "<h3>Registration (tls_from_map)</h3>" +
-         Table({"initial", "overlap [%]", "residual median [mm]", "RMSE [mm]",
-                "vs truth [mm]", "vs truth [deg]"},
+         Table({"initial", "overlap [%]", "residual median [mm]", "RMSE [mm]", "vs truth [mm]",
+                "vs truth [deg]"},
                {{r.value("initial_method", ""), Fmt(r, "overlap_percent", 1),
                  Fmt(r, "residual_median_mm", 1), Fmt(r, "residual_rmse_mm", 1),
                  Fmt(r, "truth_translation_error_mm", 2), Fmt(r, "truth_rotation_error_deg", 4)}});
@@ -102,8 +102,8 @@ std::string AccuracySection(const SectionInput& in) {
       mags.push_back(cells.back().value);
     }
     const double limit = std::max(1.0, std::ceil(Quantile(mags, 0.95)));
-    h += "<h3>Top view: mean |point-to-plane distance| to the TLS per cell, " + std::string(map) + " map</h3>" +
-         SvgHeatMap(cells, limit, "mm");
+    h += "<h3>Top view: mean |point-to-plane distance| to the TLS per cell, " + std::string(map) +
+         " map</h3>" + SvgHeatMap(cells, limit, "mm");
     break;
   }
   if (in.metrics.contains("metrics")) h += MetricsDetails(in.metrics["metrics"]);
@@ -123,8 +123,9 @@ std::string DeliverablesSection(const SectionInput& in) {
     if (c.contains("code") && !c["code"].is_null()) crs = c["code"].dump();
     if (c.contains("frame") && c["frame"].is_string()) crs += " · " + c["frame"].get<std::string>();
   }
-  h += Table({"CRS", "points", "coloured", "colour coverage"},
-             {{crs, Fmt(j, "points", 0), Fmt(j, "colored_points", 0), Fmt(j, "colour_coverage", 3)}});
+  h += Table(
+      {"CRS", "points", "coloured", "colour coverage"},
+      {{crs, Fmt(j, "points", 0), Fmt(j, "colored_points", 0), Fmt(j, "colour_coverage", 3)}});
   std::vector<std::vector<std::string>> rows;
   if (fs::exists(d + "SHA256SUMS")) {
     std::ifstream f(d + "SHA256SUMS");
@@ -134,8 +135,8 @@ std::string DeliverablesSection(const SectionInput& in) {
       std::string name = line.substr(sp);
       name.erase(0, name.find_first_not_of(" *"));
       const std::string p = d + name;
-      rows.push_back({name, fs::exists(p) ? std::to_string(fs::file_size(p)) : "missing",
-                      line.substr(0, sp)});
+      rows.push_back(
+          {name, fs::exists(p) ? std::to_string(fs::file_size(p)) : "missing", line.substr(0, sp)});
     }
   }
   h += Table({"file", "bytes", "SHA-256"}, rows);

@@ -26,7 +26,7 @@ void FineOptions::Bind(OptionBinder& b) {
   b.Double("gicp_robust_kernel_width_m", &gicp.robust_kernel_width_m, "m",
            "Scale of the GICP kernel", 0, 10);
   b.Int("gicp_min_inliers", &gicp.min_inliers, "", "Fewer GICP pairs: not converged", 6, 100000000);
-  b.Int("num_threads", &gicp.num_threads, "", "OpenMP threads of GICP and Ceres", 1, 256);
+  b.Int("num_threads", &gicp.num_threads, "", "Threads of GICP and Ceres", 1, 256);
   b.Double("voxel_m", &voxel_m, "m", "Voxel edge of the clouds registered", 0.005, 1);
   b.Doubles("map_correspondence_m", &map_correspondence_m, "m",
             "Shrinking correspondence distances of the pre-registration", 1, 10, 0.01, 10);

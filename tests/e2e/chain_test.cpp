@@ -75,9 +75,12 @@ TEST_F(Chain, FineMapIsMorePreciseAndMoreAccurateThanTheCoarseMap) {
   const auto m = Metrics("metrics");
   EXPECT_GE(m["fine_precision_planes"].get<int>(), 10);
   EXPECT_EQ(m["fine_precision_planes"], m["coarse_precision_planes"]);  // the same planes
-  EXPECT_LT(m["fine_precision_median_mm"].get<double>(), m["coarse_precision_median_mm"].get<double>());
-  EXPECT_LT(m["fine_accuracy_mean_abs_mm"].get<double>(), m["coarse_accuracy_mean_abs_mm"].get<double>());
-  EXPECT_LT(m["fine_truth_mesh_mean_mm"].get<double>(), m["coarse_truth_mesh_mean_mm"].get<double>());
+  EXPECT_LT(m["fine_precision_median_mm"].get<double>(),
+            m["coarse_precision_median_mm"].get<double>());
+  EXPECT_LT(m["fine_accuracy_mean_abs_mm"].get<double>(),
+            m["coarse_accuracy_mean_abs_mm"].get<double>());
+  EXPECT_LT(m["fine_truth_mesh_mean_mm"].get<double>(),
+            m["coarse_truth_mesh_mean_mm"].get<double>());
 }
 
 TEST_F(Chain, ReportOpensInABrowserWithEverySection) {
