@@ -271,6 +271,13 @@ fine:
   map_crop_radius_m: 15
   # Scans of two stations whose origins are farther apart than this get no edge [m].
   max_pair_distance_m: 12
+  # Each station gets scan-pair edges with its this many nearest stations (by the positions
+  # after the station-to-map alignment; symmetric), 0 = with every station within
+  # max_pair_distance_m. Edges grow with stations x neighbours instead of stations squared [-].
+  neighbor_stations: 2
+  # Across stations, an edge for every pair of gimbal states [true|false]; false keeps only
+  # pairs of equal states (the same pitch of level bases looks at the same band of the room).
+  inter_all_states: false
   # An edge with fewer inliers than this share of its source points is rejected [0..1].
   min_inlier_fraction: 0.3
   # Stiffness of the gimbal's fixed transforms (session.yaml), rotation [deg] ...

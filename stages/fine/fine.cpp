@@ -56,6 +56,27 @@ Edge MakeEdge(EdgeKind kind, int target, int source, const GicpResult& r, size_t
 
 }  // namespace
 
+std::vector<std::vector<char>> StationLinks(const std::vector<Eigen::Isometry3d>& map_from_base,
+                                            int neighbors) {
+  const size_t n = map_from_base.size();
+  std::vector<std::vector<char>> linked(n, std::vector<char>(n, neighbors <= 0 ? 1 : 0));
+  if (neighbors <= 0) return linked;
+  for (size_t a = 0; a < n; ++a) {
+    std::vector<std::pair<double, size_t>> by_distance;
+    for (size_t b = 0; b < n; ++b) {
+      if (b == a) continue;
+      by_distance.emplace_back(
+          (map_from_base[a].translation() - map_from_base[b].translation()).norm(), b);
+    }
+    // Ties broken by index, so the graph does not depend on the sort's stability.
+    std::sort(by_distance.begin(), by_distance.end());
+    for (size_t i = 0; i < by_distance.size() && i < static_cast<size_t>(neighbors); ++i) {
+      linked[a][by_distance[i].second] = linked[by_distance[i].second][a] = 1;
+    }
+  }
+  return linked;
+}
+
 Eigen::Isometry3d InitialPose(const Gimbal& g, const StationIn& s, const ScanIn& scan) {
   return s.map_from_base_prior * BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch,
                                                g.pitch_from_lidar, scan.pitch_deg * kDeg,
@@ -136,11 +157,18 @@ FineResult RunFine(const std::vector<StationIn>& stations, const std::vector<Sca
   const std::vector<double> fine_dist = {opt.pair_correspondence_m};
   out.converged = true;
   GraphResult gr;
+  const std::vector<std::vector<char>> linked = StationLinks(base, opt.neighbor_stations);
   for (int round = 0; round <= opt.refine_rounds; ++round) {
     std::vector<Edge> edges;
     for (size_t t = 0; t < ns; ++t) {
       for (size_t s = t + 1; s < ns; ++s) {
-        const bool same = scans[t].station == scans[s].station;
+        const auto st = static_cast<size_t>(scans[t].station);
+        const auto ss = static_cast<size_t>(scans[s].station);
+        const bool same = st == ss;
+        if (!same &&
+            (!linked[st][ss] || (!opt.inter_all_states && scans[t].state != scans[s].state))) {
+          continue;
+        }
         const Eigen::Isometry3d rel = gi.scan_poses[t].inverse() * gi.scan_poses[s];
         if (!same && rel.translation().norm() > opt.max_pair_distance_m) continue;
         const GicpResult r = AlignSchedule(clouds[t], clouds[s], rel, fine_dist, opt.gicp);

@@ -27,6 +27,9 @@ struct FineOptions : StageOptions {
   double pair_correspondence_m;  // correspondence distance of the graph's GICP edges [m]
   double map_crop_radius_m;      // coarse-map points farther from a station are ignored [m]
   double max_pair_distance_m;    // scans of two stations farther apart get no edge [m]
+  int neighbor_stations;         // a station pairs with its this many nearest stations (0 = all
+                                 // within max_pair_distance_m) [count]
+  bool inter_all_states;         // across stations, every state pair; false: same state only
   double min_inlier_fraction;    // an edge with fewer inliers / source points is rejected [-]
   double mount_sigma_deg;        // stiffness of the gimbal's fixed transforms, rotation [deg]
   double mount_sigma_m;          // ... and translation [m]
@@ -93,6 +96,11 @@ struct FineResult {
 
 // Initial scan pose: prior × gimbal(encoder angles).
 Eigen::Isometry3d InitialPose(const Gimbal& g, const StationIn& s, const ScanIn& scan);
+
+// Which stations get scan-pair edges: each with its `neighbors` nearest (by position; the
+// relation is made symmetric); neighbors <= 0 links every pair. linked[a][b], a != b.
+std::vector<std::vector<char>> StationLinks(const std::vector<Eigen::Isometry3d>& map_from_base,
+                                            int neighbors);
 
 // The whole fine registration. `coarse_map` is in the map frame (downsampled). Throws
 // DataError when a station cannot be aligned to the coarse map.

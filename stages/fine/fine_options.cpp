@@ -38,6 +38,10 @@ void FineOptions::Bind(OptionBinder& b) {
            "Coarse-map points farther from a station are ignored", 1, 1000);
   b.Double("max_pair_distance_m", &max_pair_distance_m, "m",
            "Scans of different stations farther apart get no edge", 0, 1000);
+  b.Int("neighbor_stations", &neighbor_stations, "",
+        "Each station gets scan-pair edges with its this many nearest stations (0 = all)", 0, 1000);
+  b.Bool("inter_all_states", &inter_all_states,
+         "Across stations, an edge for every pair of states; false: only between equal states");
   b.Double("min_inlier_fraction", &min_inlier_fraction, "",
            "Edges with fewer inliers per source point are rejected", 0, 1);
   b.Double("mount_sigma_deg", &mount_sigma_deg, "deg", "Gimbal mount stiffness, rotation", 1e-6,

@@ -175,3 +175,28 @@ TEST(FineTest, RoiCropKeepsAMarginAroundThePolygon) {
 
 }  // namespace
 }  // namespace hm::fine
+
+namespace hm::fine {
+namespace {
+
+TEST(StationLinks, NearestNeighboursSymmetricOrAll) {
+  std::vector<Eigen::Isometry3d> b(4, Eigen::Isometry3d::Identity());
+  const double x[] = {0, 1, 5, 20};  // a line: 0-1 close, 2 farther, 3 far away
+  for (int i = 0; i < 4; ++i) b[i].translation() = Eigen::Vector3d(x[i], 0, 0);
+  const auto one = StationLinks(b, 1);
+  EXPECT_TRUE(one[0][1] && one[1][0]);
+  EXPECT_TRUE(one[2][1] && one[1][2]);  // 2's nearest is 1
+  EXPECT_TRUE(one[3][2] && one[2][3]);  // 3's nearest is 2
+  EXPECT_FALSE(one[0][2] || one[0][3] || one[1][3]);
+  const auto all = StationLinks(b, 0);
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      if (i != j) {
+        EXPECT_TRUE(all[i][j]);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hm::fine
