@@ -55,17 +55,15 @@ void Flatten(const nlohmann::json& j, const std::string& prefix,
   }
 }
 
-double Num(const nlohmann::json& j, const std::string& key, double dflt = std::nan("")) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : dflt;
-}
-std::string Val(const nlohmann::json& j, const std::string& key, int decimals, double scale = 1) {
-  const double v = Num(j, key);
-  return std::isfinite(v) ? Fixed(scale * v, decimals) : "—";
-}
 std::string SvgFile(const std::string& path) {
   return fs::exists(path) ? InlineImage(path, "image/svg+xml", fs::path(path).filename()) : "";
 }
 }  // namespace
+
+std::string Val(const nlohmann::json& j, const std::string& key, int decimals, double scale) {
+  const bool have = j.is_object() && j.contains(key) && j[key].is_number();
+  return have ? Fixed(scale * j[key].get<double>(), decimals) : "—";
+}
 
 std::string MetricsDetails(const nlohmann::json& metrics) {
   std::vector<std::vector<std::string>> rows;

@@ -27,6 +27,8 @@ std::string SectionStart(const std::string& id, const std::string& title);
 std::string NotRun(const std::string& stages);  // "... not run for this session" + </section>
 // Raster image inlined as a JPEG thumbnail (longest side ≤ max_px); "" if unreadable.
 std::string Thumbnail(const std::string& path, int max_px, const std::string& alt);
+// j[key] × scale with `decimals` decimals, or "—" when it is not a number.
+std::string Val(const nlohmann::json& j, const std::string& key, int decimals, double scale = 1);
 // The stage's metrics as a collapsed table.
 std::string MetricsDetails(const nlohmann::json& metrics);
 

@@ -29,9 +29,6 @@ std::vector<double> Column(const formats::CsvTable& t, const std::string& name) 
   }
   return out;
 }
-std::string Fmt(const nlohmann::json& j, const std::string& key, int decimals) {
-  return j.contains(key) && j[key].is_number() ? Fixed(j[key].get<double>(), decimals) : "—";
-}
 
 }  // namespace
 
@@ -71,9 +68,9 @@ std::string AccuracySection(const SectionInput& in) {
     h += "<h3>Registration (tls_from_map)</h3>" +
          Table({"initial", "overlap [%]", "residual median [mm]", "RMSE [mm]", "vs truth [mm]",
                 "vs truth [deg]"},
-               {{r.value("initial_method", ""), Fmt(r, "overlap_percent", 1),
-                 Fmt(r, "residual_median_mm", 1), Fmt(r, "residual_rmse_mm", 1),
-                 Fmt(r, "truth_translation_error_mm", 2), Fmt(r, "truth_rotation_error_deg", 4)}});
+               {{r.value("initial_method", ""), Val(r, "overlap_percent", 1),
+                 Val(r, "residual_median_mm", 1), Val(r, "residual_rmse_mm", 1),
+                 Val(r, "truth_translation_error_mm", 2), Val(r, "truth_rotation_error_deg", 4)}});
   }
   const std::string d = in.work + "/metrics/";
   if (fs::exists(d + "accuracy.csv")) {
@@ -117,15 +114,16 @@ std::string DeliverablesSection(const SectionInput& in) {
     return h + NotRun("export");
   }
   const auto j = nlohmann::json::parse(formats::ReadFile(d + "deliverables.json"));
-  std::string crs = "local map frame (no georeference)";
+  std::string crs = "local map frame";
   if (j.contains("crs") && j["crs"].is_object()) {
     const auto& c = j["crs"];
-    if (c.contains("code") && !c["code"].is_null()) crs = c["code"].dump();
-    if (c.contains("frame") && c["frame"].is_string()) crs += " · " + c["frame"].get<std::string>();
+    if (c.contains("frame") && c["frame"].is_string()) crs = c["frame"].get<std::string>();
+    if (c.contains("code") && !c["code"].is_null()) crs += " · " + c["code"].dump();
   }
+  if (crs.find("local") != std::string::npos) crs += " (no georeference)";
   h += Table(
       {"CRS", "points", "coloured", "colour coverage"},
-      {{crs, Fmt(j, "points", 0), Fmt(j, "colored_points", 0), Fmt(j, "colour_coverage", 3)}});
+      {{crs, Val(j, "points", 0), Val(j, "colored_points", 0), Val(j, "colour_coverage", 3)}});
   std::vector<std::vector<std::string>> rows;
   if (fs::exists(d + "SHA256SUMS")) {
     std::ifstream f(d + "SHA256SUMS");
