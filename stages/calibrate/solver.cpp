@@ -127,6 +127,27 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Levenberg–Marquardt (Ceres' trust-region default) on one round's problem; the round's solve
+// figures, costs per residual, go into `rep` (solve time counted from t0).
+void SolveRound(ceres::Problem* problem, int n_res, int max_iterations,
+                std::chrono::steady_clock::time_point t0, RoundReport* rep) {
+  ceres::Solver::Options sopts;
+  sopts.minimizer_type = ceres::TRUST_REGION;
+  sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  sopts.linear_solver_type = ceres::DENSE_QR;
+  sopts.max_num_iterations = max_iterations;
+  sopts.num_threads = 2;
+  sopts.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(sopts, problem, &summary);
+  rep->solve_s = Seconds(t0);
+  rep->initial_cost = summary.initial_cost / n_res;
+  rep->final_cost = summary.final_cost / n_res;
+  rep->iterations = int(summary.iterations.size()) - 1;
+  rep->converged = summary.termination_type == ceres::CONVERGENCE;
+  rep->termination = summary.message;
+}
+
 // The parameter blocks of one calibration.
 struct Params {
   explicit Params(const formats::Calibration& c) {
@@ -219,21 +240,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
       for (double* b : {p.affine, p.a.data()}) problem.SetParameterBlockConstant(b);
     }
     SetBounds(&problem, &p, p0, o);
-    ceres::Solver::Options sopts;
-    sopts.minimizer_type = ceres::TRUST_REGION;
-    sopts.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    sopts.linear_solver_type = ceres::DENSE_QR;
-    sopts.max_num_iterations = o.max_iterations;
-    sopts.num_threads = 2;
-    sopts.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(sopts, &problem, &summary);
-    rep.solve_s = Seconds(t0);
-    rep.initial_cost = summary.initial_cost / n_res;
-    rep.final_cost = summary.final_cost / n_res;
-    rep.iterations = int(summary.iterations.size()) - 1;
-    rep.converged = summary.termination_type == ceres::CONVERGENCE;
-    rep.termination = summary.message;
+    SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
     rep.projection_error_px =
         ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
@@ -280,19 +287,7 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
     if (n_res < 20) break;  // nothing left to refine against
     problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
     SetBounds(&problem, &p, p0, o);
-    ceres::Solver::Options sopts;
-    sopts.linear_solver_type = ceres::DENSE_QR;
-    sopts.max_num_iterations = o.max_iterations;
-    sopts.num_threads = 2;
-    sopts.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(sopts, &problem, &summary);
-    rep.solve_s = Seconds(t0);
-    rep.initial_cost = summary.initial_cost / n_res;
-    rep.final_cost = summary.final_cost / n_res;
-    rep.iterations = int(summary.iterations.size()) - 1;
-    rep.converged = summary.termination_type == ceres::CONVERGENCE;
-    rep.termination = summary.message;
+    SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
     rep.projection_error_px =
         ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
