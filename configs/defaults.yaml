@@ -507,7 +507,8 @@ report:
   max_ate_m: 0.05
   # Fine map passes when the median plane thickness 4*sqrt(lambda3) is at most this [mm].
   max_fine_precision_mm: 20
-  # Fine map passes when the mean |distance| to the registered TLS scan is at most this [mm].
+  # Fine map passes when its surface is on average at most this far from the registered TLS
+  # scan's: mean |offset| of the local planes of metrics (docs/metrics.md) [mm].
   max_accuracy_mm: 3
   # Export passes when at least this share of the points has a colour [0..1].
   min_colour_coverage: 0.9

@@ -24,8 +24,9 @@ void ReportOptions::Bind(OptionBinder& b) {
   b.Double("max_fine_precision_mm", &max_fine_precision_mm, "mm",
            "Fine map passes when the median plane thickness 4*sqrt(l3) is at most this", 0, 1000);
   b.Double("max_accuracy_mm", &max_accuracy_mm, "mm",
-           "Fine map passes when the mean |distance| to the TLS reference is at most this", 0,
-           1000);
+           "Fine map passes when its surface is on average at most this far from the TLS "
+           "reference's (mean |offset| of local planes)",
+           0, 1000);
   b.Double("min_colour_coverage", &min_colour_coverage, "",
            "Export passes when at least this share of points has a colour", 0, 1);
   b.Int("thumbnail_px", &thumbnail_px, "px",
@@ -75,9 +76,11 @@ std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& 
   have = Metric(m, "metrics", "fine_precision_median_mm", &v);
   out.push_back(
       MakeCheck("Fine precision (median 4√λ3)", have, v, o.max_fine_precision_mm, true, "mm", 1));
-  have = Metric(m, "metrics", "fine_accuracy_mean_abs_mm", &v);
-  out.push_back(
-      MakeCheck("Fine accuracy vs TLS (mean |d|)", have, v, o.max_accuracy_mm, true, "mm", 1));
+  // The surface figure (plane offsets, docs/metrics.md): per-point distances include the range
+  // noise (mean |d| ≈ 0.8σ) and say nothing of where the map puts the surface.
+  have = Metric(m, "metrics", "fine_surface_accuracy_mean_abs_mm", &v);
+  out.push_back(MakeCheck("Fine accuracy vs TLS (surface offset, mean |d|)", have, v,
+                          o.max_accuracy_mm, true, "mm", 1));
   have = Metric(m, "export", "colour_coverage", &v);
   out.push_back(MakeCheck("Colour coverage", have, v, o.min_colour_coverage, false, "", 3));
   return out;

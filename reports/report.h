@@ -19,7 +19,7 @@ struct ReportOptions : StageOptions {
   double max_projection_error_px;  // calibration check threshold [px]
   double max_ate_m;                // coarse trajectory ATE threshold, when truth exists [m]
   double max_fine_precision_mm;    // fine-map plane thickness (median 4√λ3) threshold [mm]
-  double max_accuracy_mm;          // fine-map mean |d| vs TLS threshold [mm]
+  double max_accuracy_mm;          // fine-map surface offset (mean |d|) vs TLS threshold [mm]
   double min_colour_coverage;      // share of exported points with a colour [0..1]
   int thumbnail_px;                // longest side of inlined raster pictures [px]
 

@@ -1,7 +1,7 @@
 # sim/: the session simulator behind `hybridmap simulate` (issue 3). CGAL and OpenCV stay
 # private: only the .cpp files include them.
 add_library(hm_sim STATIC
-  camera.cpp config.cpp imu.cpp lidar.cpp ray_caster.cpp rig.cpp scene.cpp session_sim.cpp
+  camera.cpp config.cpp imu.cpp lidar.cpp mobile_reuse.cpp ray_caster.cpp rig.cpp scene.cpp session_sim.cpp
   simulate.cpp stations.cpp tls.cpp trajectory.cpp)
 target_include_directories(hm_sim PUBLIC ${HM_ROOT})
 target_link_libraries(hm_sim

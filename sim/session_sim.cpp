@@ -18,6 +18,7 @@
 #include "sim/camera.h"
 #include "sim/imu.h"
 #include "sim/lidar.h"
+#include "sim/mobile_reuse.h"
 #include "sim/ray_caster.h"
 #include "sim/rig.h"
 #include "sim/rng.h"
@@ -132,7 +133,8 @@ Scenario PrepareScenario(const SimOptions& o, const std::vector<Viewpoint>* view
 
 SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* viewpoints,
                            const YAML::Node& resolved, const std::string& dir,
-                           const std::function<void(const std::string&)>& progress) {
+                           const std::function<void(const std::string&)>& progress,
+                           const std::string& mobile_from) {
   SimSummary sum;
   Scenario sc = PrepareScenario(o, viewpoints);
   const Scene& scene = sc.scene;
@@ -163,69 +165,76 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
   formats::MakeDirs(dir + "/camera");
   formats::MakeDirs(dir + "/truth");
 
-  // Mobile run: frames of 1/frame_rate s, pulses numbered from the session start.
-  const long long per_frame = (long long)std::llround(o.lidar.points_per_s / o.lidar.frame_rate_hz);
-  const int frames = int(std::floor(traj.duration() * o.lidar.frame_rate_hz));
-  std::vector<formats::FrameRow> rows(static_cast<size_t>(frames));
-  // Frames in parallel (one noise stream per frame, so the files do not depend on the thread
-  // count), in batches so that progress can be reported. An exception must not escape an
-  // OpenMP region: the first one is kept and rethrown.
-  std::vector<long long> n_points(size_t(frames), 0), n_mixed(size_t(frames), 0);
-  const int batch = 64;
-  for (int b0 = 0; b0 < frames; b0 += batch) {
-    const int b1 = std::min(frames, b0 + batch);
-    std::exception_ptr error;
+  if (!mobile_from.empty()) {
+    ReuseMobileRun(mobile_from, dir, &sum);
+    progress("mobile run: " + std::to_string(sum.frames) + " frames and " +
+             std::to_string(sum.mobile_images) + " images taken from " + mobile_from);
+  } else {
+    // Mobile run: frames of 1/frame_rate s, pulses numbered from the session start.
+    const long long per_frame =
+        (long long)std::llround(o.lidar.points_per_s / o.lidar.frame_rate_hz);
+    const int frames = int(std::floor(traj.duration() * o.lidar.frame_rate_hz));
+    std::vector<formats::FrameRow> rows(static_cast<size_t>(frames));
+    // Frames in parallel (one noise stream per frame, so the files do not depend on the thread
+    // count), in batches so that progress can be reported. An exception must not escape an
+    // OpenMP region: the first one is kept and rethrown.
+    std::vector<long long> n_points(size_t(frames), 0), n_mixed(size_t(frames), 0);
+    const int batch = 64;
+    for (int b0 = 0; b0 < frames; b0 += batch) {
+      const int b1 = std::min(frames, b0 + batch);
+      std::exception_ptr error;
 #pragma omp parallel for schedule(dynamic, 1)
-    for (int i = b0; i < b1; ++i) {
-      try {
-        const long long k0 = i * per_frame;
-        const auto pts = SimulateLidar(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame,
-                                       clock0, StreamSeed(o.seed, "frame", uint64_t(k0)));
-        const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
-        rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
-        WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
-        n_points[size_t(i)] = (long long)pts.size();
-        for (const auto& p : pts) n_mixed[size_t(i)] += p.mixed;
-      } catch (...) {
+      for (int i = b0; i < b1; ++i) {
+        try {
+          const long long k0 = i * per_frame;
+          const auto pts = SimulateLidar(scene, caster, o.lidar, map_from_lidar, k0, k0 + per_frame,
+                                         clock0, StreamSeed(o.seed, "frame", uint64_t(k0)));
+          const double stamp = clock0 + double(k0) / o.lidar.points_per_s;
+          rows[size_t(i)] = formats::FrameRow{i, stamp, Name("%06d.pcd", i), 0};
+          WriteCloud(dir + "/lidar/frames/" + rows[size_t(i)].file, pts, stamp);
+          n_points[size_t(i)] = (long long)pts.size();
+          for (const auto& p : pts) n_mixed[size_t(i)] += p.mixed;
+        } catch (...) {
 #pragma omp critical(sim_frame_error)
-        if (!error) error = std::current_exception();
+          if (!error) error = std::current_exception();
+        }
       }
+      if (error) std::rethrow_exception(error);
+      progress("mobile frames: " + std::to_string(b1) + "/" + std::to_string(frames));
     }
-    if (error) std::rethrow_exception(error);
-    progress("mobile frames: " + std::to_string(b1) + "/" + std::to_string(frames));
-  }
-  for (int i = 0; i < frames; ++i) {
-    sum.mobile_points += n_points[size_t(i)];
-    sum.mixed_points += n_mixed[size_t(i)];
-  }
-  formats::WriteFramesCsv(dir + "/lidar/frames.csv", rows);
-  sum.frames = frames;
+    for (int i = 0; i < frames; ++i) {
+      sum.mobile_points += n_points[size_t(i)];
+      sum.mixed_points += n_mixed[size_t(i)];
+    }
+    formats::WriteFramesCsv(dir + "/lidar/frames.csv", rows);
+    sum.frames = frames;
 
-  const PoseFn map_from_imu = [&](double t) { return map_from_lidar(t) * lidar_from_imu; };
-  const auto imu =
-      SimulateImu(map_from_imu, clock0, clock0 + traj.duration(), o.imu, StreamSeed(o.seed, "imu"));
-  formats::WriteImuCsv(dir + "/imu.csv", imu);
-  sum.imu_samples = int(imu.size());
+    const PoseFn map_from_imu = [&](double t) { return map_from_lidar(t) * lidar_from_imu; };
+    const auto imu = SimulateImu(map_from_imu, clock0, clock0 + traj.duration(), o.imu,
+                                 StreamSeed(o.seed, "imu"));
+    formats::WriteImuCsv(dir + "/imu.csv", imu);
+    sum.imu_samples = int(imu.size());
 
-  std::vector<formats::ImageRow> images;
-  for (double t = o.robot.hold_s; t < traj.duration() - 1e-9; t += o.camera.period_s) {
-    const int j = int(images.size());
-    const Radiance rad = RenderRadiance(scene, caster, truth,
-                                        map_from_lidar(clock0 + t) * lidar_from_camera, o.camera);
-    const std::string file = Name("mobile_%04d.png", j);
-    WritePng(dir + "/camera/" + file, rad.rows, rad.cols,
-             Expose(rad, o.camera.exposure_us, o.camera, StreamSeed(o.seed, "mobile_image", j)));
-    images.push_back(formats::ImageRow{clock0 + t, file, o.camera.exposure_us, 0});
+    std::vector<formats::ImageRow> images;
+    for (double t = o.robot.hold_s; t < traj.duration() - 1e-9; t += o.camera.period_s) {
+      const int j = int(images.size());
+      const Radiance rad = RenderRadiance(scene, caster, truth,
+                                          map_from_lidar(clock0 + t) * lidar_from_camera, o.camera);
+      const std::string file = Name("mobile_%04d.png", j);
+      WritePng(dir + "/camera/" + file, rad.rows, rad.cols,
+               Expose(rad, o.camera.exposure_us, o.camera, StreamSeed(o.seed, "mobile_image", j)));
+      images.push_back(formats::ImageRow{clock0 + t, file, o.camera.exposure_us, 0});
+    }
+    formats::WriteImagesCsv(dir + "/camera/images.csv", images);
+    sum.mobile_images = int(images.size());
+    progress("mobile run: " + std::to_string(frames) + " frames, " + std::to_string(imu.size()) +
+             " IMU samples, " + std::to_string(images.size()) + " images");
+
+    std::vector<formats::StampedPose> tum;
+    for (double t = 0; t <= traj.duration() + 1e-9; t += 0.01)
+      tum.push_back({clock0 + t, traj.MapFromBase(t)});
+    formats::WriteTum(dir + "/truth/trajectory.tum", tum);
   }
-  formats::WriteImagesCsv(dir + "/camera/images.csv", images);
-  sum.mobile_images = int(images.size());
-  progress("mobile run: " + std::to_string(frames) + " frames, " + std::to_string(imu.size()) +
-           " IMU samples, " + std::to_string(images.size()) + " images");
-
-  std::vector<formats::StampedPose> tum;
-  for (double t = 0; t <= traj.duration() + 1e-9; t += 0.01)
-    tum.push_back({clock0 + t, traj.MapFromBase(t)});
-  formats::WriteTum(dir + "/truth/trajectory.tum", tum);
 
   // Stations: after the run, each after an unrecorded transit; K gimbal states each.
   const auto& st = o.station;

@@ -39,9 +39,12 @@ Scenario PrepareScenario(const SimOptions& o, const std::vector<Viewpoint>* view
 
 // Writes into `dir` (existing, empty). viewpoints: map-frame stations, or nullptr to place
 // them automatically. `resolved` (every option, as bound) goes into truth/sim.yaml.
-// `progress` receives one line per step. Throws std::exception on any failure.
+// `progress` receives one line per step. `mobile_from`: a session whose mobile run is taken
+// instead of simulated (checked first by CheckMobileSource, sim/mobile_reuse.h); "" = simulate.
+// Throws std::exception on any failure.
 SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* viewpoints,
                            const YAML::Node& resolved, const std::string& dir,
-                           const std::function<void(const std::string&)>& progress);
+                           const std::function<void(const std::string&)>& progress,
+                           const std::string& mobile_from = "");
 
 }  // namespace hm::sim

@@ -13,6 +13,7 @@
 #include "formats/error.h"
 #include "sim/config.h"
 #include "sim/lidar.h"
+#include "sim/mobile_reuse.h"
 #include "sim/session_sim.h"
 #include "sim/stations.h"
 
@@ -66,7 +67,7 @@ int RunSimulate(int argc, char** argv) {
       "Simulate a complete raw session (mobile run, stations, TLS) with ground truth in "
       "<out>/truth/. Deterministic for a seed.",
       "simulate"};
-  std::string preset = "tiny", out, stations_file;
+  std::string preset = "tiny", out, stations_file, mobile_from;
   unsigned long long seed = 1;
   int threads = 0;
   std::vector<std::string> sets, configs;
@@ -85,6 +86,12 @@ int RunSimulate(int argc, char** argv) {
       "--stations", stations_file,
       "viewpoint list (map frame): viewpoints: [{id?, x [m], y [m], z [m], yaw_deg [deg]}]; "
       "default: station.count stations placed in the ROI");
+  app.add_option("--mobile-from", mobile_from,
+                 "take the mobile run (frames, IMU, mobile images, true trajectory; hard links "
+                 "when possible) from this earlier simulation instead of simulating it again: "
+                 "it must have the same --seed, --preset and options apart from station.* and "
+                 "tls.*, and no stations (station.count=0 tls.count=0); the files are the same "
+                 "bytes a full simulation would write");
   app.add_option("--threads", threads,
                  "OpenMP threads; 0 = all cores (results do not depend on it)")
       ->capture_default_str();
@@ -109,6 +116,7 @@ int RunSimulate(int argc, char** argv) {
     o.seed = seed;
     if (!stations_file.empty()) vps = ReadViewpoints(stations_file);
     PrepareScenario(o, stations_file.empty() ? nullptr : &vps);  // fails before any output
+    if (!mobile_from.empty()) CheckMobileSource(mobile_from, seed, preset, resolved);
   } catch (const std::invalid_argument& e) {
     spdlog::error("simulate: {}", e.what());
     return 2;
@@ -154,7 +162,7 @@ int RunSimulate(int argc, char** argv) {
     spdlog::info("simulate: preset {} seed {} -> {}", preset, seed, out);
     const SimSummary sum = SimulateSession(
         o, stations_file.empty() ? nullptr : &vps, resolved, tmp.string(),
-        [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); });
+        [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); }, mobile_from);
     if (fs::exists(dest)) fs::remove(dest);  // an empty folder
     fs::rename(tmp, dest);
     spdlog::info("simulate: done in {:.1f} s: {} frames, {} stations, {} TLS points -> {}",

@@ -148,6 +148,30 @@ std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
   return out;
 }
 
+std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
+                                 const Points& centres, const MetricsOptions& o) {
+  std::vector<double> out(centres.size(), std::numeric_limits<double>::quiet_NaN());
+  if (cloud.empty() || reference.empty()) return out;
+  const Tree tc(cloud, Centroid(cloud)), tr(reference, Centroid(reference));
+  const float r = float(o.plane_radius_m);
+#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 64)
+  for (long i = 0; i < long(centres.size()); ++i) {
+    std::vector<int> ic, ir;
+    std::vector<float> sq;
+    if (tc.tree.radiusSearch(tc.Key(centres[size_t(i)]), r, ic, sq) < o.min_plane_points) continue;
+    if (tr.tree.radiusSearch(tr.Key(centres[size_t(i)]), r, ir, sq) < o.min_plane_points) continue;
+    // Both discs are the same patch of surface, so the difference of their means along the
+    // reference normal is where the map puts the surface, with the per-point noise averaged
+    // down by sqrt(n).
+    const Pca ref = PcaOf(reference, ir);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (int k : ic) m += cloud[size_t(k)];
+    m /= double(ic.size());
+    out[size_t(i)] = ref.evecs.col(0).dot(m - ref.mean);
+  }
+  return out;
+}
+
 Accuracy MeasureAccuracy(const Points& map, const Points& reference, const MetricsOptions& o) {
   Accuracy a;
   const size_t n = map.size();

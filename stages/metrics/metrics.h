@@ -55,6 +55,14 @@ Points PlaneCentres(const Points& reference, const MetricsOptions& o);
 std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
                                    const MetricsOptions& o);
 
+// Surface accuracy: per centre, the offset of the mean of `cloud`'s points within
+// plane_radius_m from the reference's local plane, along the reference's (unoriented) normal
+// [m]; NaN where either cloud has fewer than min_plane_points there. Per-point distances
+// cannot fall below the range noise (mean |d| ≈ 0.8σ); this one measures where the map puts
+// the surface, its noise reduced by the square root of the points averaged.
+std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
+                                 const Points& centres, const MetricsOptions& o);
+
 // Distances of every map point to the reference [m]; `inside` marks points within
 // max_distance_m of their nearest reference point (the overlap); statistics use those only.
 struct Accuracy {

@@ -190,11 +190,17 @@ void Run(const StageOptions& base, RunContext& ctx) {
   out["precision"]["candidate_planes"] = centres.size();
   std::vector<std::vector<double>> th;
   for (const auto& m : maps) th.push_back(PlaneThickness(m.points, centres, o));
+  // Surface accuracy on the same planes (where the map puts the surface, noise averaged).
+  std::vector<std::vector<double>> off;
+  if (!tls.empty()) {
+    for (const auto& m : maps) off.push_back(PlaneOffsets(m.points, tls, centres, o));
+  }
   std::ostringstream planes;
   planes << "x_m,y_m,z_m";
   for (const auto& m : maps) planes << "," << m.name << "_thickness_mm";
+  for (size_t k = 0; k < off.size(); ++k) planes << "," << maps[k].name << "_offset_mm";
   planes << "\n";
-  std::vector<std::vector<double>> common(maps.size());
+  std::vector<std::vector<double>> common(maps.size()), common_off(off.size());
   for (size_t i = 0; i < centres.size(); ++i) {
     bool all = true;
     for (const auto& t : th) all = all && std::isfinite(t[i]);
@@ -203,6 +209,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
     for (size_t k = 0; k < maps.size(); ++k) {
       planes << "," << 1000 * th[k][i];
       common[k].push_back(th[k][i]);
+    }
+    for (size_t k = 0; k < off.size(); ++k) {
+      planes << "," << 1000 * off[k][i];
+      common_off[k].push_back(std::abs(off[k][i]));
     }
     planes << "\n";
   }
@@ -217,6 +227,15 @@ void Run(const StageOptions& base, RunContext& ctx) {
 
   std::ostringstream acc;
   acc << "map,reference,measure,n,mean_mm,sigma_mm,rmse_mm,p95_mm\n";
+  for (size_t k = 0; k < off.size(); ++k) {
+    const Stats s = Summarize(common_off[k]);
+    out["accuracy"][maps[k].name]["tls_surface_offset_mm"] = StatsJson(s, 1000);
+    mt[maps[k].name + "_surface_accuracy_mean_abs_mm"] = 1000 * s.mean;
+    acc << maps[k].name << ",tls,surface_offset_abs," << s.n << "," << 1000 * s.mean << ","
+        << 1000 * s.sigma << "," << 1000 * s.rmse << "," << 1000 * s.p95 << "\n";
+    ctx.log().info("{} vs TLS: surface offset mean |d| {:.2f} mm on {} planes", maps[k].name,
+                   1000 * s.mean, s.n);
+  }
   for (const auto& m : maps) {
     if (!tls.empty()) {
       std::ostringstream rows;

@@ -1,7 +1,7 @@
 // The paper's coarse-to-fine loop on the tiny preset (issue 7): a mobile run alone → coarse →
 // plan; the same run simulated again with stationary scans at the planned viewpoints
-// (`simulate --stations W/plan/viewpoints.yaml`) → coarse → fine. The planner's target
-// coverage is lowered so that the loop plans a few stations and stays short.
+// (`simulate --stations W/plan/viewpoints.yaml --mobile-from M`) → coarse → fine. The
+// planner's target coverage is lowered so that the loop plans a few stations and stays short.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,7 +33,8 @@ TEST(Loop, CoarsePlanStationsAtTheViewpointsFine) {
   ASSERT_LE(plan.size(), 4u) << "the loop is meant to stay short";
 
   ASSERT_NO_FATAL_FAILURE(Hm("simulate --preset tiny --seed 3 --out " + (d / "S") +
-                             " --set tls.count=0 --stations " + vp));
+                             " --set tls.count=0 --stations " + vp + " --mobile-from " +
+                             (d / "M")));
   // The simulator put its stations where the plan said (truth, map frame).
   const YAML::Node truth = formats::LoadYamlFile(d / "S/truth/stations.yaml")["stations"];
   ASSERT_EQ(truth.size(), plan.size());

@@ -72,6 +72,29 @@ TEST(Accuracy, PointToPlaneOfGaussianNoiseIsSigmaSqrtTwoOverPi) {
   EXPECT_NEAR(s.rmse, sigma, 0.05 * sigma);
 }
 
+// A map 12.5 mm noisy (the simulator's range noise) and shifted 2 mm along the normal: every
+// point is ~10 mm off, but the surface is 2 mm off, which PlaneOffsets must see.
+TEST(Accuracy, SurfaceOffsetSeesAShiftBelowThePointNoise) {
+  MetricsOptions o = Defaults();
+  const double sigma = 0.0125, shift = 0.002;
+  const Eigen::Vector3d w =
+      Eigen::Vector3d(1, 0, 0.3).normalized().cross(Eigen::Vector3d(0, 1, -0.2).normalized());
+  Points map = Plane(400000, 2.0, sigma, 7);
+  for (auto& p : map) p += shift * w.normalized();  // the normal of Plane()
+  const Points reference = Plane(200000, 2.0, 0.0, 8);
+  const Points centres = PlaneCentres(reference, o);
+  const std::vector<double> off = PlaneOffsets(map, reference, centres, o);
+  std::vector<double> mag;  // the reference normal is unoriented: magnitudes only
+  for (double x : off) mag.push_back(std::abs(x));
+  const Stats s = Summarize(mag);
+  ASSERT_GT(s.n, 30u);
+  // ~3 000 points per 0.1 m disc: the noise of one offset is ~0.23 mm.
+  EXPECT_NEAR(s.mean, shift, 0.2e-3);
+  EXPECT_NEAR(s.median, shift, 0.2e-3);
+  const Accuracy a = MeasureAccuracy(map, reference, o);
+  EXPECT_GT(Summarize(a.point_to_plane).mean_abs, 4 * shift);  // the per-point figure cannot
+}
+
 TEST(Accuracy, SignedMeshDistancesOfPointsAboveASquare) {
   const Points v = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
   const std::vector<Eigen::Vector3i> f = {{0, 1, 2}, {0, 2, 3}};

@@ -113,6 +113,34 @@ TEST(Session, SameSeedGivesIdenticalFilesWhateverTheThreads) {
   EXPECT_NE(a.at("truth/calibration.yaml"), c.at("truth/calibration.yaml"));
 }
 
+// make demo's two steps: the run alone, then the same run with stations reusing its files,
+// give the very bytes of one full simulation.
+TEST(Session, MobileRunTakenFromAnEarlierSimulationGivesTheSameFiles) {
+  const fs::path mobile = Root() / "seed7_mobile", full = Root() / "seed7_reused";
+  ASSERT_EQ(Simulate(With({"--seed", "7", "--out", mobile.string(), "--set", "station.count=0",
+                           "--set", "tls.count=0"})),
+            0);
+  ASSERT_EQ(
+      Simulate(With({"--seed", "7", "--out", full.string(), "--mobile-from", mobile.string()})), 0);
+  const auto a = Files(Session()), b = Files(full);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, bytes] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(bytes == b.at(name)) << name << " differs from the full simulation";
+  }
+  // Not the same run: refused before anything is written.
+  const fs::path bad = Root() / "seed8_reused";
+  EXPECT_EQ(
+      Simulate(With({"--seed", "8", "--out", bad.string(), "--mobile-from", mobile.string()})), 2);
+  EXPECT_EQ(Simulate(With({"--seed", "7", "--out", bad.string(), "--mobile-from", mobile.string(),
+                           "--set", "lidar.range_sigma_0_m=0.02"})),
+            2);
+  EXPECT_EQ(
+      Simulate(With({"--seed", "7", "--out", bad.string(), "--mobile-from", Session().string()})),
+      2);  // it has stations
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST(Session, ReadsBackWithTheFormatsLibrary) {
   const fs::path s = Session();
   formats::Diagnostics diag;
