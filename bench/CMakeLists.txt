@@ -30,6 +30,12 @@ if(TARGET hm_test_scene)
                         hm_warnings)
 endif()
 
+# The simulator's BVH ray caster vs CGAL's AABB tree, same rays.
+if(TARGET hm_sim)
+  add_executable(raycast_bench raycast_bench.cpp)
+  target_link_libraries(raycast_bench PRIVATE hm_sim OpenMP::OpenMP_CXX hm_warnings)
+endif()
+
 # calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
 if(TARGET hm_sim)
   add_executable(calibrate_probe calibrate_probe.cpp)

@@ -1,5 +1,5 @@
 // Ray casting and closest-point queries on the scene mesh, behind a small interface so that
-// CGAL's headers stay in the .cpp (AABB tree over the triangles, Simple_cartesian<double>).
+// CGAL's headers stay in the .cpp: casts on our own BVH, distances on CGAL's AABB tree.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,6 +27,9 @@ class RayCaster {
 
   // First hit of the ray origin + s·dir, s > 0 (dir need not be unit). False when it escapes.
   bool Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, Hit* hit) const;
+  // The same query answered by CGAL's AABB tree (first_intersected_primitive): the slower
+  // reference that tests and bench/raycast_bench compare Cast with.
+  bool ReferenceCast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, Hit* hit) const;
   // Distance from p to the closest point of the mesh [m]; *face gets that triangle.
   double Distance(const Eigen::Vector3d& p, int* face = nullptr) const;
 
