@@ -34,3 +34,19 @@ add_dependencies(chain_test hybridmap)
 gtest_discover_tests(chain_test DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED e2e_chain
                                 ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 1800)
+
+# Issue 6's robustness on tiny: encoder errors up to 1°, station priors off by 20 cm / 3°, on
+# modified copies of the e2e_tiny session, against the truth and against fine on the session
+# as simulated (fixture e2e_fine_nominal, W = e2e-data/fine7; it requires e2e_tiny).
+add_test(NAME E2ESetup.FineOnTiny
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/setup_fine.sh $<TARGET_FILE:hybridmap>
+                 ${HM_E2E_DIR}/tiny7 ${HM_E2E_DIR}/fine7)
+set_tests_properties(E2ESetup.FineOnTiny PROPERTIES FIXTURES_REQUIRED e2e_tiny
+                     FIXTURES_SETUP e2e_fine_nominal TIMEOUT 900)
+add_executable(fine_robust_test fine_robust_test.cpp)
+target_link_libraries(fine_robust_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(fine_robust_test hybridmap)
+gtest_discover_tests(fine_robust_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES FIXTURES_REQUIRED e2e_fine_nominal
+                                ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 900)
