@@ -92,6 +92,11 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
                             uint64_t seed) {
   std::vector<uint8_t> out(size_t(r.rows) * r.cols * 3, 0);
   const double gain = exposure_us / o.saturation_us;
+  // The gamma curve as the 255 linear values where the 8-bit code steps up: the code of `lin`
+  // is the number of steps at or below it, which equals lround(255 · lin^(1/γ)) (monotone)
+  // without a pow per channel (a pow was a quarter of a full-size exposure's time).
+  std::vector<double> step(255);
+  for (int k = 0; k < 255; ++k) step[size_t(k)] = std::pow((k + 0.5) / 255.0, o.gamma);
 #pragma omp parallel for schedule(static)
   for (int u = 0; u < r.rows; ++u) {
     std::mt19937_64 rng(StreamSeed(seed, "row", uint64_t(u)));
@@ -105,7 +110,7 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
         const double sigma =
             std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
         const double lin = std::clamp((dn + sigma * n) / 255.0, 0.0, 1.0);  // clipping
-        out[3 * i + c] = uint8_t(std::lround(255.0 * std::pow(lin, 1.0 / o.gamma)));
+        out[3 * i + c] = uint8_t(std::upper_bound(step.begin(), step.end(), lin) - step.begin());
       }
     }
   }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -68,6 +69,25 @@ TEST(Camera, PixelsShowTheAlbedoOfTheSurfaceTheirRayHits) {
   EXPECT_GT(same_material, 0.95 * tried);
   ASSERT_GT(colour_checked, 1000);
   EXPECT_GT(colour_ok, 0.9 * colour_checked);
+}
+
+// Expose's gamma table gives the codes of the direct formula lround(255 · lin^(1/γ)).
+TEST(Camera, GammaTableMatchesTheDirectFormula) {
+  CameraOptions o;
+  o.read_noise_dn = o.shot_noise = 0;
+  Radiance r;
+  r.rows = 1;
+  r.cols = 200000;
+  r.rgb.resize(size_t(3 * r.cols));
+  r.face.assign(size_t(r.cols), 0);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(0, 1.05);  // past saturation too
+  for (auto& v : r.rgb) v = float(u(rng));
+  const auto img = Expose(r, o.saturation_us, o, 3);  // gain 1: dn = 255 · radiance
+  for (size_t i = 0; i < r.rgb.size(); ++i) {
+    const double lin = std::clamp(255.0 * double(r.rgb[i]) / 255.0, 0.0, 1.0);  // as Expose
+    ASSERT_EQ(int(img[i]), int(std::lround(255.0 * std::pow(lin, 1.0 / o.gamma)))) << lin;
+  }
 }
 
 TEST(Camera, BracketsClipAtBothEnds) {
