@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # PNG encoding (formats/png.cpp)
 
 # Heavy libraries are found once here and linked only where a .cpp needs them.
 find_package(CGAL REQUIRED)

@@ -1,8 +1,8 @@
 # hybridmap — top-level Makefile.
-#   make            build (build/hybridmap)
+#   make            build everything (build/hybridmap, tests); make bin: the binary only
 #   make deps       install missing Debian packages (apt-get; as root or via sudo)
 #   make test       deps + build + ctest, with a summary
-#   make demo       deps + build + simulate a session + run the chain + print the report path
+#   make demo       deps + the binary + simulate a session + run the chain + print the report path
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="stage.key=value ..."]               (see pipeline/session.mk)
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
@@ -19,9 +19,9 @@ endif
 APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
   libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
   libdraco-dev draco libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
-  libgtest-dev libgmock-dev libomp-dev chromium cloudcompare
+  libgtest-dev libgmock-dev libomp-dev zlib1g-dev chromium cloudcompare
 
-.PHONY: all build deps test demo clean help
+.PHONY: all build bin deps test demo clean help
 all: build
 
 help:
@@ -48,9 +48,13 @@ $(BUILD)/CMakeCache.txt:
 build: $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
+# The binary alone (no tests, no benches): what make demo and make run need.
+bin: $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS) --target hybridmap
+
 # The binary as a file target, for the order-only prerequisites of pipeline/session.mk.
 $(HYBRIDMAP):
-	$(MAKE) build
+	$(MAKE) bin
 
 test: deps
 	$(MAKE) build
@@ -67,7 +71,7 @@ DEMO_DIR ?= demo
 DEMO_PRESET ?= demo
 DEMO_SEED ?= 1
 demo: deps
-	$(MAKE) build
+	$(MAKE) bin
 	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/mobile \
 	  --set station.count=0 --set tls.count=0

@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include "stages/common/cell_raster.h"
+
 namespace hm::coarse {
 namespace {
 
@@ -87,16 +89,15 @@ std::string TopViewSvg(const std::vector<Eigen::Vector3d>& map_points,
   s.precision(1);
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << h
     << "\" viewBox=\"0 0 " << w << " " << h << "\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<g stroke=\"none\">\n";
-  const double cs = std::max(0.5, cell * scale);
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  CellRaster raster(lo, hi, cell);
   for (const auto& [key, n] : counts) {
     // Darker where more map points stack up (walls) than on floors seen edge-on.
-    const int shade = 200 - static_cast<int>(200.0 * std::sqrt(double(n) / max_count));
-    s << "<rect x=\"" << X(key.first * cell) << "\" y=\"" << Y((key.second + 1) * cell)
-      << "\" width=\"" << cs << "\" height=\"" << cs << "\" fill=\"rgb(" << shade << "," << shade
-      << "," << shade << ")\"/>\n";
+    const auto shade = uint8_t(200 - static_cast<int>(200.0 * std::sqrt(double(n) / max_count)));
+    raster.Paint((double(key.first) + 0.5) * cell, (double(key.second) + 0.5) * cell, shade, shade,
+                 shade);
   }
-  s << "</g>\n";
+  s << raster.SvgImage(lo.x(), hi.y(), scale);
   if (!trajectory.empty()) {
     s << "<polyline fill=\"none\" stroke=\"red\" stroke-width=\"2\" points=\"";
     for (const auto& p : trajectory) s << X(p.x()) << "," << Y(p.y()) << " ";

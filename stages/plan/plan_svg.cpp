@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "stages/common/cell_raster.h"
 #include "stages/plan/plan.h"
 
 namespace hm::plan {
@@ -37,24 +38,21 @@ std::string PlanSvg(const PlanInput& in, const PlanResult& r) {
   }
   int max_count = 1;
   for (const auto& kv : counts) max_count = std::max(max_count, kv.second);
-  s << "<g stroke=\"none\">\n";
+  CellRaster density(lo, hi, cell);
   for (const auto& [key, n] : counts) {
-    const int shade = 210 - int(170.0 * std::sqrt(double(n) / max_count));
-    s << "<rect x=\"" << X(key.first * cell) << "\" y=\"" << Y((key.second + 1) * cell)
-      << "\" width=\"" << cell * scale << "\" height=\"" << cell * scale << "\" fill=\"rgb("
-      << shade << "," << shade << "," << shade << ")\"/>\n";
+    const auto shade = uint8_t(210 - int(170.0 * std::sqrt(double(n) / max_count)));
+    density.Paint((double(key.first) + 0.5) * cell, (double(key.second) + 0.5) * cell, shade, shade,
+                  shade);
   }
-  s << "</g>\n";
-  // Reachable floor.
-  const double cs = r.floor.cell_m * scale;
-  s << "<g fill=\"#6baed6\" fill-opacity=\"0.35\" stroke=\"none\">\n";
+  s << density.SvgImage(lo.x(), hi.y(), scale);
+  // Reachable floor (its own grid: cells of floor.cell_m from floor.min_corner).
+  CellRaster floor(lo, hi, r.floor.cell_m, r.floor.min_corner);
   for (size_t c = 0; c < r.floor.reachable.size(); ++c) {
     if (!r.floor.reachable[c]) continue;
     const Eigen::Vector2d q = r.floor.CenterOf(int(c));
-    s << "<rect x=\"" << X(q.x()) - cs / 2 << "\" y=\"" << Y(q.y()) - cs / 2 << "\" width=\"" << cs
-      << "\" height=\"" << cs << "\"/>\n";
+    floor.Paint(q.x(), q.y(), 0x6b, 0xae, 0xd6);
   }
-  s << "</g>\n";
+  s << floor.SvgImage(lo.x(), hi.y(), scale, 0.35);
   // Coverage heat map of the ROI samples.
   s << "<g stroke=\"none\" fill-opacity=\"0.8\">\n";
   for (size_t k = 0; k < r.samples.size(); ++k) {

@@ -33,7 +33,8 @@ Eigen::Isometry3d UmeyamaRigid(const Points& src, const Points& dst) {
   return T;
 }
 
-std::vector<double> NearestDistances(const Points& target, const Points& source, int threads) {
+std::vector<double> NearestDistances(const Points& target, const Points& source, int threads,
+                                     double max_distance_m) {
   std::vector<double> d(source.size(), std::numeric_limits<double>::infinity());
   if (target.empty() || source.empty()) return d;
   // Leaves of a dozen points: the trade the tree's author recommends (kdtree.h).
@@ -43,7 +44,7 @@ std::vector<double> NearestDistances(const Points& target, const Points& source,
   for (long i = 0; i < long(source.size()); ++i) {
     int idx = -1;
     double sq = 0;
-    if (tree.Nearest(source[size_t(i)], std::numeric_limits<double>::infinity(), -1, &idx, &sq)) {
+    if (tree.Nearest(source[size_t(i)], max_distance_m * max_distance_m, -1, &idx, &sq)) {
       d[size_t(i)] = std::sqrt(sq);
     }
   }

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <string>
+#include <limits>
 #include <vector>
 
 #include "stages/common/stage.h"
@@ -75,7 +76,12 @@ FineResult FineAlign(const Points& target, const Points& source,
                      const Eigen::Isometry3d& initial_target_from_source, const RegisterOptions& o);
 
 // Nearest-neighbour distances from every source point (already transformed) to the target.
-std::vector<double> NearestDistances(const Points& target, const Points& source, int threads);
+// Points with no target point within max_distance_m get +inf: bounding the search matters,
+// since a query far outside the target (map parts the TLS never saw) otherwise visits a large
+// part of the tree.
+std::vector<double> NearestDistances(
+    const Points& target, const Points& source, int threads,
+    double max_distance_m = std::numeric_limits<double>::infinity());
 
 // Residual statistics over the overlapping points (distance <= overlap_distance_m).
 struct ResidualStats {

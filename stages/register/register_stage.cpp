@@ -177,7 +177,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   Points moved = Downsample(map, o.voxel_size_m);
   for (auto& p : moved) p = T * p;
   const ResidualStats st =
-      Residuals(NearestDistances(ref.points, moved, o.num_threads), o.overlap_distance_m);
+      Residuals(NearestDistances(ref.points, moved, o.num_threads, o.overlap_distance_m),
+                o.overlap_distance_m);
   report["residuals"] = {{"points", st.points},     {"overlapping", st.overlapping},
                          {"overlap", st.overlap},   {"mean_m", st.mean_m},
                          {"median_m", st.median_m}, {"rmse_m", st.rmse_m},

@@ -7,3 +7,10 @@ add_executable(gicp_test gicp_test.cpp)
 target_compile_definitions(gicp_test PRIVATE HM_SHARED_DATA_DIR="${HM_ROOT}/../shared/data")
 target_link_libraries(gicp_test PRIVATE hm_common GTest::gtest_main hm_warnings)
 gtest_discover_tests(gicp_test DISCOVERY_TIMEOUT 60)
+
+# PNG writer and the SVG cell raster, decoded by OpenCV (an independent reader).
+add_executable(cell_raster_test cell_raster_test.cpp)
+target_include_directories(cell_raster_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(cell_raster_test PRIVATE hm_common opencv_core opencv_imgcodecs
+                      GTest::gtest_main hm_warnings)
+gtest_discover_tests(cell_raster_test DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,7 @@
 // register's closed-form parts: Umeyama, residual statistics, quantiles, voxel downsampling.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -57,6 +58,15 @@ TEST(NearestDistances, FarAwayCoordinatesKeepMicrometres) {
   const Points source = {{1e4 + 0.5, 2e4 + 0.5, 50.000123}};
   const auto d = NearestDistances(target, source, 1);
   EXPECT_NEAR(d[0], 0.000123, 1e-7);
+}
+
+TEST(NearestDistances, BeyondTheBoundIsInfinite) {
+  const Points target = {{0, 0, 0}, {1, 0, 0}};
+  const Points source = {{0.02, 0, 0}, {5, 0, 0}};
+  const auto d = NearestDistances(target, source, 1, 0.05);
+  EXPECT_NEAR(d[0], 0.02, 1e-12);
+  EXPECT_TRUE(std::isinf(d[1]));
+  EXPECT_NEAR(NearestDistances(target, source, 1)[1], 4.0, 1e-12);  // unbounded by default
 }
 
 TEST(Downsample, OneCentroidPerVoxel) {
