@@ -187,6 +187,13 @@ Accuracy MeasureAccuracy(const Points& map, const Points& reference, const Metri
     const Eigen::Vector3d& p = map[size_t(i)];
     std::vector<int> idx(static_cast<size_t>(k));
     std::vector<float> sq(static_cast<size_t>(k));
+    // Outside the overlap (no reference point within max_distance_m, with a float margin):
+    // left NaN and not inside. A k-NN query far from the reference visits much of the tree
+    // (a fine map of 29 M points against one TLS scan took minutes), a bounded one does not.
+    if (t.tree.radiusSearch(t.Key(p), float(o.max_distance_m * (1 + 1e-5) + 1e-6), idx, sq, 1) ==
+        0) {
+      continue;
+    }
     if (t.tree.nearestKSearch(t.Key(p), k, idx, sq) < k) continue;
     // Exact in double from the stored reference point (the tree only ranks).
     const Eigen::Vector3d d = p - reference[size_t(idx[0])];

@@ -64,7 +64,8 @@ std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
                                  const Points& centres, const MetricsOptions& o);
 
 // Distances of every map point to the reference [m]; `inside` marks points within
-// max_distance_m of their nearest reference point (the overlap); statistics use those only.
+// max_distance_m of their nearest reference point (the overlap); statistics use those only,
+// and points outside it keep NaN distances (they are not searched to the end).
 struct Accuracy {
   std::vector<double> c2c;                // |p − nn(p)|
   std::vector<Eigen::Vector3d> c2c_axis;  // p − nn(p), per axis (signed)
