@@ -445,6 +445,9 @@ metrics:
   error_grid_cell_m: 0.25
   # Bin of the histogram of |d| over [0, max_distance_m] (error_histogram_<map>.csv) [m].
   error_histogram_bin_m: 0.001
+  # Accuracy (distances to the TLS and the true mesh) on at most this many points of each
+  # map, taken at a regular stride; 0 = every point. Precision always uses every point [-].
+  accuracy_max_points: 2000000
   # Threads [-].
   num_threads: 2
 export:

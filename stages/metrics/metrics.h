@@ -32,6 +32,8 @@ struct MetricsOptions : StageOptions {
   double roi_margin_m;           // coarse_roi: the ROI grown by this, as the fine map's crop [m]
   double error_grid_cell_m;      // cell of the top-view error grid for the report [m]
   double error_histogram_bin_m;  // bin of the |error| histogram for the report [m]
+  int accuracy_max_points;       // accuracy: at most this many points per map, regular stride
+                                 // (0 = all) [count]
   int num_threads;               // threads [count]
 
   void Bind(OptionBinder& b) override;

@@ -45,6 +45,9 @@ void MetricsOptions::Bind(OptionBinder& b) {
            100);
   b.Double("error_histogram_bin_m", &error_histogram_bin_m, "m",
            "Bin of the |error| histogram (error_histogram_<map>.csv)", 1e-5, 1);
+  b.Int("accuracy_max_points", &accuracy_max_points, "",
+        "Accuracy: measure at most this many points of each map, at a regular stride (0 = all)",
+        0, 2000000000);
   b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
 }
 
@@ -236,7 +239,20 @@ void Run(const StageOptions& base, RunContext& ctx) {
     ctx.log().info("{} vs TLS: surface offset mean |d| {:.2f} mm on {} planes", maps[k].name,
                    1000 * s.mean, s.n);
   }
-  for (const auto& m : maps) {
+  for (const auto& full : maps) {
+    // Every k-th point: statistics of millions of points do not move with more of them, and a
+    // fine map holds tens of millions (the demo: 29 M).
+    Map m{full.name, full.path, {}};
+    const size_t stride =
+        o.accuracy_max_points > 0
+            ? std::max<size_t>(1, (full.points.size() + size_t(o.accuracy_max_points) - 1) /
+                                      size_t(o.accuracy_max_points))
+            : 1;
+    for (size_t i = 0; i < full.points.size(); i += stride) m.points.push_back(full.points[i]);
+    if (stride > 1) {
+      ctx.log().info("{} accuracy: every {}th point ({} of {})", m.name, stride, m.points.size(),
+                     full.points.size());
+    }
     if (!tls.empty()) {
       std::ostringstream rows;
       const Accuracy a = MeasureAccuracy(m.points, tls, o);
