@@ -9,9 +9,25 @@
 #endif
 
 #include "stages/common/camera_model.h"
+#include "stages/export/surfaces.h"
 
 namespace hm::exporter {
 namespace {
+
+// A point's neighbourhood for the surface estimate: three point spacings (point_radius_m is
+// about half the spacing). There a point of a surface has some 30 neighbours, of an edge about
+// 15, of a row of points (a cable, a rod, a corner) about 7, and a lone mixed-pixel return of
+// the LiDAR (a range between a foreground edge and the background) none or one or two.
+constexpr double kNeighbourhoodInRadii = 6;  // [point_radius_m]
+constexpr int kNeighbourBound = 12;         // k of the nearest-neighbour search [points]
+// Fewest points in that neighbourhood (the point included) for a point to occlude others in
+// the z-buffer. Seen from a camera elsewhere, a mixed return hangs in mid-air in front of
+// whatever lies behind it; as an occluder it hid ~6 % of a simulated room's ceiling (seen at
+// grazing incidence, many ceiling points share one z-buffer cell). It is still coloured.
+constexpr int kMinOccluderSupport = 6;
+// cos of the incidence below which an inclined surface's weight stops falling (a floor seen
+// at 87° still beats no colour; weights must stay > 0).
+constexpr float kMinWeightCos = 0.05f;
 
 // Bilinear sample at (u, v); the caller keeps (u, v) inside [0, rows-1] × [0, cols-1].
 void Sample(const RgbImage& im, double u, double v, float* out) {
@@ -61,6 +77,7 @@ struct Colorizer::Projection {
   float splat_r = 0;           // splat semi-axis along the ring's radius [cells]
   float splat_t = 0;           // splat semi-axis along the ring's circles [cells]
   float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
+  float cos_inc = 1;           // |cos| of the angle between view ray and normal (1: no normal)
 };
 
 Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& time,
@@ -77,6 +94,8 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
   best_w_.assign(points.size() * nk, 0.0f);
   best_rgb_.assign(points.size() * nk * 3, 0.0f);
   zbuf_.resize(static_cast<size_t>(grid_rows_ * grid_cols_));
+  surfaces_ = EstimateSurfaces(points, kNeighbourhoodInRadii * o.point_radius_m, kNeighbourBound);
+  for (uint8_t c : surfaces_.neighbours) isolated_ += c < kMinOccluderSupport;
 }
 
 size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
@@ -118,6 +137,10 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     pr.v = static_cast<float>(uv[1]);
     pr.range = static_cast<float>(r);
     pr.res_min = static_cast<float>(std::min(radial, tangential));
+    const Eigen::Vector3f& nm = surfaces_.normal[static_cast<size_t>(li)];
+    if (nm.squaredNorm() > 0) {
+      pr.cos_inc = static_cast<float>(std::abs((R * nm.cast<double>()).dot(p)) / r);
+    }
     const double cap = o_.max_splat_cells;
     pr.splat_r = static_cast<float>(std::min(cap, ang * radial / o_.zbuffer_cell_px));
     pr.splat_t = static_cast<float>(std::min(cap, ang * tangential / o_.zbuffer_cell_px));
@@ -127,7 +150,8 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     }
   }
   // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
-  // cell of slack so that a footprint touching a cell covers it).
+  // cell of slack so that a footprint touching a cell covers it). Isolated points (mixed
+  // returns, see kMinOccluderSupport) occlude nothing.
   std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
   // Each thread owns a band of z-buffer rows and splats every point's part in it: no two
   // threads write one cell, and the minimum does not depend on the order.
@@ -141,7 +165,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     const long r0 = grid_rows_ * band / bands, r1 = grid_rows_ * (band + 1) / bands;
     for (size_t i = 0; i < n; ++i) {
       const Projection& pr = proj[i];
-      if (pr.cell < 0) continue;
+      if (pr.cell < 0 || surfaces_.neighbours[i] < kMinOccluderSupport) continue;
       const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
       const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
       const long s = static_cast<long>(std::max(a, b));
@@ -177,7 +201,11 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
       continue;
     }
     ++visible;
-    const float w = pr.res_min / pr.range;  // image pixels per metre of surface
+    // Image pixels per metre of surface: the ring's resolution over the range, times cos β
+    // where the surface is inclined by β (its footprint stretches by 1/cos β along the tilt).
+    // Views facing the surface also move the sample least when the point lies off it (range
+    // noise): a tilted view sees a neighbour of the point instead.
+    const float w = pr.res_min / pr.range * std::max(kMinWeightCos, pr.cos_inc);
     float* bw = &best_w_[i * nk];
     float* bc = &best_rgb_[i * nk * 3];
     size_t slot = nk;
@@ -203,6 +231,7 @@ ColorizeResult Colorizer::Finish() const {
   res.hidden_samples = hidden_;
   res.visible_samples = visible_;
   res.views_used = views_used_;
+  res.isolated_points = isolated_;
   res.rgb.assign(n * 3, 0);
   res.colored.assign(n, 0);
   res.views.assign(n, 0);

@@ -9,9 +9,12 @@
 // tolerance is what a surface inclined up to max_incidence_deg spans in range over the point's
 // footprint and one z-buffer cell; steeper surfaces may be judged hidden (they are resolved
 // poorly anyway), occluders nearer than the tolerance in front of a surface are not seen.
-// Visible points whose capture time lies in the view's time window get a colour sample with a
-// weight = local resolution of the ring at the point's θ [px/rad] / range [m], i.e. image
-// pixels per metre of surface: views where the ring resolves the point best win. Each point
+// Only points with enough neighbours in the map occlude: a lone LiDAR mixed-pixel return,
+// floating between a foreground edge and the background, would otherwise hide the background
+// from every other viewpoint. Visible points whose capture time lies in the view's time window
+// get a colour sample with a weight = local resolution of the ring at the point's θ [px/rad] ×
+// cos(incidence on the surface, from the point's PCA normal) / range [m], i.e. image pixels
+// per metre of surface: views where the ring resolves the point best win. Each point
 // keeps its `blend_views` best samples and takes their weighted mean. A point no view sees is
 // flagged uncoloured.
 #pragma once
@@ -23,6 +26,7 @@
 #include <vector>
 
 #include "formats/calibration.h"
+#include "stages/export/surfaces.h"
 
 namespace hm::exporter {
 
@@ -58,6 +62,7 @@ struct ColorizeResult {
   size_t hidden_samples = 0;   // (point, view) pairs refused by the depth test
   size_t visible_samples = 0;  // (point, view) pairs that gave a colour sample
   int views_used = 0;          // views that coloured at least one point
+  size_t isolated_points = 0;  // points with too few neighbours to occlude (mixed returns)
 };
 
 // Checks the options; returns false with the reason.
@@ -85,6 +90,8 @@ class Colorizer {
   long grid_rows_ = 0, grid_cols_ = 0;
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
+  PointSurfaces surfaces_;  // neighbour counts and normals of the map points
+  size_t isolated_ = 0;     // points too isolated to occlude (kMinOccluderSupport)
   size_t hidden_ = 0, visible_ = 0;
   int views_used_ = 0;
 };

@@ -153,6 +153,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
                            {"views_used", col.views_used},
                            {"visible_samples", col.visible_samples},
                            {"hidden_samples", col.hidden_samples},
+                           {"isolated_points_not_occluding", col.isolated_points},
                            {"uncolored_fill_rgb", o.uncolored_rgb}};
   extra["time"] = "gps_time = session clock [s] (LAS GPS week time bit)";
   DeliverableOptions dopt = o.out;
