@@ -28,6 +28,11 @@ constexpr int kMinOccluderSupport = 6;
 // cos of the incidence below which an inclined surface's weight stops falling (a floor seen
 // at 87° still beats no colour; weights must stay > 0).
 constexpr float kMinWeightCos = 0.05f;
+// A sample that differs from the point's best-resolved one by more than this in some channel
+// [8-bit DN] shows something else there (a texture edge blurred differently by a coarser view,
+// the foreground at a silhouette) rather than noise (σ ≈ 4–6 DN), and is left out of the mean.
+// On the simulated room (docs/export.md) it cuts poster misses from 33 % to 24 %.
+constexpr float kBlendGateDn = 40.0f;
 
 // Bilinear sample at (u, v); the caller keeps (u, v) inside [0, rows-1] × [0, cols-1].
 void Sample(const RgbImage& im, double u, double v, float* out) {
@@ -239,9 +244,15 @@ ColorizeResult Colorizer::Finish() const {
     double sw = 0;
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     int used = 0;
+    const float* best = &best_rgb_[i * nk * 3];
     for (size_t j = 0; j < nk; ++j) {
       const float w = best_w_[i * nk + j];
       if (w <= 0) break;
+      const float* sample = &best_rgb_[(i * nk + j) * 3];
+      if (std::max({std::abs(sample[0] - best[0]), std::abs(sample[1] - best[1]),
+                    std::abs(sample[2] - best[2])}) > kBlendGateDn) {
+        continue;
+      }
       ++used;
       sw += w;
       for (int ch = 0; ch < 3; ++ch) c[ch] += w * best_rgb_[(i * nk + j) * 3 + ch];

@@ -14,9 +14,10 @@
 // from every other viewpoint. Visible points whose capture time lies in the view's time window
 // get a colour sample with a weight = local resolution of the ring at the point's θ [px/rad] ×
 // cos(incidence on the surface, from the point's PCA normal) / range [m], i.e. image pixels
-// per metre of surface: views where the ring resolves the point best win. Each point
-// keeps its `blend_views` best samples and takes their weighted mean. A point no view sees is
-// flagged uncoloured.
+// per metre of surface: views where the ring resolves the point best win. Each point keeps
+// its `blend_views` best samples and takes the weighted mean of those that agree with the best
+// one (within 40 DN per channel: the others show an edge or a silhouette, not noise, and would
+// blur the texture). A point no view sees is flagged uncoloured.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -78,7 +79,7 @@ class Colorizer {
   // Depth test and colour samples of one view; the image must have the calibration's size.
   // Returns the number of points the view gave a sample to.
   size_t AddView(const ColorView& view, const RgbImage& image);
-  // Weighted mean of each point's best samples.
+  // Weighted mean of each point's best samples that agree with its best one.
   ColorizeResult Finish() const;
 
  private:

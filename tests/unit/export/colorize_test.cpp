@@ -167,6 +167,52 @@ TEST(Colorize, BestResolvedViewWins) {
   EXPECT_EQ(r.rgb[0], 200);
 }
 
+// A wall of map points 3 m in front of the camera and, 1.5 m in front, either one lone point
+// (a LiDAR mixed-pixel return hanging in the air) or a small patch of 9 (a real object).
+size_t HiddenBehind(bool patch) {
+  const formats::Calibration cal = test::SmallRingCalibration(256, 306);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = -10; i <= 10; ++i) {
+    for (int j = -10; j <= 10; ++j) pts.emplace_back(3.0, 0.05 * i, 0.05 * j);
+  }
+  const int half = patch ? 1 : 0;
+  for (int i = -half; i <= half; ++i) {
+    for (int j = -half; j <= half; ++j) pts.emplace_back(1.5, 0.02 * i, 0.02 * j);
+  }
+  const std::vector<double> time(pts.size(), 0.0);
+  Colorizer c(pts, time, cal, Defaults());
+  c.AddView(ViewAt({0, 0, 0}), RgbImage{256, 306, std::vector<uint8_t>(256 * 306 * 3, 90)});
+  const ColorizeResult r = c.Finish();
+  EXPECT_EQ(r.isolated_points, patch ? 0u : 1u);
+  return r.hidden_samples;
+}
+
+TEST(Colorize, LoneMixedReturnsDoNotOccludeButObjectsDo) {
+  EXPECT_EQ(HiddenBehind(false), 0u);
+  EXPECT_GT(HiddenBehind(true), 4u);  // the control: the same place, with support, hides
+}
+
+// Samples that disagree with the best-resolved one (an edge, a silhouette) stay out of the
+// blend; samples that agree within noise are averaged.
+TEST(Colorize, BlendLeavesOutSamplesThatShowSomethingElse) {
+  RingScene s;
+  formats::Calibration cal = test::SmallRingCalibration(256, 306);
+  const std::vector<Eigen::Vector3d> pts = {{6, 0, 1.2}};
+  const std::vector<double> time = {0};
+  ColorizeOptions o = Defaults();
+  o.blend_views = 3;
+  auto image = [](uint8_t v) { return RgbImage{256, 306, std::vector<uint8_t>(256 * 306 * 3, v)}; };
+  Colorizer c(pts, time, cal, o);
+  c.AddView(ViewAt({4, 0, 1.2}), image(200));   // nearest: best resolved
+  c.AddView(ViewAt({-5, 0, 1.2}), image(40));   // far, something else
+  c.AddView(ViewAt({-4, 0, 1.2}), image(190));  // far, agrees
+  const ColorizeResult r = c.Finish();
+  ASSERT_EQ(r.colored[0], 1);
+  EXPECT_EQ(r.views[0], 2);
+  EXPECT_GT(r.rgb[0], 190);
+  EXPECT_LT(r.rgb[0], 200);
+}
+
 TEST(Colorize, UnseenPointsAreFlaggedAndBadInputRejected) {
   formats::Calibration cal = test::SmallRingCalibration(128, 153);
   const std::vector<Eigen::Vector3d> pts = {{0, 0, 5}, {3, 0, 0}};  // above: outside the ring
