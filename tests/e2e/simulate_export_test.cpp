@@ -7,13 +7,13 @@
 // image's DN encodes the albedo and the colour can be compared with the truth albedo:
 // CIE76 ΔE in L*a*b* (docs/export.md), truth from the simulator's own scene and textures.
 //
-// KNOWN SHORTFALL, hence DISABLED_ (run with --gtest_also_run_disabled_tests): on this
-// session 93.4 % of the visible points are coloured within ΔE 10 (95.8-97 % of them get a
-// colour; textured materials at 768-row images — floor tiles, posters, wood, concrete — hold
-// most of the misses), below the issue's 95 %. It takes ~4 min on the shared machine.
+// The acceptance figure of issue 9: ≥ 95 % of the visible points within ΔE 10 (uncoloured
+// visible points count as misses). 768 × 918 images (the tiny preset's are 256 rows, the
+// design's 2048): ~30 s on 2 cores. Misses per material are printed (docs/export.md).
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
@@ -46,26 +46,23 @@ Eigen::Isometry3d PoseAt(const std::vector<formats::StampedPose>& traj, double t
   return Interpolate(a.pose, it->pose, (t - a.stamp) / (it->stamp - a.stamp));
 }
 
-TEST(SimulateExport, DISABLED_ColourOfVisiblePointsMatchesTheAlbedo) {
-  test::TempDir d("sim_export");
-  const std::vector<std::string> sets = {"camera.ambient=1",    "camera.light_power=0",
-                                         "camera.vignetting=0", "camera.exposure_us=8000",
-                                         "camera.rows=768",     "camera.cols=918"};
+// The simulated session and the calibrate/coarse fixtures under `dir` (S/ and W/).
+void MakeSession(const std::string& dir, const std::vector<std::string>& sets) {
   std::string set_args;
   for (const auto& s : sets) set_args += " --set " + s;
-  auto r = test::RunHybridmap("simulate --preset tiny --seed 5 --out " + d / "S" + set_args);
+  auto r = test::RunHybridmap("simulate --preset tiny --seed 5 --out " + dir + "/S" + set_args);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = test::RunHybridmap("ingest --session " + d / "S" + " --work " + d / "W");
+  r = test::RunHybridmap("ingest --session " + dir + "/S" + " --work " + dir + "/W");
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   // Fixtures for calibrate and coarse, from the truth.
-  const formats::Calibration cal = formats::ReadCalibration(d / "S/truth/calibration.yaml");
-  formats::WriteCalibration(d / "W/calibrate/calibration.yaml", cal);
-  const auto truth = formats::ReadTum(d / "S/truth/trajectory.tum");
-  const formats::SessionIndex index = formats::ReadSessionIndex(d / "W/ingest/index.json");
+  const formats::Calibration cal = formats::ReadCalibration(dir + "/S/truth/calibration.yaml");
+  formats::WriteCalibration(dir + "/W/calibrate/calibration.yaml", cal);
+  const auto truth = formats::ReadTum(dir + "/S/truth/trajectory.tum");
+  const formats::SessionIndex index = formats::ReadSessionIndex(dir + "/W/ingest/index.json");
   formats::Diagnostics diag;
   const formats::SessionMeta meta = formats::SessionMetaFromYaml(
-      formats::LoadYamlFile(d / "W/ingest/session.yaml"), "session.yaml", &diag);
+      formats::LoadYamlFile(dir + "/W/ingest/session.yaml"), "session.yaml", &diag);
   ASSERT_TRUE(diag.ok());
   const auto& g = meta.gimbal;
   const Eigen::Isometry3d base_from_lidar =
@@ -95,18 +92,45 @@ TEST(SimulateExport, DISABLED_ColourOfVisiblePointsMatchesTheAlbedo) {
   }
   map.AddField("intensity", formats::ScalarType::kFloat32).values = intensity;
   map.AddField("frame", formats::ScalarType::kInt32).values = frame;
-  formats::WriteTum(d / "W/coarse/trajectory.tum", traj);
-  formats::WritePly(d / "W/coarse/map.ply", map);
+  formats::WriteTum(dir + "/W/coarse/trajectory.tum", traj);
+  formats::WritePly(dir + "/W/coarse/map.ply", map);
+}
 
-  r = test::RunHybridmap("export --work " + d / "W");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const formats::PlyData out = formats::ReadPly(d / "W/export/map.ply");
-  ASSERT_EQ(out.cloud.size(), map.size());
+struct MaterialTally {
+  size_t visible = 0, uncolored = 0, off = 0;  // off: coloured, ΔE > 10
+  // Visible points whose truth colour no camera shows: every seeing camera's ray through the
+  // point hits a colour > ΔE 10 from it (a point off its surface by range noise or a mixed
+  // return, a poster 1 cm proud of the wall whose noisy points lie nearer the wall). A floor
+  // of the misses that no colourization can lift.
+  size_t truth_unseen = 0;
+};
 
-  // The truth: the simulator's scene (textures included) in the map frame.
+struct ColourFigures {
+  size_t points = 0, visible = 0, colored = 0, good = 0;
+  std::map<std::string, MaterialTally> by_material;
+};
+
+double DeltaE(const Eigen::Vector3d& a_linear, const Eigen::Vector3d& b_linear) {
+  return (test::LabFromLinear(a_linear) - test::LabFromLinear(b_linear)).norm();
+}
+
+// Compares W/export/map.ply with the albedo of the simulator's own scene (textures included),
+// visibility by ray casting the mesh from each image's true pose.
+ColourFigures Measure(const std::string& dir, const std::vector<std::string>& sets) {
+  ColourFigures fig;
+  const formats::PlyData out = formats::ReadPly(dir + "/W/export/map.ply");
+  const formats::Calibration cal = formats::ReadCalibration(dir + "/S/truth/calibration.yaml");
+  const auto truth = formats::ReadTum(dir + "/S/truth/trajectory.tum");
+  const formats::SessionIndex index = formats::ReadSessionIndex(dir + "/W/ingest/index.json");
+  formats::Diagnostics diag;
+  const formats::SessionMeta meta = formats::SessionMetaFromYaml(
+      formats::LoadYamlFile(dir + "/W/ingest/session.yaml"), "session.yaml", &diag);
+  const auto& g = meta.gimbal;
+  const Eigen::Isometry3d base_from_lidar =
+      BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch, g.pitch_from_lidar, 0, 0);
   const sim::SimOptions so = sim::PresetOptions("tiny", 5, sets);
   sim::Scene scene = sim::BuildScene(so.scene);
-  const YAML::Node simy = formats::LoadYamlFile(d / "S/truth/sim.yaml");
+  const YAML::Node simy = formats::LoadYamlFile(dir + "/S/truth/sim.yaml");
   scene.Transform(formats::YamlRigid(simy["map_from_building"], "sim.yaml", "map_from_building"));
   const sim::RayCaster caster(scene);
   std::vector<Eigen::Isometry3d> cams;
@@ -114,11 +138,14 @@ TEST(SimulateExport, DISABLED_ColourOfVisiblePointsMatchesTheAlbedo) {
     cams.push_back(PoseAt(truth, im.stamp) * base_from_lidar * cal.camera_from_lidar.inverse());
   }
   const RingCamera ring(cal.intrinsics);
-  size_t visible = 0, colored = 0, good = 0;
   const auto* col = out.cloud.Find("colored");
+  fig.points = out.cloud.size();
   for (size_t i = 0; i < out.cloud.size(); ++i) {
     const Eigen::Vector3d& p = out.cloud.xyz[i];
-    bool seen = false;
+    int face = -1;
+    caster.Distance(p, &face);
+    const Eigen::Vector3d albedo = scene.Albedo(face, p);
+    bool seen = false, truth_shown = false;
     for (const auto& c : cams) {
       const Eigen::Vector3d q = c.inverse() * p;
       Eigen::Vector2d uv;
@@ -129,26 +156,59 @@ TEST(SimulateExport, DISABLED_ColourOfVisiblePointsMatchesTheAlbedo) {
       const Eigen::Vector3d o = c.translation();
       if (caster.Cast(o, p - o, &hit) && hit.range > (p - o).norm() - 0.03) {
         seen = true;
-        break;
+        truth_shown = truth_shown || DeltaE(scene.Albedo(hit.face, hit.point), albedo) <= 10.0;
       }
     }
     if (!seen) continue;
-    ++visible;
-    if (col->values[i] == 0) continue;
-    ++colored;
-    int face = -1;
-    caster.Distance(p, &face);
+    ++fig.visible;
+    MaterialTally& m = fig.by_material[scene.materials[scene.face_material[face]].name];
+    ++m.visible;
+    m.truth_unseen += !truth_shown;
+    if (col->values[i] == 0) {
+      ++m.uncolored;
+      continue;
+    }
+    ++fig.colored;
     const uint8_t rgb[3] = {static_cast<uint8_t>(out.cloud.Find("red")->values[i]),
                             static_cast<uint8_t>(out.cloud.Find("green")->values[i]),
                             static_cast<uint8_t>(out.cloud.Find("blue")->values[i])};
     const Eigen::Vector3d lab = test::LabFrom8Bit(rgb, so.camera.gamma);
-    good += (lab - test::LabFromLinear(scene.Albedo(face, p))).norm() <= 10.0;
+    const bool good = (lab - test::LabFromLinear(albedo)).norm() <= 10.0;
+    fig.good += good;
+    m.off += !good;
   }
-  ASSERT_GT(visible, 1000u);
-  const double share = double(good) / double(visible);
+  return fig;
+}
+
+void Print(const ColourFigures& f) {
   std::printf("simulated: %zu points, %zu visible, %zu of them coloured, %.2f %% within dE 10\n",
-              out.cloud.size(), visible, colored, 100 * share);
-  EXPECT_GE(share, 0.95);
+              f.points, f.visible, f.colored, 100.0 * double(f.good) / double(f.visible));
+  size_t unseen = 0;
+  for (const auto& [name, m] : f.by_material) {
+    const double v = double(m.visible) / 100.0;
+    std::printf("  %-14s %6zu visible, misses %5.1f %% (uncoloured %4.1f, dE > 10 %4.1f; truth "
+                "colour in no view %4.1f)\n",
+                name.c_str(), m.visible, double(m.uncolored + m.off) / v, double(m.uncolored) / v,
+                double(m.off) / v, double(m.truth_unseen) / v);
+    unseen += m.truth_unseen;
+  }
+  std::printf("truth colour in no view: %.2f %% of the visible points\n",
+              100.0 * double(unseen) / double(f.visible));
+}
+
+TEST(SimulateExport, ColourOfVisiblePointsMatchesTheAlbedo) {
+  const std::vector<std::string> sets = {"camera.ambient=1",    "camera.light_power=0",
+                                         "camera.vignetting=0", "camera.exposure_us=8000",
+                                         "camera.rows=768",     "camera.cols=918"};
+  test::TempDir d("sim_export");
+  MakeSession(d.path(), sets);
+  if (HasFatalFailure()) return;
+  const auto r = test::RunHybridmap("export --work " + d / "W");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const ColourFigures f = Measure(d.path(), sets);
+  ASSERT_GT(f.visible, 1000u);
+  Print(f);
+  EXPECT_GE(double(f.good) / double(f.visible), 0.95);
 }
 
 }  // namespace
