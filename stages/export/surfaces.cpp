@@ -36,9 +36,10 @@ PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, doubl
         const Eigen::Vector3d d = leaf_points[static_cast<size_t>(idx[j])] - mean;
         cov += d * d.transpose();
       }
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);  // ascending eigenvalues
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(cov);  // closed form for 3 × 3; ascending eigenvalues
       const Eigen::Vector3d ev = es.eigenvalues();
-      if (!(ev[1] > 0) || ev[0] > 0.25 * ev[1]) continue;
+      if (!(ev[1] > 1e-6 * ev[2]) || ev[0] > 0.25 * ev[1]) continue;  // a line, or no plane
       s.normal[i] = es.eigenvectors().col(0).normalized().cast<float>();
     }
   }
