@@ -17,13 +17,15 @@ namespace {
 // A point's neighbourhood for the surface estimate: three point spacings (point_radius_m is
 // about half the spacing). There a point of a surface has some 30 neighbours, of an edge about
 // 15, of a row of points (a cable, a rod, a corner) about 7, and a lone mixed-pixel return of
-// the LiDAR (a range between a foreground edge and the background) none or one or two.
+// the LiDAR (a range between a foreground edge and the background) none or one or two. The
+// search stops at kNeighbourBound, enough for the support test and a PCA normal.
 constexpr double kNeighbourhoodInRadii = 6;  // [point_radius_m]
-constexpr int kNeighbourBound = 12;         // k of the nearest-neighbour search [points]
+constexpr int kNeighbourBound = 12;          // k of the nearest-neighbour search [points]
 // Fewest points in that neighbourhood (the point included) for a point to occlude others in
 // the z-buffer. Seen from a camera elsewhere, a mixed return hangs in mid-air in front of
-// whatever lies behind it; as an occluder it hid ~6 % of a simulated room's ceiling (seen at
-// grazing incidence, many ceiling points share one z-buffer cell). It is still coloured.
+// whatever lies behind it; as occluders they kept 7.6 % of a simulated room's ceiling
+// uncoloured, 1.2 % without them (seen at grazing incidence, many ceiling points share one
+// z-buffer cell). Such a point is still coloured.
 constexpr int kMinOccluderSupport = 6;
 // cos of the incidence below which an inclined surface's weight stops falling (a floor seen
 // at 87° still beats no colour; weights must stay > 0).

@@ -8,8 +8,7 @@
 
 namespace hm::exporter {
 
-PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, double radius_m,
-                               int k) {
+PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, double radius_m, int k) {
   if (k < 1 || k > 255) throw std::invalid_argument("EstimateSurfaces: k must be in 1..255");
   PointSurfaces s;
   s.neighbours.assign(points.size(), 0);

@@ -23,7 +23,6 @@ struct PointSurfaces {
 // their covariance. A point gets no normal with fewer than 5 neighbours or when the smallest
 // eigenvalue exceeds a quarter of the middle one (an edge, a corner, a thin object, noise):
 // there a wrong normal would do more harm than none.
-PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, double radius_m,
-                               int k);
+PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, double radius_m, int k);
 
 }  // namespace hm::exporter

@@ -186,10 +186,11 @@ void Print(const ColourFigures& f) {
   size_t unseen = 0;
   for (const auto& [name, m] : f.by_material) {
     const double v = double(m.visible) / 100.0;
-    std::printf("  %-14s %6zu visible, misses %5.1f %% (uncoloured %4.1f, dE > 10 %4.1f; truth "
-                "colour in no view %4.1f)\n",
-                name.c_str(), m.visible, double(m.uncolored + m.off) / v, double(m.uncolored) / v,
-                double(m.off) / v, double(m.truth_unseen) / v);
+    std::printf(
+        "  %-14s %6zu visible, misses %5.1f %% (uncoloured %4.1f, dE > 10 %4.1f; truth "
+        "colour in no view %4.1f)\n",
+        name.c_str(), m.visible, double(m.uncolored + m.off) / v, double(m.uncolored) / v,
+        double(m.off) / v, double(m.truth_unseen) / v);
     unseen += m.truth_unseen;
   }
   std::printf("truth colour in no view: %.2f %% of the visible points\n",
