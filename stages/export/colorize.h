@@ -9,11 +9,15 @@
 // tolerance is what a surface inclined up to max_incidence_deg spans in range over the point's
 // footprint and one z-buffer cell; steeper surfaces may be judged hidden (they are resolved
 // poorly anyway), occluders nearer than the tolerance in front of a surface are not seen.
-// Visible points whose capture time lies in the view's time window get a colour sample with a
-// weight = local resolution of the ring at the point's θ [px/rad] / range [m], i.e. image
-// pixels per metre of surface: views where the ring resolves the point best win. Each point
-// keeps its `blend_views` best samples and takes their weighted mean. A point no view sees is
-// flagged uncoloured.
+// Only points with enough neighbours in the map occlude: a lone LiDAR mixed-pixel return,
+// floating between a foreground edge and the background, would otherwise hide the background
+// from every other viewpoint. Visible points whose capture time lies in the view's time window
+// get a colour sample with a weight = local resolution of the ring at the point's θ [px/rad] ×
+// cos(incidence on the surface, from the point's PCA normal) / range [m], i.e. image pixels
+// per metre of surface: views where the ring resolves the point best win. Each point keeps
+// its `blend_views` best samples and takes the weighted mean of those that agree with the best
+// one (within 40 DN per channel: the others show an edge or a silhouette, not noise, and would
+// blur the texture). A point no view sees is flagged uncoloured.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -23,6 +27,7 @@
 #include <vector>
 
 #include "formats/calibration.h"
+#include "stages/export/surfaces.h"
 
 namespace hm::exporter {
 
@@ -58,6 +63,7 @@ struct ColorizeResult {
   size_t hidden_samples = 0;   // (point, view) pairs refused by the depth test
   size_t visible_samples = 0;  // (point, view) pairs that gave a colour sample
   int views_used = 0;          // views that coloured at least one point
+  size_t isolated_points = 0;  // points with too few neighbours to occlude (mixed returns)
 };
 
 // Checks the options; returns false with the reason.
@@ -73,7 +79,7 @@ class Colorizer {
   // Depth test and colour samples of one view; the image must have the calibration's size.
   // Returns the number of points the view gave a sample to.
   size_t AddView(const ColorView& view, const RgbImage& image);
-  // Weighted mean of each point's best samples.
+  // Weighted mean of each point's best samples that agree with its best one.
   ColorizeResult Finish() const;
 
  private:
@@ -85,6 +91,8 @@ class Colorizer {
   long grid_rows_ = 0, grid_cols_ = 0;
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
+  PointSurfaces surfaces_;  // neighbour counts and normals of the map points
+  size_t isolated_ = 0;     // points too isolated to occlude (kMinOccluderSupport)
   size_t hidden_ = 0, visible_ = 0;
   int views_used_ = 0;
 };
