@@ -486,6 +486,13 @@ export:
   blend_views: 3
   # Samples this close to the ring mask's inner or outer edge are not used [px].
   ring_margin_px: 2
+  # A map point with fewer neighbours than this (itself included; at most 12 are counted)
+  # within 6 point_radius_m is a lone LiDAR mixed return hanging between surfaces: it is
+  # coloured but occludes nothing in the depth test [points].
+  min_occluder_neighbors: 6
+  # Of a point's blend_views best samples, those differing from the best-resolved one by more
+  # than this in some channel show an edge or a silhouette, not noise, and are left out [DN].
+  blend_gate_dn: 40
   # Fill colour of points no image sees (they are flagged too) [8-bit R, G, B].
   uncolored_rgb: [128, 128, 128]
   # WKT dialect of the CRS written to LAS and Draco [wkt1|wkt2]; wkt1 is GDAL's, read widely.

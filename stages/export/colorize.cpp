@@ -21,20 +21,17 @@ namespace {
 // search stops at kNeighbourBound, enough for the support test and a PCA normal.
 constexpr double kNeighbourhoodInRadii = 6;  // [point_radius_m]
 constexpr int kNeighbourBound = 12;          // k of the nearest-neighbour search [points]
-// Fewest points in that neighbourhood (the point included) for a point to occlude others in
-// the z-buffer. Seen from a camera elsewhere, a mixed return hangs in mid-air in front of
-// whatever lies behind it; as occluders they kept 7.6 % of a simulated room's ceiling
-// uncoloured, 1.2 % without them (seen at grazing incidence, many ceiling points share one
-// z-buffer cell). Such a point is still coloured.
-constexpr int kMinOccluderSupport = 6;
+// min_occluder_neighbors (colorize.h): seen from a camera elsewhere, a mixed return hangs in
+// mid-air in front of whatever lies behind it; as occluders they kept 7.6 % of a simulated
+// room's ceiling uncoloured, 1.2 % without them (seen at grazing incidence, many ceiling points
+// share one z-buffer cell). Such a point is still coloured.
 // cos of the incidence below which an inclined surface's weight stops falling (a floor seen
 // at 87° still beats no colour; weights must stay > 0).
 constexpr float kMinWeightCos = 0.05f;
-// A sample that differs from the point's best-resolved one by more than this in some channel
-// [8-bit DN] shows something else there (a texture edge blurred differently by a coarser view,
-// the foreground at a silhouette) rather than noise (σ ≈ 4–6 DN), and is left out of the mean.
-// On the simulated room (docs/export.md) it cuts poster misses from 33 % to 24 %.
-constexpr float kBlendGateDn = 40.0f;
+// blend_gate_dn (colorize.h): a sample that far from the best-resolved one shows something
+// else there (a texture edge blurred differently by a coarser view, the foreground at a
+// silhouette) rather than noise (σ ≈ 4–6 DN). On the simulated room (docs/export.md) the gate
+// cuts poster misses from 33 % to 24 %.
 
 // Bilinear sample at (u, v); the caller keeps (u, v) inside [0, rows-1] × [0, cols-1].
 void Sample(const RgbImage& im, double u, double v, float* out) {
@@ -102,7 +99,7 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
   best_rgb_.assign(points.size() * nk * 3, 0.0f);
   zbuf_.resize(static_cast<size_t>(grid_rows_ * grid_cols_));
   surfaces_ = EstimateSurfaces(points, kNeighbourhoodInRadii * o.point_radius_m, kNeighbourBound);
-  for (uint8_t c : surfaces_.neighbours) isolated_ += c < kMinOccluderSupport;
+  for (uint8_t c : surfaces_.neighbours) isolated_ += c < o.min_occluder_neighbors;
 }
 
 size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
@@ -158,7 +155,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   }
   // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
   // cell of slack so that a footprint touching a cell covers it). Isolated points (mixed
-  // returns, see kMinOccluderSupport) occlude nothing.
+  // returns, see min_occluder_neighbors) occlude nothing.
   std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
   // Each thread owns a band of z-buffer rows and splats every point's part in it: no two
   // threads write one cell, and the minimum does not depend on the order.
@@ -172,7 +169,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     const long r0 = grid_rows_ * band / bands, r1 = grid_rows_ * (band + 1) / bands;
     for (size_t i = 0; i < n; ++i) {
       const Projection& pr = proj[i];
-      if (pr.cell < 0 || surfaces_.neighbours[i] < kMinOccluderSupport) continue;
+      if (pr.cell < 0 || surfaces_.neighbours[i] < o_.min_occluder_neighbors) continue;
       const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
       const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
       const long s = static_cast<long>(std::max(a, b));
@@ -252,7 +249,7 @@ ColorizeResult Colorizer::Finish() const {
       if (w <= 0) break;
       const float* sample = &best_rgb_[(i * nk + j) * 3];
       if (std::max({std::abs(sample[0] - best[0]), std::abs(sample[1] - best[1]),
-                    std::abs(sample[2] - best[2])}) > kBlendGateDn) {
+                    std::abs(sample[2] - best[2])}) > float(o_.blend_gate_dn)) {
         continue;
       }
       ++used;

@@ -38,15 +38,19 @@ struct RgbImage {
 };
 
 struct ColorizeOptions {
-  double min_range_m;        // closer points are neither coloured nor occluders (rig) [m]
-  double max_range_m;        // farther points are not coloured by a view [m]
-  double zbuffer_cell_px;    // z-buffer cell edge [px]
-  double point_radius_m;     // surface radius one map point stands for in the z-buffer [m]
-  int max_splat_cells;       // largest splat radius [cells] (bounds the cost of near points)
-  double depth_tolerance_m;  // a point up to this much behind the nearest depth is visible [m]
-  double max_incidence_deg;  // steepest surface (angle to the view ray) the test allows [deg]
-  int blend_views;           // best samples averaged per point (1 = take the best view) [-]
-  double ring_margin_px;     // samples this close to the ring mask's edges are refused [px]
+  double min_range_m;          // closer points are neither coloured nor occluders (rig) [m]
+  double max_range_m;          // farther points are not coloured by a view [m]
+  double zbuffer_cell_px;      // z-buffer cell edge [px]
+  double point_radius_m;       // surface radius one map point stands for in the z-buffer [m]
+  int max_splat_cells;         // largest splat radius [cells] (bounds the cost of near points)
+  double depth_tolerance_m;    // a point up to this much behind the nearest depth is visible [m]
+  double max_incidence_deg;    // steepest surface (angle to the view ray) the test allows [deg]
+  int blend_views;             // best samples averaged per point (1 = take the best view) [-]
+  double ring_margin_px;       // samples this close to the ring mask's edges are refused [px]
+  int min_occluder_neighbors;  // fewer map points (itself included, at most 12 counted) within
+                               // 6 point radii: the point (a mixed return) occludes nothing [-]
+  double blend_gate_dn;        // samples farther than this from the best-resolved one in some
+                               // channel are left out of the blend [8-bit DN]
 };
 
 // One image's pose and the capture-time window of the points it may colour.

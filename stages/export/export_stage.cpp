@@ -42,6 +42,14 @@ void ExportOptions::Bind(OptionBinder& b) {
         "Best-resolved samples averaged per point (1 = the best image only)", 1, 16);
   b.Double("ring_margin_px", &color.ring_margin_px, "px",
            "Samples this close to the ring mask's edges are not used", 0, 500);
+  b.Int("min_occluder_neighbors", &color.min_occluder_neighbors, "points",
+        "A map point with fewer neighbours (itself included) within 6 point radii occludes "
+        "nothing in the depth test (LiDAR mixed returns)",
+        1, 12);
+  b.Double("blend_gate_dn", &color.blend_gate_dn, "DN",
+           "Samples differing from the best-resolved one by more than this in a channel are "
+           "not blended",
+           0, 255);
   b.Doubles("uncolored_rgb", &uncolored_rgb, "8-bit",
             "Fill colour of points no image sees (they are also flagged)", 3, 3, 0, 255);
   b.String("wkt_version", &wkt_version, "WKT dialect of the CRS in LAS and Draco",
