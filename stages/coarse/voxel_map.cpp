@@ -110,24 +110,19 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
 }
 
 std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, double voxel) {
+  // The first point of each voxel in input (time) order, as KISS-ICP does. Keeping the point
+  // nearest the voxel centre instead selects on the noise along a surface's normal: a
+  // ceiling a few centimetres above the centres of its voxels keeps, in every voxel, the
+  // points whose range noise moved them down towards the centre, i.e. towards the sensor;
+  // the map (all points) stays unbiased, so the update lifted the robot to close the gap (demo
+  // +14 mm in z, the sign following the ceiling's height in the IMU frame modulo
+  // scan_voxel_m). The order in which the LiDAR fired is independent of that noise.
   FlatIndex index(points.size() / 8);
-  std::vector<std::pair<size_t, double>> cells;  // per voxel: nearest point so far, its d²
+  std::vector<size_t> kept;
   for (size_t i = 0; i < points.size(); ++i) {
     const VoxelKey k = KeyOf(points[i], voxel);
-    const Eigen::Vector3d c((k.x + 0.5) * voxel, (k.y + 0.5) * voxel, (k.z + 0.5) * voxel);
-    const double d2 = (points[i] - c).squaredNorm();
-    const auto [slot, inserted] =
-        index.TryEmplace(PackKey(k.x, k.y, k.z), static_cast<uint32_t>(cells.size()));
-    if (inserted) {
-      cells.emplace_back(i, d2);
-    } else if (d2 < cells[*slot].second) {
-      cells[*slot] = {i, d2};
-    }
+    if (index.TryEmplace(PackKey(k.x, k.y, k.z), 0).second) kept.push_back(i);
   }
-  std::vector<size_t> kept;
-  kept.reserve(cells.size());
-  for (const auto& c : cells) kept.push_back(c.first);
-  std::sort(kept.begin(), kept.end());
   return kept;
 }
 
