@@ -53,12 +53,14 @@ TEST(VoxelMap, BoundsDensityAndMemory) {
 }
 
 TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
+  // Voxel (0, 0, 0) holds four points, centroid (0.285, 0.28, 0.2825); point 1 is nearest the
+  // voxel centre (0.25, 0.25, 0.25), point 3 nearest the centroid.
   std::vector<Eigen::Vector3d> pts = {
-      {0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}};
+      {0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}, {0.48, 0.48, 0.48}};
   const auto kept = VoxelDownsample(pts, 0.5);
   ASSERT_EQ(kept.size(), 2u);
-  EXPECT_EQ(kept[0], 0u);  // the first of its voxel, not the one nearest the centre
-  EXPECT_EQ(kept[1], 2u);
+  EXPECT_EQ(kept[0], 2u);
+  EXPECT_EQ(kept[1], 3u);
 }
 
 // A noisy horizontal surface 7.4 cm above the centres of its voxels, the ceiling of the
