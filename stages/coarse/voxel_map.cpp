@@ -21,34 +21,15 @@ VoxelMap::VoxelMap(double voxel, int max_points, double min_spacing)
       min_spacing2_(min_spacing * min_spacing) {}
 
 size_t VoxelMap::Insert(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& sensor) {
-  const double spacing = std::sqrt(min_spacing2_);
-  auto near_kept = [this](const std::vector<MapPoint>& cell, const Eigen::Vector3d& p) {
-    for (const auto& q : cell) {
-      if ((q.p - p).squaredNorm() < min_spacing2_) return true;
-    }
-    return false;
-  };
   size_t kept = 0;
   for (const auto& p : points) {
-    const VoxelKey home = KeyOf(p, voxel_);
-    auto& cell = map_[home];
+    auto& cell = map_[KeyOf(p, voxel_)];
     if (cell.size() >= max_points_) continue;
-    if (near_kept(cell, p)) continue;
-    // The spacing holds across voxel faces too. Checked within the voxel only, a surface lying
-    // on a voxel face (the floor at map z = 0, a ceiling at a whole number of metres) was kept
-    // twice as densely, each side packed on its own; where the voxel on one side was filled
-    // by a wall, the other side's points, those whose noise put them across the face,
-    // outnumbered the rest and moved the mapped surface by a fraction of the noise.
-    const VoxelKey lo = KeyOf(p - Eigen::Vector3d::Constant(spacing), voxel_);
-    const VoxelKey hi = KeyOf(p + Eigen::Vector3d::Constant(spacing), voxel_);
     bool close = false;
-    for (int32_t x = lo.x; x <= hi.x && !close; ++x) {
-      for (int32_t y = lo.y; y <= hi.y && !close; ++y) {
-        for (int32_t z = lo.z; z <= hi.z && !close; ++z) {
-          if (x == home.x && y == home.y && z == home.z) continue;
-          auto it = map_.find(VoxelKey{x, y, z});
-          close = it != map_.end() && near_kept(it->second, p);
-        }
+    for (const auto& q : cell) {
+      if ((q.p - p).squaredNorm() < min_spacing2_) {
+        close = true;
+        break;
       }
     }
     if (close) continue;

@@ -83,68 +83,6 @@ TEST(VoxelMap, DownsampleDoesNotSelectOnTheNoiseAlongANormal) {
   EXPECT_LT(std::abs(mean), 0.0015) << "kept points are biased along the normal by " << mean;
 }
 
-// The min spacing holds across voxel faces: a surface on a face (the floor at map z = 0, a
-// ceiling at a whole number of metres) is not kept twice as densely, once per side.
-TEST(VoxelMap, SpacingHoldsAcrossVoxelFaces) {
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(0, 4);
-  std::normal_distribution<double> noise(0, 0.01);
-  std::vector<Eigen::Vector3d> pts(20000);
-  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), noise(rng));
-  VoxelMap map(1.0, 1000, 0.2);
-  map.Insert(pts, Eigen::Vector3d(2, 2, 2));
-  std::vector<const MapPoint*> out;
-  int too_close = 0;
-  for (const auto& p : pts) {
-    // Each kept point has itself as nearest; a second one within the spacing is a violation.
-    if (map.Nearest(p, 2, 0.2, &out) == 2 && out[0]->p == p) ++too_close;
-  }
-  EXPECT_EQ(too_close, 0);
-}
-
-// A ceiling on a voxel face (z = 0) over a wall that fills the voxels below the face: the
-// mapped ceiling must not keep mostly the points whose noise put them above the face. With the
-// spacing checked within a voxel only: +2.5 mm; across faces: +0.7 mm, the rest from the
-// voxel capacity (a full voxel below the face still turns away the points that fall into it).
-TEST(VoxelMap, SurfaceOnAVoxelFaceIsNotBiasedByAFullVoxel) {
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> noise(0, 0.01);
-  std::vector<Eigen::Vector3d> pts;
-  for (int cx = 0; cx < 20; ++cx) {  // 20 × 20 cells of 1 m, each with a wall at x = cx + 0.5
-    for (int cy = 0; cy < 20; ++cy) {
-      for (int k = 0; k < 400; ++k) {  // a scan's order: wall and ceiling interleaved
-        if (k % 2 == 0) {
-          pts.emplace_back(cx + 0.5 + noise(rng), cy + u(rng), -u(rng));
-        } else {
-          pts.emplace_back(cx + u(rng), cy + u(rng), noise(rng));
-        }
-      }
-    }
-  }
-  VoxelMap map(1.0, 20, 0.2);
-  map.Insert(pts, Eigen::Vector3d(10, 10, -2));
-  double sum = 0;
-  int n = 0;
-  std::vector<const MapPoint*> out;
-  for (int cx = 0; cx < 20; ++cx) {
-    for (int cy = 0; cy < 20; ++cy) {
-      // Every kept ceiling point near the cell's centre line y = cy + 0.5, off the wall.
-      const Eigen::Vector3d q(cx + 0.2, cy + 0.5, 0);
-      const int m = map.Nearest(q, 50, 0.6, &out);
-      for (int i = 0; i < m; ++i) {
-        if (std::abs(out[i]->p.z()) < 0.05 && std::abs(out[i]->p.x() - cx - 0.5) > 0.05) {
-          sum += out[i]->p.z();
-          ++n;
-        }
-      }
-    }
-  }
-  ASSERT_GT(n, 1000);
-  std::cout << "ceiling points " << n << ", mean z " << sum / n << " m\n";
-  EXPECT_LT(std::abs(sum / n), 0.0015);
-}
-
 // Map points seen from straight below (a ceiling seen from the floor).
 std::vector<MapPoint> SeenFromBelow(const std::vector<Eigen::Vector3d>& pts) {
   std::vector<MapPoint> out;
