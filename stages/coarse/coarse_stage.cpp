@@ -253,9 +253,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
     }
     out_map.Rotate(L);
     const auto& x = odo->state();
-    ctx.log().info("levelled by {:.2f} mrad: gravity [{:.4f} {:.4f} {:.4f}] m/s^2, accelerometer "
-                   "bias [{:.4f} {:.4f} {:.4f}] m/s^2 at the end",
-                   levelling_mrad, x.g.x(), x.g.y(), x.g.z(), x.ba.x(), x.ba.y(), x.ba.z());
+    ctx.log().info(
+        "levelled by {:.2f} mrad: gravity [{:.4f} {:.4f} {:.4f}] m/s^2, accelerometer "
+        "bias [{:.4f} {:.4f} {:.4f}] m/s^2 at the end",
+        levelling_mrad, x.g.x(), x.g.y(), x.g.z(), x.ba.x(), x.ba.y(), x.ba.z());
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (traj.size() < 2) throw DataError("coarse: fewer than 2 frames could be processed");

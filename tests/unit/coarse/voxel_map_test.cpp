@@ -65,8 +65,8 @@ TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
 
 // A noisy horizontal surface 7.4 cm above the centres of its voxels, the ceiling of the
 // simulated rooms in the IMU frame (3 m − 0.676 m = 2.324 m; voxel 0.5 m). Keeping the point
-// nearest each centre kept those whose noise moved them down: −9.1 mm here (σ 1 cm); the coarse stage
-// read that as the robot being higher (+14 mm in z on demo seed 1, +12 mm on tiny seed 7).
+// nearest each centre kept those whose noise moved them down: −9.1 mm here (σ 1 cm); the coarse
+// stage read that as the robot being higher (+14 mm in z on demo seed 1, +12 mm on tiny seed 7).
 TEST(VoxelMap, DownsampleDoesNotSelectOnTheNoiseAlongANormal) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0, 10);
