@@ -7,6 +7,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/yaml_util.h"
+#include "stages/common/cell_raster.h"
 #include "stages/common/geometry.h"
 
 namespace hm::fine {
@@ -80,12 +81,22 @@ void WriteSliceSvg(const std::string& path, const std::string& title,
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size.x() * px_per_m + 20
      << "\" height=\"" << size.y() * px_per_m + 40 << "\">\n<text x=\"10\" y=\"20\">" << title
      << " (slice z = " << z << " m, colour = scan)</text>\n";
+  // One pixel per 1/px_per_m cell, coloured by its last scan (as the drawing order of the
+  // circles this replaced): an embedded PNG, not 10^5 SVG elements.
+  CellRaster raster(lo, hi, 1.0 / px_per_m, lo);
   for (const auto& [q, k] : pts) {
-    const double hue = 360.0 * static_cast<double>(k) / static_cast<double>(scans.size());
-    os << "<circle cx=\"" << 10 + (q.x() - lo.x()) * px_per_m << "\" cy=\""
-       << 30 + (hi.y() - q.y()) * px_per_m << "\" r=\"0.8\" fill=\"hsl(" << hue
-       << ",80%,40%)\"/>\n";
+    // HSL(hue, 80 %, 40 %) to RGB.
+    const double hue = 6.0 * static_cast<double>(k) / static_cast<double>(scans.size());
+    const double c = (1 - std::abs(2 * 0.4 - 1)) * 0.8,
+                 x = c * (1 - std::abs(std::fmod(hue, 2) - 1));
+    const double m = 0.4 - c / 2;
+    const int sector = static_cast<int>(hue) % 6;
+    const double r1[6] = {c, x, 0, 0, x, c}, g1[6] = {x, c, c, x, 0, 0}, b1[6] = {0, 0, x, c, c, x};
+    raster.Paint(q.x(), q.y(), uint8_t(255 * (r1[sector] + m)), uint8_t(255 * (g1[sector] + m)),
+                 uint8_t(255 * (b1[sector] + m)));
   }
+  os << "<g transform=\"translate(10,30)\">" << raster.SvgImage(lo.x(), hi.y(), px_per_m)
+     << "</g>\n";
   os << "</svg>\n";
   formats::WriteFileAtomic(path, os.str());
 }
