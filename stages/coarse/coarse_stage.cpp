@@ -2,7 +2,6 @@
 // odometry (or maps with an external trajectory) and writes W/coarse/.
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -242,22 +241,6 @@ void Run(const StageOptions& base, RunContext& ctx) {
     progress.Tick();
   }
   progress.Done();
-  double levelling_mrad = 0;
-  if (odo && o.mode == "lio") {
-    // The map frame is gravity-aligned (FRAMES.md): turn the filter's final gravity to −z.
-    const Eigen::Matrix3d L = odo->Levelling();
-    levelling_mrad = 1e3 * Eigen::AngleAxisd(L).angle();
-    for (auto& p : traj) {
-      p.pose.linear() = L * p.pose.linear();
-      p.pose.translation() = L * p.pose.translation();
-    }
-    out_map.Rotate(L);
-    const auto& x = odo->state();
-    ctx.log().info(
-        "levelled by {:.2f} mrad: gravity [{:.4f} {:.4f} {:.4f}] m/s^2, accelerometer "
-        "bias [{:.4f} {:.4f} {:.4f}] m/s^2 at the end",
-        levelling_mrad, x.g.x(), x.g.y(), x.g.z(), x.ba.x(), x.ba.y(), x.ba.z());
-  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (traj.size() < 2) throw DataError("coarse: fewer than 2 frames could be processed");
   if (skipped > 0) ctx.log().warn("{} frame(s) outside the external trajectory left out", skipped);
@@ -285,7 +268,6 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["frames"] = traj.size();
   m["frames_skipped"] = skipped;
   m["frames_without_update"] = degraded;
-  m["levelling_mrad"] = levelling_mrad;
   m["map_points"] = out_map.size();
   m["duration_s"] = duration;
   m["processing_s"] = wall;

@@ -73,12 +73,6 @@ class Odometry {
   // Frames must come in time order. Throws DataError when the IMU does not cover the frame.
   FrameResult Process(const LidarFrame& f);
 
-  // The rotation about the map origin that turns the estimated gravity to −z (identity in
-  // mode lidar_only). The map is built in the frame levelled by the static start, which an
-  // accelerometer bias tilts by |b_a,xy| / g; the filter's gravity, correlated with the bias,
-  // moves once turns make the bias observable. Applied to the outputs after the run.
-  Eigen::Matrix3d Levelling() const;
-
   const ImuInit& init() const { return init_; }
   const NavState& state() const { return filter_.state(); }
   const VoxelMap& map() const { return map_; }

@@ -50,10 +50,6 @@ void OutputMap::Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<f
   }
 }
 
-void OutputMap::Rotate(const Eigen::Matrix3d& R) {
-  for (auto& p : xyz_) p = R * p;
-}
-
 formats::PointCloud OutputMap::ToCloud() const {
   formats::PointCloud c;
   c.xyz = xyz_;

@@ -21,9 +21,6 @@ class OutputMap {
   // frames in order, points in frame order).
   void Add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
            int frame_index);
-  // Rotates every kept point about the origin (the levelling after the run; the voxels stay
-  // those of the frame the points were added in).
-  void Rotate(const Eigen::Matrix3d& R);
   size_t size() const { return xyz_.size(); }
   const std::vector<Eigen::Vector3d>& points() const { return xyz_; }
   // Fields intensity (float32) and frame (int32, index into trajectory.tum).

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -21,7 +20,6 @@ namespace {
 struct RunOut {
   std::vector<formats::StampedPose> traj;
   std::vector<FrameResult> results;
-  Eigen::Matrix3d levelling = Eigen::Matrix3d::Identity();  // Odometry::Levelling at the end
 };
 
 RunOut RunOdometry(const test::SyntheticRun& run, const CoarseOptions& o) {
@@ -33,22 +31,7 @@ RunOut RunOdometry(const test::SyntheticRun& run, const CoarseOptions& o) {
     r.map_points.clear();
     out.results.push_back(std::move(r));
   }
-  out.levelling = odo.Levelling();
   return out;
-}
-
-// Largest angle between the base's z axis in the (levelled) estimate and in the truth [rad].
-double MaxTilt(const RunOut& out, const test::SyntheticRun& run, const Eigen::Matrix3d& L) {
-  double worst = 0;
-  for (size_t i = 0; i < out.traj.size(); i += 10) {
-    const Eigen::Vector3d z_est =
-        (L * out.traj[i].pose.linear()).transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d z_true =
-        InterpolateTrajectory(run.truth, out.traj[i].stamp).linear().transpose() *
-        Eigen::Vector3d::UnitZ();
-    worst = std::max(worst, std::acos(std::min(1.0, z_est.dot(z_true))));
-  }
-  return worst;
 }
 
 TEST(Undistort, RecoversPointsSeenFromAMovingSensor) {
@@ -103,23 +86,6 @@ TEST(Odometry, LioIsAccurateOnTheSyntheticRoom) {
         Eigen::Vector3d::UnitZ();
     EXPECT_LT(std::acos(std::min(1.0, z_est.dot(z_true))), tilt_bound) << "frame " << i;
   }
-}
-
-// The static start levels the map with the specific force, which the accelerometer bias
-// tilts by |b_a,xy| / g (here 4.0 mrad). The filter's gravity, correlated with that bias, learns
-// the tilt once turns make the bias observable, and the levelling turns it away so that the map
-// frame is gravity-aligned. Measured: 5.5 mrad at worst unlevelled (what coarse wrote before),
-// 0.9 mrad levelled (1.1 mrad with gravity not correlated with the bias).
-TEST(Odometry, LevellingRemovesTheTiltOfTheAccelerometerBias) {
-  test::SyntheticRunOptions so;
-  so.acc_bias = Eigen::Vector3d(0.03, -0.025, 0.01);
-  const test::SyntheticRun run = test::MakeSyntheticRun(so);
-  const RunOut out = RunOdometry(run, DefaultOptions<CoarseOptions>("coarse"));
-  const double before = MaxTilt(out, run, Eigen::Matrix3d::Identity());
-  const double after = MaxTilt(out, run, out.levelling);
-  std::cout << "tilt before levelling " << before << " rad, after " << after << " rad\n";
-  EXPECT_GT(before, 0.003) << "the test's bias must tilt the static start";
-  EXPECT_LT(after, 0.0015);
 }
 
 TEST(Odometry, DeterministicForAnyThreadCount) {
