@@ -21,6 +21,12 @@ namespace {
 // search stops at kNeighbourBound, enough for the support test and a PCA normal.
 constexpr double kNeighbourhoodInRadii = 6;  // [point_radius_m]
 constexpr int kNeighbourBound = 12;          // k of the nearest-neighbour search [points]
+// Where the map is denser than point_radius_m assumes (a fine map: a few mm between points),
+// a point's z-buffer disc is this many times its local spacing (surfaces.h), so that the splat
+// cost follows the density: discs of one spacing cover a randomly sampled surface 63 %
+// (1 − e⁻¹), of twice it 98 % (1 − e⁻⁴). On the 16-station demo fine map (29.5 M points) the
+// 3 cm discs cost ~20 s per view.
+constexpr float kDiscInSpacings = 2.0f;  // [spacing]
 // min_occluder_neighbors (colorize.h): seen from a camera elsewhere, a mixed return hangs in
 // mid-air in front of whatever lies behind it; as occluders they kept 7.6 % of a simulated
 // room's ceiling uncoloured, 1.2 % without them (seen at grazing incidence, many ceiling points
@@ -73,17 +79,6 @@ bool CheckColorizeOptions(const ColorizeOptions& o, std::string* why) {
   return true;
 }
 
-struct Colorizer::Projection {
-  long cell = -1;              // z-buffer cell index, < 0 when the point is not in this view
-  float u = 0, v = 0;          // pixel (row, column)
-  float range = 0;             // [m]
-  float res_min = 0;           // smaller ring resolution at the point [px/rad]
-  float splat_r = 0;           // splat semi-axis along the ring's radius [cells]
-  float splat_t = 0;           // splat semi-axis along the ring's circles [cells]
-  float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
-  float cos_inc = 1;           // |cos| of the angle between view ray and normal (1: no normal)
-};
-
 Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& time,
                      const formats::Calibration& cal, const ColorizeOptions& o)
     : points_(points), time_(time), cal_(cal), o_(o) {
@@ -100,6 +95,14 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
   zbuf_.resize(static_cast<size_t>(grid_rows_ * grid_cols_));
   surfaces_ = EstimateSurfaces(points, kNeighbourhoodInRadii * o.point_radius_m, kNeighbourBound);
   for (uint8_t c : surfaces_.neighbours) isolated_ += c < o.min_occluder_neighbors;
+  // Each point's disc: point_radius_m, or less where the local spacing says the map is denser.
+  radius_.resize(points.size());
+  const float r_max = static_cast<float>(o.point_radius_m);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const float sp = surfaces_.spacing[i];
+    radius_[i] = sp > 0 ? std::min(r_max, kDiscInSpacings * sp) : r_max;
+  }
+  surfaces_.spacing = {};  // radius_ holds what is needed
 }
 
 size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
@@ -114,26 +117,31 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   const RingCamera cam(k);
   const size_t n = points_.size();
   const size_t nk = static_cast<size_t>(o_.blend_views);
-  std::vector<Projection> proj(n);
+  // Reused from view to view: a fresh 40 bytes per point each view was page faults (on 29.5 M
+  // points, 1.2 GB per view).
+  proj_.resize(n);
+  std::vector<Projection>& proj = proj_;
   const Eigen::Matrix3d R = view.camera_from_map.linear();
   const Eigen::Vector3d t = view.camera_from_map.translation();
   // 1. Project every point in range (occluders come from the whole map, not the window).
 #pragma omp parallel for schedule(static)
   for (long li = 0; li < static_cast<long>(n); ++li) {
     Projection& pr = proj[static_cast<size_t>(li)];
+    pr.cell = -1;
     const Eigen::Vector3d p = R * points_[static_cast<size_t>(li)] + t;
     const double r = p.norm();
     if (r < o_.min_range_m || r > o_.max_range_m) continue;
     Eigen::Vector2d uv;
     if (!cam.Project(p, &uv)) continue;
     if (uv[0] < 0 || uv[1] < 0 || uv[0] > g.rows - 1 || uv[1] > g.cols - 1) continue;
+    pr = Projection();
     const double theta = std::acos(std::clamp(p.z() / r, -1.0, 1.0));
     const double radial = std::abs(cam.RadiusDerivative(theta));
     const double s = std::sin(theta);
     const double tangential = s > 1e-9 ? std::abs(cam.Radius(theta)) / s : radial;
     // The footprint of a disc of point_radius_m facing the camera: an ellipse in the image
     // whose axes follow the ring's radial and tangential resolution.
-    const double ang = o_.point_radius_m / r;  // [rad]
+    const double ang = radius_[static_cast<size_t>(li)] / r;  // [rad]
     const double du0 = uv[0] - k.u0, dv0 = uv[1] - k.v0, rho = std::hypot(du0, dv0);
     pr.cell = static_cast<long>(uv[0] / o_.zbuffer_cell_px) * grid_cols_ +
               static_cast<long>(uv[1] / o_.zbuffer_cell_px);
@@ -174,10 +182,11 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
       const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
       const long s = static_cast<long>(std::max(a, b));
       if (cu + s < r0 || cu - s >= r1) continue;
+      const float ia2 = 1.0f / (a * a), ib2 = 1.0f / (b * b);
       for (long du = std::max(-s, r0 - cu); du <= s && cu + du < r1; ++du) {
         for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
           const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
-          if ((x * x) / (a * a) + (y * y) / (b * b) > 1.0f) continue;
+          if (x * x * ia2 + y * y * ib2 > 1.0f) continue;
           float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
           z = std::min(z, pr.range);
         }
@@ -198,7 +207,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     if (rho < ring_lo || rho > ring_hi) continue;
     // On a surface inclined by β to the view ray, range grows by R·δ·tan β over an angle δ;
     // δ = the point's own footprint plus one z-buffer cell, β up to max_incidence_deg.
-    const double extent = o_.point_radius_m + pr.range * o_.zbuffer_cell_px / pr.res_min;
+    const double extent = radius_[i] + pr.range * o_.zbuffer_cell_px / pr.res_min;
     const double tol = o_.depth_tolerance_m + tan_incidence * extent;
     if (pr.range > zbuf_[static_cast<size_t>(pr.cell)] + tol) {
       ++hidden;

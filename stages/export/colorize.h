@@ -41,7 +41,8 @@ struct ColorizeOptions {
   double min_range_m;          // closer points are neither coloured nor occluders (rig) [m]
   double max_range_m;          // farther points are not coloured by a view [m]
   double zbuffer_cell_px;      // z-buffer cell edge [px]
-  double point_radius_m;       // surface radius one map point stands for in the z-buffer [m]
+  double point_radius_m;       // surface radius one map point stands for in the z-buffer at
+                               // most; denser maps: twice the local spacing [m]
   int max_splat_cells;         // largest splat radius [cells] (bounds the cost of near points)
   double depth_tolerance_m;    // a point up to this much behind the nearest depth is visible [m]
   double max_incidence_deg;    // steepest surface (angle to the view ray) the test allows [deg]
@@ -87,7 +88,17 @@ class Colorizer {
   ColorizeResult Finish() const;
 
  private:
-  struct Projection;
+  // One point as one view sees it.
+  struct Projection {
+    long cell = -1;              // z-buffer cell index, < 0 when the point is not in this view
+    float u = 0, v = 0;          // pixel (row, column)
+    float range = 0;             // [m]
+    float res_min = 0;           // smaller ring resolution at the point [px/rad]
+    float splat_r = 0;           // splat semi-axis along the ring's radius [cells]
+    float splat_t = 0;           // splat semi-axis along the ring's circles [cells]
+    float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
+    float cos_inc = 1;           // |cos| of the angle between view ray and normal (1: no normal)
+  };
   const std::vector<Eigen::Vector3d>& points_;
   const std::vector<double>& time_;
   formats::Calibration cal_;
@@ -95,8 +106,10 @@ class Colorizer {
   long grid_rows_ = 0, grid_cols_ = 0;
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
-  PointSurfaces surfaces_;  // neighbour counts and normals of the map points
-  size_t isolated_ = 0;     // points too isolated to occlude (kMinOccluderSupport)
+  std::vector<Projection> proj_;  // this view's projection of every point
+  std::vector<float> radius_;     // each point's z-buffer disc radius [m]
+  PointSurfaces surfaces_;        // neighbour counts and normals of the map points
+  size_t isolated_ = 0;           // points too isolated to occlude (kMinOccluderSupport)
   size_t hidden_ = 0, visible_ = 0;
   int views_used_ = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "stages/common/kdtree.h"
@@ -13,6 +14,7 @@ PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, doubl
   PointSurfaces s;
   s.neighbours.assign(points.size(), 0);
   s.normal.assign(points.size(), Eigen::Vector3f::Zero());
+  s.spacing.assign(points.size(), 0.0f);
   if (points.empty()) return s;
   const KdTree3d tree(points, 12);
   const std::vector<Eigen::Vector3d>& leaf_points = tree.points();
@@ -26,6 +28,7 @@ PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, doubl
       const size_t i = static_cast<size_t>(li);
       const int found = tree.KNearest(points[i], k, max_sq, idx.data(), dist.data());
       s.neighbours[i] = static_cast<uint8_t>(found);
+      if (found == k) s.spacing[i] = static_cast<float>(std::sqrt(dist[k - 1] / k));
       if (found < 5) continue;
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       for (int j = 0; j < found; ++j) mean += leaf_points[static_cast<size_t>(idx[j])];
