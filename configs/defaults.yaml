@@ -399,12 +399,24 @@ register:
   fpfh_normal_radius_m: 0.25
   # Radius of the FPFH descriptor [m].
   fpfh_feature_radius_m: 0.6
-  # RANSAC hypotheses of the global search [-].
+  # prerejective: RANSAC hypotheses of the global search [-].
   ransac_iterations: 50000
   # A transformed feature point this close to its match is a RANSAC inlier [m].
   ransac_inlier_distance_m: 0.15
-  # RANSAC accepts a pose when at least this share of the features are inliers [0..1].
+  # prerejective: RANSAC accepts a pose when at least this share of the features are
+  # inliers [0..1].
   ransac_min_inlier_fraction: 0.25
+  # Global search [levelled|prerejective]. levelled: the map is z-up (gravity, from coarse)
+  # and the TLS levelled (tilt-compensated), so tls_from_map is a yaw and a translation up to
+  # a small tilt GICP removes; a 2-point RANSAC over FPFH matches (docs/register.md).
+  # prerejective: PCL's 6-DoF SampleConsensusPrerejective, for a TLS that is not levelled.
+  global_method: levelled
+  # levelled: samples of 2 matches drawn [samples]. Cheap (most fail a distance check before
+  # scoring): at a share w of right matches, the search misses with probability exp(-N w^2);
+  # the demo has w = 0.45 %, so 2e6 samples miss with e^-40 (50 000 would miss 1 time in 3).
+  global_iterations: 2000000
+  # levelled: the search fails with fewer feature matches consistent with its pose [matches].
+  global_min_inliers: 30
   # A map point with a TLS point this close counts as overlapping; the residual statistics
   # are over these points [m].
   overlap_distance_m: 0.1

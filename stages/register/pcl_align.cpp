@@ -1,9 +1,12 @@
 // The PCL-backed part of register: FPFH + RANSAC global alignment.
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
+#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/search/kdtree.h>
+
+#include <cmath>
 
 #include "stages/register/register.h"
 
@@ -64,7 +67,45 @@ pcl::PointCloud<pcl::FPFHSignature33>::Ptr Features(const Cloud::Ptr& c, const R
   return f;
 }
 
+bool HasDescriptor(const pcl::FPFHSignature33& f) { return std::isfinite(f.histogram[0]); }
+
+// Index of each query's nearest descriptor in `cloud` (−1 without a descriptor).
+std::vector<int> NearestDescriptors(const pcl::PointCloud<pcl::FPFHSignature33>::Ptr& cloud,
+                                    const pcl::PointCloud<pcl::FPFHSignature33>& queries) {
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr valid(new pcl::PointCloud<pcl::FPFHSignature33>);
+  std::vector<int> back;
+  for (size_t i = 0; i < cloud->size(); ++i) {
+    if (!HasDescriptor((*cloud)[i])) continue;
+    valid->push_back((*cloud)[i]);
+    back.push_back(static_cast<int>(i));
+  }
+  std::vector<int> out(queries.size(), -1);
+  if (valid->empty()) return out;
+  pcl::KdTreeFLANN<pcl::FPFHSignature33> tree;
+  tree.setInputCloud(valid);
+  std::vector<int> idx(1);
+  std::vector<float> d2(1);
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (!HasDescriptor(queries[i])) continue;
+    if (tree.nearestKSearch(queries[i], 1, idx, d2) == 1) out[i] = back[size_t(idx[0])];
+  }
+  return out;
+}
+
 }  // namespace
+
+FeatureMatches FpfhMatches(const Points& target, const Points& source, const RegisterOptions& o) {
+  FeatureMatches m;
+  m.target = Downsample(target, o.global_voxel_size_m);
+  m.source = Downsample(source, o.global_voxel_size_m);
+  const Eigen::Vector3d ct = Centroid(m.target), cs = Centroid(m.source);
+  auto tf = Features(ToPcl(m.target, ct), o), sf = Features(ToPcl(m.source, cs), o);
+  const std::vector<int> s_to_t = NearestDescriptors(tf, *sf);
+  for (size_t i = 0; i < s_to_t.size(); ++i) {
+    if (s_to_t[i] >= 0) m.matches.push_back({static_cast<int>(i), s_to_t[i]});
+  }
+  return m;
+}
 
 GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o) {
   const Points t = Downsample(target, o.global_voxel_size_m);

@@ -7,8 +7,9 @@
 #pragma once
 
 #include <Eigen/Geometry>
-#include <string>
+#include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "stages/common/stage.h"
@@ -35,6 +36,9 @@ struct RegisterOptions : StageOptions {
   int ransac_iterations;              // RANSAC hypotheses [count]
   double ransac_inlier_distance_m;    // a transformed feature point within this is an inlier [m]
   double ransac_min_inlier_fraction;  // accept a hypothesis above this inlier share [0..1]
+  std::string global_method;          // levelled (4-DoF) | prerejective (PCL, 6-DoF)
+  int global_iterations;              // levelled: 2-match samples drawn [count]
+  int global_min_inliers;             // levelled: fewer inlier matches fail [count]
   double overlap_distance_m;          // a map point with a TLS point this close overlaps [m]
   double min_overlap;                 // fail when the overlap share is below this [0..1]
   int num_threads;                    // threads for the feature and kd-tree work [count]
@@ -56,6 +60,33 @@ struct GlobalResult {
   double fitness = 0.0;  // PCL's mean squared inlier distance [m²]
 };
 GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o);
+
+// A feature match: a source point and the target point whose descriptor is nearest.
+struct Match {
+  int source = 0, target = 0;  // indices into the clouds given with the matches
+};
+
+// FPFH matches of voxel-downsampled clouds (global_voxel_size_m): for each source point the
+// target point nearest in descriptor space. Points without a descriptor (too few neighbours)
+// take no part. Not mutual pairs: on the demo (43 317 map, 19 053 TLS voxels) only 692 pairs
+// are mutual and 21 of them right, against 197 right among the one-way ones.
+struct FeatureMatches {
+  Points target, source;  // the downsampled clouds
+  std::vector<Match> matches;
+};
+FeatureMatches FpfhMatches(const Points& target, const Points& source, const RegisterOptions& o);
+
+// 2-point RANSAC over yaw about z and translation (levelled_align.cpp says why): `iterations`
+// samples of 2 matches drawn from `seed`; each consistent sample's pose is scored by the
+// matches within inlier_distance_m; the best is refitted on its inliers (least squares).
+struct LevelledResult {
+  Eigen::Isometry3d target_from_source = Eigen::Isometry3d::Identity();
+  int inliers = 0;             // matches within the distance at the refitted pose [count]
+  int hypothesis_inliers = 0;  // the best sample's [count]
+};
+LevelledResult LevelledRansac(const Points& target, const Points& source,
+                              const std::vector<Match>& matches, int iterations,
+                              double inlier_distance_m, uint64_t seed);
 
 // GICP (stages/common/gicp.h) from an initial pose; one entry of `runs` per correspondence
 // distance.

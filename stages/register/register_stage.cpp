@@ -40,11 +40,20 @@ void RegisterOptions::Bind(OptionBinder& b) {
   b.Double("fpfh_normal_radius_m", &fpfh_normal_radius_m, "m", "Normal radius for FPFH", 0.01, 100);
   b.Double("fpfh_feature_radius_m", &fpfh_feature_radius_m, "m", "FPFH descriptor radius", 0.01,
            100);
-  b.Int("ransac_iterations", &ransac_iterations, "", "RANSAC hypotheses", 100, 100000000);
+  b.Int("ransac_iterations", &ransac_iterations, "", "prerejective: RANSAC hypotheses", 100,
+        100000000);
   b.Double("ransac_inlier_distance_m", &ransac_inlier_distance_m, "m", "RANSAC inlier distance",
            1e-3, 100);
   b.Double("ransac_min_inlier_fraction", &ransac_min_inlier_fraction, "",
            "RANSAC accepts a pose above this inlier share", 0, 1);
+  b.String("global_method", &global_method,
+           "levelled: both clouds z-up, 2-point RANSAC on yaw + translation; prerejective: "
+           "PCL's 6-DoF SampleConsensusPrerejective",
+           {"levelled", "prerejective"});
+  b.Int("global_iterations", &global_iterations, "",
+        "levelled: 2-match samples drawn by the global search", 100, 2000000000);
+  b.Int("global_min_inliers", &global_min_inliers, "",
+        "levelled: fewer inlier feature matches fail the global search", 3, 100000000);
   b.Double("overlap_distance_m", &overlap_distance_m, "m",
            "A map point with a TLS point this close counts as overlapping", 1e-4, 10);
   b.Double("min_overlap", &min_overlap, "", "Fail when the overlap share is below this", 0, 1);
@@ -114,10 +123,38 @@ Eigen::Isometry3d Initial(const RegisterOptions& o, const TlsReference& ref, con
     (*out)["control_point_rmse_m"] = std::sqrt(sq / double(ref.cp_map.size()));
     return T;
   }
+  (*out)["method"] = "global";
+  (*out)["global_method"] = o.global_method;
+  if (o.global_method == "levelled") {
+    ctx.log().info(
+        "global alignment (FPFH, 4-DoF 2-point RANSAC) of {} map points to {} TLS points",
+        map.size(), ref.points.size());
+    const FeatureMatches fm = FpfhMatches(ref.points, map, o);
+    ctx.log().info("{} FPFH matches between {} map and {} TLS voxels", fm.matches.size(),
+                   fm.source.size(), fm.target.size());
+    // A fixed seed: the same inputs give the same pose.
+    const LevelledResult g = LevelledRansac(fm.target, fm.source, fm.matches, o.global_iterations,
+                                            o.ransac_inlier_distance_m, 1);
+    (*out)["feature_matches"] = fm.matches.size();
+    (*out)["ransac_inliers"] = g.inliers;
+    (*out)["ransac_hypothesis_inliers"] = g.hypothesis_inliers;
+    const Eigen::Isometry3d& T = g.target_from_source;
+    ctx.log().info(
+        "levelled RANSAC: {} inlier matches (best sample {}): yaw {:.3f} deg, t {:.3f} {:.3f} "
+        "{:.3f} m",
+        g.inliers, g.hypothesis_inliers, std::atan2(T(1, 0), T(0, 0)) * 180 / M_PI, T(0, 3),
+        T(1, 3), T(2, 3));
+    if (g.inliers < o.global_min_inliers) {
+      throw DataError("register: global alignment (FPFH + levelled RANSAC) found " +
+                      std::to_string(g.inliers) + " consistent matches, fewer than " +
+                      "register.global_min_inliers (" + std::to_string(o.global_min_inliers) +
+                      "); give tls.yaml an initial_guess or control_points");
+    }
+    return g.target_from_source;
+  }
   ctx.log().info("global alignment (FPFH + RANSAC) of {} map points to {} TLS points", map.size(),
                  ref.points.size());
   const GlobalResult g = GlobalAlign(ref.points, map, o);
-  (*out)["method"] = "global";
   (*out)["ransac_converged"] = g.converged;
   (*out)["ransac_inliers"] = g.inliers;
   (*out)["ransac_fitness_m2"] = g.fitness;

@@ -82,11 +82,21 @@ TEST_F(RegisterTiny, MetricsAgainstTheRegisteredTlsAgreeWithTheTrueMesh) {
   EXPECT_TRUE(std::filesystem::exists(w + "/metrics/planes.csv"));
 }
 
-TEST_F(RegisterTiny, WithoutAGuessByFpfhRansac) {
+TEST_F(RegisterTiny, WithoutAGuessByFpfhAndLevelledRansac) {
   const std::string w = Register("global", "--set register.initial_alignment=global");
   ExpectNearTruth(w);
   const auto j = nlohmann::json::parse(test::ReadText(w + "/register/registration.json"));
   EXPECT_EQ(j["initial"]["method"], "global");
+  EXPECT_EQ(j["initial"]["global_method"], "levelled");
+}
+
+TEST_F(RegisterTiny, WithoutAGuessByPclPrerejectiveRansac) {
+  const std::string w = Register("global6",
+                                 "--set register.initial_alignment=global "
+                                 "--set register.global_method=prerejective");
+  ExpectNearTruth(w);
+  const auto j = nlohmann::json::parse(test::ReadText(w + "/register/registration.json"));
+  EXPECT_EQ(j["initial"]["global_method"], "prerejective");
 }
 
 TEST_F(RegisterTiny, NoMapIsAClearError) {
