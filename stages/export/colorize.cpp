@@ -84,6 +84,7 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
     : points_(points), time_(time), cal_(cal), o_(o) {
   std::string why;
   if (!CheckColorizeOptions(o, &why)) throw std::invalid_argument("colorize: " + why);
+  if (cal.intrinsics.a.empty()) throw std::invalid_argument("colorize: no ring polynomial");
   if (time.size() != points.size()) {
     throw std::invalid_argument("colorize: one capture time per point is required");
   }
@@ -114,7 +115,8 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
                                 std::to_string(image.cols) + " px, the calibration's is " +
                                 std::to_string(g.rows) + "x" + std::to_string(g.cols));
   }
-  const RingCamera cam(k);
+  const double* poly = k.a.data();
+  const int na = static_cast<int>(k.a.size());
   const size_t n = points_.size();
   const size_t nk = static_cast<size_t>(o_.blend_views);
   // Reused from view to view: a fresh 40 bytes per point each view was page faults (on 29.5 M
@@ -130,19 +132,30 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     pr.cell = -1;
     const Eigen::Vector3d p = R * points_[static_cast<size_t>(li)] + t;
     const double r = p.norm();
-    if (r < o_.min_range_m || r > o_.max_range_m) continue;
-    Eigen::Vector2d uv;
-    if (!cam.Project(p, &uv)) continue;
+    if (r < o_.min_range_m || r > o_.max_range_m || !(r > 1e-12)) continue;
+    // Π of eq. 2–5 (ProjectRing) with r(θ) and r'(θ) from one Horner pass and cos φ, sin φ,
+    // sin θ as ratios: the transcendental calls of the generic projection (acos twice, atan2,
+    // sincos, sin, hypot) were half of a view's time on the demo fine map.
+    const double rxy = std::sqrt(p.x() * p.x() + p.y() * p.y());
+    const double theta = std::acos(std::clamp(p.z() / r, -1.0, 1.0));
+    double rad = poly[na - 1], drad = 0;
+    for (int j = na - 2; j >= 0; --j) {
+      drad = drad * theta + rad;
+      rad = rad * theta + poly[j];
+    }
+    const double cphi = rxy > 0 ? p.x() / rxy : 1.0, sphi = rxy > 0 ? p.y() / rxy : 0.0;
+    const double x = rad * cphi, y = rad * sphi;
+    const Eigen::Vector2d uv(k.c * x + k.d * y + k.u0, k.e * x + y + k.v0);
     if (uv[0] < 0 || uv[1] < 0 || uv[0] > g.rows - 1 || uv[1] > g.cols - 1) continue;
     pr = Projection();
-    const double theta = std::acos(std::clamp(p.z() / r, -1.0, 1.0));
-    const double radial = std::abs(cam.RadiusDerivative(theta));
-    const double s = std::sin(theta);
-    const double tangential = s > 1e-9 ? std::abs(cam.Radius(theta)) / s : radial;
+    const double radial = std::abs(drad);
+    const double s = rxy / r;  // sin θ
+    const double tangential = s > 1e-9 ? std::abs(rad) / s : radial;
     // The footprint of a disc of point_radius_m facing the camera: an ellipse in the image
     // whose axes follow the ring's radial and tangential resolution.
     const double ang = radius_[static_cast<size_t>(li)] / r;  // [rad]
-    const double du0 = uv[0] - k.u0, dv0 = uv[1] - k.v0, rho = std::hypot(du0, dv0);
+    const double du0 = uv[0] - k.u0, dv0 = uv[1] - k.v0;
+    const double rho = std::sqrt(du0 * du0 + dv0 * dv0);
     pr.cell = static_cast<long>(uv[0] / o_.zbuffer_cell_px) * grid_cols_ +
               static_cast<long>(uv[1] / o_.zbuffer_cell_px);
     pr.u = static_cast<float>(uv[0]);
@@ -203,7 +216,8 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     const size_t i = static_cast<size_t>(li);
     const Projection& pr = proj[i];
     if (pr.cell < 0 || time_[i] < view.t_min || time_[i] > view.t_max) continue;
-    const double rho = std::hypot(pr.u - k.u0, pr.v - k.v0);
+    const double du = pr.u - k.u0, dv = pr.v - k.v0;
+    const double rho = std::sqrt(du * du + dv * dv);
     if (rho < ring_lo || rho > ring_hi) continue;
     // On a surface inclined by β to the view ray, range grows by R·δ·tan β over an angle δ;
     // δ = the point's own footprint plus one z-buffer cell, β up to max_incidence_deg.

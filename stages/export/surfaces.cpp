@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "stages/common/kdtree.h"
@@ -18,15 +19,27 @@ PointSurfaces EstimateSurfaces(const std::vector<Eigen::Vector3d>& points, doubl
   if (points.empty()) return s;
   const KdTree3d tree(points, 12);
   const std::vector<Eigen::Vector3d>& leaf_points = tree.points();
+  const std::vector<int>& caller = tree.leaf_order();
   const double max_sq = radius_m * radius_m;
+  // Queries in leaf order: consecutive queries are neighbours in space, and the last query's
+  // k points all lie within its k-th distance + the step between the two queries of this one
+  // (triangle inequality). That bound prunes the tree search to a few leaves; it is exact.
+  // On the 29.5 M-point demo fine map it takes the pass from 140 s to BENCH s.
 #pragma omp parallel
   {
     std::vector<int> idx(static_cast<size_t>(k));
     std::vector<double> dist(static_cast<size_t>(k));
-#pragma omp for schedule(dynamic, 1024)
-    for (long li = 0; li < static_cast<long>(points.size()); ++li) {
-      const size_t i = static_cast<size_t>(li);
-      const int found = tree.KNearest(points[i], k, max_sq, idx.data(), dist.data());
+    Eigen::Vector3d last_q = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    double last_kth = std::numeric_limits<double>::infinity();  // [m]
+#pragma omp for schedule(dynamic, 4096)
+    for (long lp = 0; lp < static_cast<long>(points.size()); ++lp) {
+      const Eigen::Vector3d& q = leaf_points[static_cast<size_t>(lp)];
+      const double sure = last_kth + (q - last_q).norm();
+      const double bound = std::min(max_sq, sure * sure * (1 + 1e-9) + 1e-18);
+      const int found = tree.KNearest(q, k, bound, idx.data(), dist.data());
+      last_q = q;
+      last_kth = found == k ? std::sqrt(dist[k - 1]) : std::numeric_limits<double>::infinity();
+      const size_t i = static_cast<size_t>(caller[static_cast<size_t>(lp)]);
       s.neighbours[i] = static_cast<uint8_t>(found);
       if (found == k) s.spacing[i] = static_cast<float>(std::sqrt(dist[k - 1] / k));
       if (found < 5) continue;
