@@ -1,4 +1,5 @@
-// Precision (plane thickness) and accuracy (C2C, point-to-plane) on PCL k-d trees.
+// Precision (plane thickness) and accuracy (C2C, point-to-plane): PCL k-d trees for the
+// per-point searches, a hash grid of the plane centres for the per-plane ones.
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
@@ -6,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
+#include <vector>
 
 #include "stages/metrics/metrics.h"
 
@@ -57,6 +60,53 @@ Pca PcaOf(const Points& points, const std::vector<int>& idx) {
   r.evals = es.eigenvalues().cwiseMax(0.0);
   r.evecs = es.eigenvectors();
   return r;
+}
+
+// Indices (ascending) of `cloud`'s points within r of each centre. One pass over the cloud
+// against a hash grid of cell r in which every centre is entered in the 27 cells around its
+// own, so a point looks up its own cell only; then the exact distance. A k-d tree over the
+// cloud instead cost ~20 s per map on the demo fine map (29.5 M points, ~50 centres).
+std::vector<std::vector<int>> WithinRadius(const Points& cloud, const Points& centres, double r,
+                                           int threads) {
+  std::vector<std::vector<int>> out(centres.size());
+  if (cloud.empty() || centres.empty()) return out;
+  // Cells packed into 64 bits, 21 bits per axis; cells that alias (beyond ±2^20 cells) only
+  // add candidates, the distance test below decides.
+  const auto key = [r](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    const auto c = [r](double x, int d) {
+      return uint64_t(int64_t(std::floor(x / r)) + d) & ((uint64_t(1) << 21) - 1);
+    };
+    return (c(p.x(), dx) << 42) | (c(p.y(), dy) << 21) | c(p.z(), dz);
+  };
+  std::unordered_map<uint64_t, std::vector<int>> grid;
+  for (size_t j = 0; j < centres.size(); ++j) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) grid[key(centres[j], dx, dy, dz)].push_back(int(j));
+      }
+    }
+  }
+  const double r2 = r * r;
+  const int nt = std::max(1, threads);
+  std::vector<std::vector<std::vector<int>>> part(size_t(nt), out);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+  for (int t = 0; t < nt; ++t) {
+    // Contiguous blocks in thread order keep every list ascending after the merge.
+    const size_t b = cloud.size() * size_t(t) / size_t(nt),
+                 e = cloud.size() * size_t(t + 1) / size_t(nt);
+    for (size_t i = b; i < e; ++i) {
+      const auto it = grid.find(key(cloud[i], 0, 0, 0));
+      if (it == grid.end()) continue;
+      for (int j : it->second) {
+        if ((cloud[i] - centres[size_t(j)]).squaredNorm() <= r2)
+          part[size_t(t)][size_t(j)].push_back(int(i));
+      }
+    }
+  }
+  for (size_t j = 0; j < centres.size(); ++j) {
+    for (const auto& p : part) out[j].insert(out[j].end(), p[j].begin(), p[j].end());
+  }
+  return out;
 }
 
 }  // namespace
@@ -134,16 +184,11 @@ Points PlaneCentres(const Points& reference, const MetricsOptions& o) {
 std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
                                    const MetricsOptions& o) {
   std::vector<double> out(centres.size(), std::numeric_limits<double>::quiet_NaN());
-  if (cloud.empty()) return out;
-  const Tree t(cloud, Centroid(cloud));
-  const float r = float(o.plane_radius_m);
-#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 64)
-  for (long i = 0; i < long(centres.size()); ++i) {
-    std::vector<int> idx;
-    std::vector<float> sq;
-    if (t.tree.radiusSearch(t.Key(centres[size_t(i)]), r, idx, sq) < o.min_plane_points) continue;
+  const auto near = WithinRadius(cloud, centres, o.plane_radius_m, o.num_threads);
+  for (size_t i = 0; i < centres.size(); ++i) {
+    if (int(near[i].size()) < o.min_plane_points) continue;
     // The paper's thickness: 4·sqrt(λ3), λ3 the variance along the plane normal.
-    out[size_t(i)] = 4.0 * std::sqrt(PcaOf(cloud, idx).evals(0));
+    out[i] = 4.0 * std::sqrt(PcaOf(cloud, near[i]).evals(0));
   }
   return out;
 }
@@ -152,14 +197,12 @@ std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
                                  const Points& centres, const MetricsOptions& o) {
   std::vector<double> out(centres.size(), std::numeric_limits<double>::quiet_NaN());
   if (cloud.empty() || reference.empty()) return out;
-  const Tree tc(cloud, Centroid(cloud)), tr(reference, Centroid(reference));
-  const float r = float(o.plane_radius_m);
-#pragma omp parallel for num_threads(o.num_threads) schedule(dynamic, 64)
-  for (long i = 0; i < long(centres.size()); ++i) {
-    std::vector<int> ic, ir;
-    std::vector<float> sq;
-    if (tc.tree.radiusSearch(tc.Key(centres[size_t(i)]), r, ic, sq) < o.min_plane_points) continue;
-    if (tr.tree.radiusSearch(tr.Key(centres[size_t(i)]), r, ir, sq) < o.min_plane_points) continue;
+  const auto in_cloud = WithinRadius(cloud, centres, o.plane_radius_m, o.num_threads);
+  const auto in_ref = WithinRadius(reference, centres, o.plane_radius_m, o.num_threads);
+  for (size_t i = 0; i < centres.size(); ++i) {
+    const std::vector<int>& ic = in_cloud[i];
+    const std::vector<int>& ir = in_ref[i];
+    if (int(ic.size()) < o.min_plane_points || int(ir.size()) < o.min_plane_points) continue;
     // Both discs are the same patch of surface, so the difference of their means along the
     // reference normal is where the map puts the surface, with the per-point noise averaged
     // down by sqrt(n).
@@ -167,7 +210,7 @@ std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (int k : ic) m += cloud[size_t(k)];
     m /= double(ic.size());
-    out[size_t(i)] = ref.evecs.col(0).dot(m - ref.mean);
+    out[i] = ref.evecs.col(0).dot(m - ref.mean);
   }
   return out;
 }
