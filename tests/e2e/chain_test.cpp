@@ -145,7 +145,10 @@ TEST_F(Chain, NightlyOverThreeTinySessionsOneBroken) {
       EXPECT_EQ(s["failed_stage"], "ingest");
       EXPECT_NE(s["error"].get<std::string>().find("000010.pcd"), std::string::npos) << s.dump();
     } else {
-      EXPECT_EQ(s["status"], "pass") << s.dump();
+      // On a failure, the session's own chain log says why (the temp dir is removed).
+      const std::string log = out + "/" + s["session"].get<std::string>() + "/.chain.log";
+      EXPECT_EQ(s["status"], "pass") << s.dump() << "\n"
+                                     << (fs::exists(log) ? test::ReadText(log) : "no " + log);
     }
   }
   ASSERT_TRUE(fs::exists(out + "/index.html"));
