@@ -295,30 +295,13 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
       for (const auto& p : pts) sum.mixed_points += p.mixed;
       const Radiance rad =
           RenderRadiance(scene, caster, truth, map_from_lidar_s * lidar_from_camera, o.camera);
-      // The bracket's exposures (each parallel over rows inside), then their PNG encodings in
-      // parallel: an encoding is single-threaded and took about a third of a station's time.
-      const size_t nb = o.camera.bracket.size();
-      std::vector<std::vector<uint8_t>> exposed(nb);
-      for (size_t e = 0; e < nb; ++e) {
-        exposed[e] = Expose(rad, o.camera.exposure_us * o.camera.bracket[e], o.camera,
-                            StreamSeed(o.seed, "station_image:" + vp.id, j * 16 + e));
-      }
-      std::exception_ptr error;  // an exception must not leave the OpenMP region
-#pragma omp parallel for schedule(dynamic, 1)
-      for (long e = 0; e < long(nb); ++e) {
-        try {
-          WritePng(sdir + "/images/" + Name("state_%02d", int(j)) + Name("_e%d.png", int(e)),
-                   rad.rows, rad.cols, exposed[size_t(e)]);
-        } catch (...) {
-#pragma omp critical(sim_png_error)
-          if (!error) error = std::current_exception();
-        }
-      }
-      if (error) std::rethrow_exception(error);
-      for (size_t e = 0; e < nb; ++e) {
+      for (size_t e = 0; e < o.camera.bracket.size(); ++e) {
+        const double exp_us = o.camera.exposure_us * o.camera.bracket[e];
         const std::string file = Name("state_%02d", int(j)) + Name("_e%d.png", int(e));
-        simgs.push_back(
-            formats::StationImageRow{int(j), file, o.camera.exposure_us * o.camera.bracket[e], 0});
+        WritePng(sdir + "/images/" + file, rad.rows, rad.cols,
+                 Expose(rad, exp_us, o.camera,
+                        StreamSeed(o.seed, "station_image:" + vp.id, j * 16 + e)));
+        simgs.push_back(formats::StationImageRow{int(j), file, exp_us, 0});
       }
       YAML::Node ts;
       ts["state"] = int(j);
