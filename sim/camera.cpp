@@ -97,6 +97,20 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
   // without a pow per channel (a pow was a quarter of a full-size exposure's time).
   std::vector<double> step(255);
   for (int k = 0; k < 255; ++k) step[size_t(k)] = std::pow((k + 0.5) / 255.0, o.gamma);
+  // The binary search over the steps (8 unpredictable branches per channel) was a large part
+  // of an exposure's time: a table gives, per 1/kBuckets of the linear range, the code at the
+  // bucket's lower edge, then at most a step or two up to the exact code (the same result).
+  constexpr int kBuckets = 65536;
+  std::vector<uint8_t> start(kBuckets + 1);
+  for (int b = 0; b <= kBuckets; ++b) {
+    start[size_t(b)] =
+        uint8_t(std::upper_bound(step.begin(), step.end(), double(b) / kBuckets) - step.begin());
+  }
+  const auto code = [&](double lin) {  // lin in [0, 1]
+    int c = start[size_t(lin * kBuckets)];
+    while (c < 255 && step[size_t(c)] <= lin) ++c;
+    return uint8_t(c);
+  };
 #pragma omp parallel for schedule(static)
   for (int u = 0; u < r.rows; ++u) {
     std::mt19937_64 rng(StreamSeed(seed, "row", uint64_t(u)));
@@ -110,7 +124,7 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
         const double sigma =
             std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
         const double lin = std::clamp((dn + sigma * n) / 255.0, 0.0, 1.0);  // clipping
-        out[3 * i + c] = uint8_t(std::upper_bound(step.begin(), step.end(), lin) - step.begin());
+        out[3 * i + c] = code(lin);
       }
     }
   }
