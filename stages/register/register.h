@@ -1,7 +1,8 @@
 // register: alignment of the map (fine when present, else coarse) to terrestrial reference
 // scans (TLS). The core here is pure: clouds in, tls_from_map and its figures out.
 //   initial  tls.yaml's transform, or Umeyama on >= 3 control-point pairs, or a global search
-//            (FPFH features + RANSAC, PCL) when neither is given;
+//            when neither is given: FPFH features (PCL) + a levelled 2-point RANSAC (4 DoF,
+//            levelled_align.cpp), or PCL's 6-DoF prerejective RANSAC;
 //   fine     GICP (Segal et al. 2009) over a schedule of shrinking correspondence distances;
 //   figures  fitness, overlap and nearest-neighbour residuals of the map against the TLS.
 #pragma once
