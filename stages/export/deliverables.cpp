@@ -133,10 +133,15 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   // Draco carries colour, intensity and the colour flag; the float64 GPS time and the scan id
   // would cost ~100 bits/point and push Draco to its sequential coder (docs/BENCHMARKS.md),
   // so they are left to LAS and PLY.
+  // The colour fields move over from the PLY cloud, which is released before Draco's encoder
+  // allocates: that was the stage's peak (8.7 GiB on the 29.5 M-point demo map).
   formats::PointCloud dc;
-  dc.xyz = c.xyz;
   dc.fields.reserve(5);
-  for (const char* f : {"red", "green", "blue", "colored"}) dc.fields.push_back(*pc.Find(f));
+  for (const char* f : {"red", "green", "blue", "colored"}) {
+    dc.fields.push_back(std::move(*pc.Find(f)));
+  }
+  pc = formats::PointCloud();
+  dc.xyz = c.xyz;
   // Intensity as LAS stores it (uint16): a float32 generic attribute is coded losslessly at
   // 32 bits/point, the integer one costs a few.
   formats::ScalarField din{"intensity", formats::ScalarType::kUInt16, {}};
