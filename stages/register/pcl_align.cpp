@@ -7,6 +7,7 @@
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <utility>
 
 #include "stages/register/register.h"
 
@@ -92,27 +93,46 @@ std::vector<int> NearestDescriptors(const pcl::PointCloud<pcl::FPFHSignature33>:
   return out;
 }
 
+// Both global searches start here: the clouds voxel-downsampled, moved to their centroids for
+// PCL's float, and their FPFH descriptors.
+struct Prepared {
+  Points target, source;   // downsampled, in the caller's frame
+  Eigen::Vector3d ct, cs;  // centroids
+  Cloud::Ptr tc, sc;       // the downsampled clouds about their centroids
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr tf, sf;
+};
+Prepared Prepare(const Points& target, const Points& source, const RegisterOptions& o) {
+  Prepared p;
+  p.target = Downsample(target, o.global_voxel_size_m);
+  p.source = Downsample(source, o.global_voxel_size_m);
+  p.ct = Centroid(p.target);
+  p.cs = Centroid(p.source);
+  p.tc = ToPcl(p.target, p.ct);
+  p.sc = ToPcl(p.source, p.cs);
+  p.tf = Features(p.tc, o);
+  p.sf = Features(p.sc, o);
+  return p;
+}
+
 }  // namespace
 
 FeatureMatches FpfhMatches(const Points& target, const Points& source, const RegisterOptions& o) {
+  Prepared p = Prepare(target, source, o);
+  const std::vector<int> s_to_t = NearestDescriptors(p.tf, *p.sf);
   FeatureMatches m;
-  m.target = Downsample(target, o.global_voxel_size_m);
-  m.source = Downsample(source, o.global_voxel_size_m);
-  const Eigen::Vector3d ct = Centroid(m.target), cs = Centroid(m.source);
-  auto tf = Features(ToPcl(m.target, ct), o), sf = Features(ToPcl(m.source, cs), o);
-  const std::vector<int> s_to_t = NearestDescriptors(tf, *sf);
   for (size_t i = 0; i < s_to_t.size(); ++i) {
     if (s_to_t[i] >= 0) m.matches.push_back({static_cast<int>(i), s_to_t[i]});
   }
+  m.target = std::move(p.target);
+  m.source = std::move(p.source);
   return m;
 }
 
 GlobalResult GlobalAlign(const Points& target, const Points& source, const RegisterOptions& o) {
-  const Points t = Downsample(target, o.global_voxel_size_m);
-  const Points s = Downsample(source, o.global_voxel_size_m);
-  const Eigen::Vector3d ct = Centroid(t), cs = Centroid(s);
-  Cloud::Ptr tc = ToPcl(t, ct), sc = ToPcl(s, cs);
-  auto tf = Features(tc, o), sf = Features(sc, o);
+  const Prepared p = Prepare(target, source, o);
+  const Cloud::Ptr &tc = p.tc, &sc = p.sc;
+  const auto &tf = p.tf, &sf = p.sf;
+  const Eigen::Vector3d &ct = p.ct, &cs = p.cs;
   pcl::SampleConsensusPrerejective<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> ransac;
   ransac.setInputSource(sc);
   ransac.setSourceFeatures(sf);
