@@ -110,23 +110,42 @@ int VoxelMap::Nearest(const Eigen::Vector3d& q, int k, double max_dist,
 }
 
 std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, double voxel) {
+  // Per voxel, the point nearest the centroid of the voxel's points. The point nearest the
+  // voxel centre instead selects on the noise along a surface's normal: a ceiling a few
+  // centimetres above the centres of its voxels kept, in every voxel, a point whose range
+  // noise had moved it down towards the centre, i.e. towards the sensor, while the map (all
+  // points) stayed unbiased; the update lifted the robot to close the gap (demo +14 mm in z,
+  // the sign following the ceiling's height in the IMU frame modulo scan_voxel_m). The
+  // centroid lies on the surface up to the mean noise, and the choice around it is symmetric.
+  // The first point of each voxel would be unbiased too, but it is the earliest one, and
+  // sampling only the start of each frame made the velocity along a featureless corridor
+  // drift (CorridorIsBridgedByTheImu: ATE 0.4 m → 1.3 m).
   FlatIndex index(points.size() / 8);
-  std::vector<std::pair<size_t, double>> cells;  // per voxel: nearest point so far, its d²
+  std::vector<uint32_t> cell_of(points.size());
+  std::vector<Eigen::Vector3d> sum;
+  std::vector<int> count;
   for (size_t i = 0; i < points.size(); ++i) {
     const VoxelKey k = KeyOf(points[i], voxel);
-    const Eigen::Vector3d c((k.x + 0.5) * voxel, (k.y + 0.5) * voxel, (k.z + 0.5) * voxel);
-    const double d2 = (points[i] - c).squaredNorm();
     const auto [slot, inserted] =
-        index.TryEmplace(PackKey(k.x, k.y, k.z), static_cast<uint32_t>(cells.size()));
+        index.TryEmplace(PackKey(k.x, k.y, k.z), static_cast<uint32_t>(sum.size()));
     if (inserted) {
-      cells.emplace_back(i, d2);
-    } else if (d2 < cells[*slot].second) {
-      cells[*slot] = {i, d2};
+      sum.push_back(Eigen::Vector3d::Zero());
+      count.push_back(0);
     }
+    cell_of[i] = *slot;
+    sum[*slot] += points[i];
+    ++count[*slot];
+  }
+  // Nearest to the centroid so far per voxel (the first of equals: deterministic).
+  std::vector<std::pair<size_t, double>> best(sum.size(), {0, -1.0});
+  for (size_t i = 0; i < points.size(); ++i) {
+    const uint32_t c = cell_of[i];
+    const double d2 = (points[i] - sum[c] / static_cast<double>(count[c])).squaredNorm();
+    if (best[c].second < 0 || d2 < best[c].second) best[c] = {i, d2};
   }
   std::vector<size_t> kept;
-  kept.reserve(cells.size());
-  for (const auto& c : cells) kept.push_back(c.first);
+  kept.reserve(best.size());
+  for (const auto& b : best) kept.push_back(b.first);
   std::sort(kept.begin(), kept.end());
   return kept;
 }

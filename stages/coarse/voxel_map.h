@@ -62,8 +62,9 @@ class VoxelMap {
   std::unordered_map<VoxelKey, std::vector<MapPoint>, VoxelKeyHash> map_;
 };
 
-// Voxel-grid downsampling that keeps, per voxel, the point nearest the voxel centre; the
-// output keeps the input order of the kept points (deterministic). Returns kept indices.
+// Voxel-grid downsampling that keeps, per voxel, the point nearest the centroid of the
+// voxel's points (not the one nearest the voxel centre, which selects on the noise along a
+// surface's normal); returns the kept indices in input order (deterministic).
 std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, double voxel);
 
 }  // namespace hm::coarse

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "stages/coarse/coarse.h"
@@ -51,12 +52,34 @@ TEST(VoxelMap, BoundsDensityAndMemory) {
 }
 
 TEST(VoxelMap, DownsampleKeepsOnePointPerVoxelInInputOrder) {
+  // Voxel (0, 0, 0) holds four points, centroid (0.285, 0.28, 0.2825); point 1 is nearest the
+  // voxel centre (0.25, 0.25, 0.25), point 3 nearest the centroid.
   std::vector<Eigen::Vector3d> pts = {
-      {0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}};
+      {0.1, 0.1, 0.1}, {0.26, 0.24, 0.25}, {1.2, 0, 0}, {0.3, 0.3, 0.3}, {0.48, 0.48, 0.48}};
   const auto kept = VoxelDownsample(pts, 0.5);
   ASSERT_EQ(kept.size(), 2u);
-  EXPECT_EQ(kept[0], 1u);  // nearest to the centre (0.25, 0.25, 0.25)
-  EXPECT_EQ(kept[1], 2u);
+  EXPECT_EQ(kept[0], 2u);
+  EXPECT_EQ(kept[1], 3u);
+}
+
+// A noisy horizontal surface 7.4 cm above the centres of its voxels, the ceiling of the
+// simulated rooms in the IMU frame (3 m − 0.676 m = 2.324 m; voxel 0.5 m). Keeping the point
+// nearest each centre kept those whose noise moved them down: −9.1 mm here (σ 1 cm); the coarse
+// stage read that as the robot being higher (+14 mm in z on demo seed 1, +12 mm on tiny seed 7).
+TEST(VoxelMap, DownsampleDoesNotSelectOnTheNoiseAlongANormal) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 10);
+  std::normal_distribution<double> noise(0, 0.01);
+  const double height = 2.324;
+  std::vector<Eigen::Vector3d> pts(40000);  // ≈ 100 points per 0.5 m voxel
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), height + noise(rng));
+  const auto kept = VoxelDownsample(pts, 0.5);
+  ASSERT_GT(kept.size(), 390u);
+  double mean = 0;
+  for (size_t i : kept) mean += pts[i].z() - height;
+  mean /= static_cast<double>(kept.size());
+  // Standard error of the mean of ≈ 400 kept points: 0.5 mm.
+  EXPECT_LT(std::abs(mean), 0.0015) << "kept points are biased along the normal by " << mean;
 }
 
 // Map points seen from straight below (a ceiling seen from the floor).
