@@ -117,9 +117,8 @@ std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, 
   // points) stayed unbiased; the update lifted the robot to close the gap (demo +14 mm in z,
   // the sign following the ceiling's height in the IMU frame modulo scan_voxel_m). The
   // centroid lies on the surface up to the mean noise, and the choice around it is symmetric.
-  // The first point of each voxel would be unbiased too, but it is the earliest one, and
-  // sampling only the start of each frame made the velocity along a featureless corridor
-  // drift (CorridorIsBridgedByTheImu: ATE 0.4 m → 1.3 m).
+  // The first point of each voxel would be unbiased too, but it is mostly the earliest of
+  // the frame, so the kept points would sample the start of each sweep only.
   FlatIndex index(points.size() / 8);
   std::vector<uint32_t> cell_of(points.size());
   std::vector<Eigen::Vector3d> sum;
