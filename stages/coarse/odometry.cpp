@@ -227,8 +227,18 @@ FrameResult Odometry::Process(const LidarFrame& f) {
     P.diagonal().segment<3>(3).setConstant(1e-6);
     P.diagonal().segment<3>(6).setConstant(1e-4);  // static start
     P.diagonal().segment<3>(9).setConstant(o_.init_gyro_bias_sigma * o_.init_gyro_bias_sigma);
-    P.diagonal().segment<3>(12).setConstant(o_.init_acc_bias_sigma * o_.init_acc_bias_sigma);
+    const double s2a = o_.init_acc_bias_sigma * o_.init_acc_bias_sigma;
+    P.diagonal().segment<3>(12).setConstant(s2a);
     P.diagonal().segment<3>(15).setConstant(o_.init_gravity_sigma * o_.init_gravity_sigma);
+    if (use_imu_) {
+      // At rest the specific force is f = −Rᵀg + b_a: the alignment fixed R from f, so an
+      // accelerometer bias error δb_a is a gravity error δg = R δb_a in this frame (the tilt
+      // |b_a,xy| / g that a static start cannot see). Correlating them lets the filter move
+      // gravity when turns make the bias observable; the map keeps the frame it was built in.
+      P.block<3, 3>(15, 15) += s2a * Eigen::Matrix3d::Identity();
+      P.block<3, 3>(15, 12) = s2a * x.R;
+      P.block<3, 3>(12, 15) = s2a * x.R.transpose();
+    }
     filter_.Reset(x, P);
     t_state_ = std::min(f.stamp, t_end);
     started_ = true;
