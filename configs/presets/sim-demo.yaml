@@ -7,6 +7,11 @@ simulate:
     path_length_m: 100
   camera:
     period_s: 10
+  gimbal:
+    # A survey gimbal's absolute encoders (~0.02 deg after calibration), not the hobby-servo
+    # 0.3 deg default: the station heading is seen through the yaw readings only
+    # (docs/fine.md, Observability), so the encoder class bounds it. tiny keeps 0.3 deg.
+    encoder_sigma_deg: 0.02
   station:
     count: 3
     state_s: 2.0
