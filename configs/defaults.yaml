@@ -247,9 +247,9 @@ fine:
   # Plane regularization: smallest covariance eigenvalue relative to the other two [unitless].
   gicp_covariance_epsilon: 0.001
   # GICP converged when the step's rotation is below this [rad] ... (1e-4 rad = 0.006°, a
-  # tenth of the scans' accuracy: at 1e-5 a sixth of the demo's pairs reached
-  # gicp_max_iterations on nearest-neighbour switching and were rejected; 1e-4 keeps them,
-  # the same poses, fine 166 → 78 s on demo)
+  # tenth of the scans' accuracy: at 1e-5, 16 of the demo's 275 edges reached
+  # gicp_max_iterations on nearest-neighbour switching and were rejected; at 1e-4, 3 do, the
+  # poses are the same and fine takes 77 s instead of 166 s on demo)
   gicp_rotation_epsilon_rad: 1.0e-4
   # ... and its translation below this [m].
   gicp_translation_epsilon_m: 1.0e-4

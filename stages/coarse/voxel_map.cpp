@@ -135,11 +135,12 @@ std::vector<size_t> VoxelDownsample(const std::vector<Eigen::Vector3d>& points, 
     sum[*slot] += points[i];
     ++count[*slot];
   }
+  for (size_t c = 0; c < sum.size(); ++c) sum[c] /= static_cast<double>(count[c]);  // centroids
   // Nearest to the centroid so far per voxel (the first of equals: deterministic).
   std::vector<std::pair<size_t, double>> best(sum.size(), {0, -1.0});
   for (size_t i = 0; i < points.size(); ++i) {
     const uint32_t c = cell_of[i];
-    const double d2 = (points[i] - sum[c] / static_cast<double>(count[c])).squaredNorm();
+    const double d2 = (points[i] - sum[c]).squaredNorm();
     if (best[c].second < 0 || d2 < best[c].second) best[c] = {i, d2};
   }
   std::vector<size_t> kept;
