@@ -13,6 +13,12 @@ endif()
 option(HYBRIDMAP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(HYBRIDMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HYBRIDMAP_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+# A unity build compiles each library's sources in batches, so that the heavy headers (json,
+# yaml, spdlog/fmt, Eigen, PCL) are parsed and their templates instantiated once per batch,
+# not once per file: a fresh build of the binary on 2 cores in ~2/3 of the time
+# (docs/BENCHMARKS.md). OFF rebuilds only the edited file (development with ccache).
+option(HYBRIDMAP_UNITY_BUILD "Compile the libraries' sources in batches" ON)
+set(HYBRIDMAP_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
 
 # Warnings for our own targets only (third-party headers are SYSTEM includes).
 add_library(hm_warnings INTERFACE)
@@ -45,6 +51,8 @@ pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)
 # Every project header is included as "formats/x.h", "stages/common/x.h", ...
 set(HM_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
+set(CMAKE_UNITY_BUILD ${HYBRIDMAP_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE ${HYBRIDMAP_UNITY_BATCH})
 add_subdirectory(formats)
 add_subdirectory(stages)
 add_subdirectory(reports)
@@ -53,6 +61,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 add_subdirectory(pipeline)
 
+# Test files stay one per translation unit: each suite's helpers live in its own file.
+set(CMAKE_UNITY_BUILD OFF)
 if(HYBRIDMAP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,8 +1,9 @@
 # hybridmap — top-level Makefile.
 #   make            build everything (build/hybridmap, tests); make bin: the binary only
-#   make deps       install missing Debian packages (apt-get; as root or via sudo)
+#   make deps       install missing Debian packages (apt-get; as root or via sudo) and the
+#                   tests' npm readers; make deps-build: the build's packages only
 #   make test       deps + build + ctest, with a summary
-#   make demo       deps + the binary + simulate a session + run the chain + print the report path
+#   make demo       deps-build + the binary + simulate a session + run the chain + print the report path
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="stage.key=value ..."]               (see pipeline/session.mk)
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
@@ -15,32 +16,45 @@ ifeq ($(CI),true)
   CMAKE_FLAGS += -DHYBRIDMAP_WERROR=ON
 endif
 
-# Everything the build, the tests and the demo need, as Debian 12 packages.
-APT_PACKAGES := cmake g++ make pkg-config git ca-certificates \
+# What the build and the demo need, as Debian 12 packages (GoogleTest too: the build configures
+# the test suites).
+BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
   libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
-  libdraco-dev draco libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
-  libgtest-dev libgmock-dev libomp-dev zlib1g-dev chromium cloudcompare
+  libdraco-dev libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
+  libgtest-dev libgmock-dev libomp-dev zlib1g-dev
+# The tests' independent checkers: draco_decoder, Chromium for the report's browser test,
+# CloudCompare for C2C distances (153 MB more to fetch, 446 MB installed; make demo skips them).
+TEST_PACKAGES := draco chromium cloudcompare
+APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 
-.PHONY: all build bin deps test demo clean help
+.PHONY: all build bin deps deps-build test demo clean help
 all: build
 
 help:
 	@sed -n '2,9p' Makefile | sed 's/^# \{0,1\}//'
 
-deps:
-	@missing=""; for p in $(APT_PACKAGES); do \
+# apt-get install of whichever of $(1) is missing (as root or via sudo).
+define apt_install
+	@missing=""; for p in $(1); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
-	command -v node >/dev/null && command -v npm >/dev/null || missing="$$missing nodejs npm"; \
 	if [ -n "$$missing" ]; then \
 	  echo "make deps: installing$$missing"; \
 	  if [ "$$(id -u)" -eq 0 ]; then SUDO=; else SUDO=sudo; fi; \
 	  $$SUDO apt-get update -q && \
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -q --no-install-recommends $$missing; \
-	else echo "make deps: all $(words $(APT_PACKAGES)) packages present"; fi
+	else echo "make deps: all $(words $(1)) packages present"; fi
+endef
+
+deps:
+	$(call apt_install,$(APT_PACKAGES) $(if $(shell command -v node && command -v npm),,nodejs npm))
 	@# Independent readers used by the tests (npm @loaders.gl/las), pinned by the lockfile.
 	@[ tests/support/node_modules/.package-lock.json -nt tests/support/package-lock.json ] || \
 	  (cd tests/support && npm ci --no-audit --no-fund --loglevel=error)
+
+# What make demo needs: the build's packages only.
+deps-build:
+	$(call apt_install,$(BUILD_PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
@@ -70,7 +84,7 @@ test: deps
 DEMO_DIR ?= demo
 DEMO_PRESET ?= demo
 DEMO_SEED ?= 1
-demo: deps
+demo: deps-build
 	$(MAKE) bin
 	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/mobile \

@@ -35,8 +35,6 @@ using namespace hm::calibrate;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
-
 // Image gradient of the blurred grey fused image (what the sub-pixel step uses).
 struct Gradient {
   cv::Mat gu, gv;

@@ -282,7 +282,7 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
                               " values, expected " + std::to_string(nf));
       }
       for (size_t f = 0; f < nf; ++f) {
-        double v;
+        double v = 0;  // set by ParseDouble or below (GCC cannot tell when inlined)
         if (!ParseDouble(w[f], &v) && w[f] != "nan") {
           throw FormatError(path, 0, "point " + std::to_string(pt) + ": bad number '" + w[f] + "'");
         }

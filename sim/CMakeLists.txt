@@ -7,3 +7,6 @@ target_include_directories(hm_sim PUBLIC ${HM_ROOT})
 target_link_libraries(hm_sim
   PUBLIC hm_common hm_formats
   PRIVATE hm_warnings CGAL::CGAL opencv_core opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX)
+# The caster's class holds a type of the file's anonymous namespace, which GCC flags
+# (-Wsubobject-linkage) once the file is included into a unity batch: it compiles alone.
+set_source_files_properties(ray_caster.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -5,10 +5,10 @@
 #include <random>
 #include <vector>
 
+#include "stages/common/geometry.h"
+
 namespace hm::sim {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 // Two unit vectors completing d to an orthonormal basis.
 void Basis(const Eigen::Vector3d& d, Eigen::Vector3d* e1, Eigen::Vector3d* e2) {

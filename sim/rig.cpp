@@ -11,8 +11,6 @@
 namespace hm::sim {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
 Eigen::Isometry3d Translation(const std::vector<double>& t) {
   if (t.size() != 3) throw std::invalid_argument("expected a 3-vector translation");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

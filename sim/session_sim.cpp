@@ -29,7 +29,6 @@
 namespace hm::sim {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 using Pose = Eigen::Isometry3d;
 using PoseFn = std::function<Pose(double)>;
 

@@ -14,8 +14,6 @@
 namespace hm::sim {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
 Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();

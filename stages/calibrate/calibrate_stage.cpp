@@ -20,8 +20,6 @@
 namespace hm::calibrate {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
-
 double Since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -15,7 +15,7 @@
 namespace hm::calibrate {
 namespace {
 
-cv::Mat AsMat(const Image8& im) {
+cv::Mat MatView(const Image8& im) {
   return cv::Mat(im.rows, im.cols, im.channels == 3 ? CV_8UC3 : CV_8UC1,
                  const_cast<uint8_t*>(im.data.data()));
 }
@@ -35,7 +35,7 @@ Image8 ReadImage(const std::string& path) {
 
 void WritePng(const std::string& path, const Image8& image) {
   std::vector<uint8_t> buf;
-  if (!cv::imencode(".png", AsMat(image), buf))
+  if (!cv::imencode(".png", MatView(image), buf))
     throw std::runtime_error(path + ": PNG encoding failed");
   formats::WriteFileAtomic(path, std::string(buf.begin(), buf.end()));
 }
@@ -43,7 +43,7 @@ void WritePng(const std::string& path, const Image8& image) {
 Image8 Overlay(const Image8& fused, const Image8& camera_edges,
                const std::vector<Eigen::Vector3d>& points, const formats::Calibration& cal) {
   cv::Mat grey, bgr;
-  cv::cvtColor(AsMat(fused), grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(MatView(fused), grey, cv::COLOR_BGR2GRAY);
   grey *= 0.6;
   cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
   // Camera edges in cyan, LiDAR edge points in red.

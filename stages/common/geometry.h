@@ -2,10 +2,14 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace hm {
 
 using Isometry3d = Eigen::Isometry3d;
+
+// Radians per degree; one definition for every file (a unity build merges files).
+inline constexpr double kDeg = M_PI / 180.0;
 
 // so(3) exponential / logarithm (rotation vector ↔ rotation matrix).
 Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w);

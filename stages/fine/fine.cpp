@@ -11,8 +11,6 @@
 namespace hm::fine {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
 // GICP through a schedule of shrinking correspondence distances: a wide first pass reaches a
 // 20 cm / 3° initial error, the last ones give the precise pose and its Hessian.
 GicpResult AlignSchedule(const GicpCloud& target, const GicpCloud& source,

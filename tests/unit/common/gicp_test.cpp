@@ -21,7 +21,6 @@ using test::GicpTestOptions;
 using test::kPi;
 using test::PoseYpr;
 
-constexpr double kDeg = kPi / 180.0;
 
 const std::string kPairDir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair/";
 
