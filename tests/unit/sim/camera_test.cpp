@@ -134,5 +134,42 @@ TEST(Camera, BracketsClipAtBothEnds) {
   }
 }
 
+// Pixel noise: read noise and shot noise add in variance, σ² = read² + shot · DN (linear DN),
+// on top of the 1/12 DN² of 8-bit rounding; the mean stays the signal. Each channel of each
+// pixel draws its own sample, and masked pixels stay 0.
+TEST(Camera, ExposureNoiseHasTheModelledMeanAndSpread) {
+  CameraOptions o;
+  o.gamma = 1.0;  // linear codes: DN = round(255 · value)
+  o.read_noise_dn = 2.0;
+  o.shot_noise = 0.5;
+  Radiance r;
+  r.rows = 300;
+  r.cols = 400;
+  const double signal_dn = 100;
+  r.rgb.assign(size_t(r.rows) * r.cols * 3, float(signal_dn / 255.0));
+  r.face.assign(size_t(r.rows) * r.cols, 0);
+  r.face[0] = -1;  // one masked pixel
+  const auto img = Expose(r, o.saturation_us, o, 5);  // gain 1
+  double sum = 0, sq = 0, pairs = 0;
+  size_t n = 0;
+  for (size_t i = 1; i < r.face.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double d = img[3 * i + c] - signal_dn;
+      sum += d;
+      sq += d * d;
+      ++n;
+    }
+    pairs += (img[3 * i] - signal_dn) * (img[3 * i + 1] - signal_dn);
+  }
+  const double mean = sum / n, var = sq / n - mean * mean;
+  const double expected = o.read_noise_dn * o.read_noise_dn + o.shot_noise * signal_dn + 1 / 12.0;
+  EXPECT_NEAR(mean, 0.0, 0.05);                 // σ/√n ≈ 0.01 DN
+  EXPECT_NEAR(var / expected, 1.0, 0.015);      // sampling error of a variance ≈ √(2/n) = 0.4 %
+  EXPECT_NEAR(pairs / (n / 3) / expected, 0.0, 0.02);  // channels are independent
+  EXPECT_EQ(img[0], 0);
+  EXPECT_EQ(img[1], 0);
+  EXPECT_EQ(img[2], 0);
+}
+
 }  // namespace
 }  // namespace hm::sim
