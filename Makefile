@@ -80,9 +80,7 @@ test: deps
 # simulated alone first; its coarse map gives the planned viewpoints; the same run (same seed)
 # is simulated again with stationary scans at those viewpoints and the TLS reference (the run's
 # files are taken from the first simulation, --mobile-from: the same bytes, half the time), and
-# the whole chain runs on it, $(JOBS) stages at a time where the graph allows (calibrate beside
-# coarse and fine, export beside register and metrics: each one's sequential parts leave a core
-# to the other). DEMO_PRESET=tiny gives a quick look (minutes), demo the full figures.
+# the whole chain runs on it. DEMO_PRESET=tiny gives a quick look (minutes), demo the full figures.
 DEMO_DIR ?= demo
 DEMO_PRESET ?= demo
 DEMO_SEED ?= 1
@@ -94,7 +92,7 @@ demo: deps-build
 	$(MAKE) run SESSION=$(DEMO_DIR)/mobile WORK=$(DEMO_DIR)/mobile-work STAGES="ingest coarse plan"
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/session \
 	  --stations $(DEMO_DIR)/mobile-work/plan/viewpoints.yaml --mobile-from $(DEMO_DIR)/mobile
-	$(MAKE) -j$(JOBS) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
+	$(MAKE) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
 	@echo "demo: work dir $(abspath $(DEMO_DIR))/work; report: $(abspath $(DEMO_DIR))/work/report/index.html"
 
 clean:

@@ -4,8 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <future>
-#include <map>
 
 #include "formats/atomic_file.h"
 #include "formats/draco_io.h"
@@ -47,28 +45,6 @@ formats::PointCloud Fields(const ExportCloud& c) {
     pc.fields[6].values[i] = c.time[i];
   }
   return pc;
-}
-
-// Draco's cloud: colour, the colour flag and intensity as LAS stores it (uint16: a float32
-// generic attribute is coded losslessly at 32 bits/point, the integer one costs a few). The
-// float64 GPS time and the scan id would cost ~100 bits/point and push Draco to its sequential
-// coder (docs/BENCHMARKS.md), so they are left to LAS and PLY.
-formats::PointCloud DracoFields(const ExportCloud& c, double intensity_scale) {
-  formats::PointCloud dc;
-  const size_t n = c.size();
-  dc.xyz = c.xyz;
-  const std::vector<std::pair<const char*, formats::ScalarType>> fields = {
-      {"red", formats::ScalarType::kUInt8},     {"green", formats::ScalarType::kUInt8},
-      {"blue", formats::ScalarType::kUInt8},    {"colored", formats::ScalarType::kUInt8},
-      {"intensity", formats::ScalarType::kUInt16}};
-  dc.fields.reserve(fields.size());
-  for (const auto& f : fields) dc.AddField(f.first, f.second);
-  for (size_t i = 0; i < n; ++i) {
-    for (int ch = 0; ch < 3; ++ch) dc.fields[size_t(ch)].values[i] = c.rgb[3 * i + size_t(ch)];
-    dc.fields[3].values[i] = c.colored[i];
-    dc.fields[4].values[i] = LasIntensity(c.intensity[i], intensity_scale);
-  }
-  return dc;
 }
 
 formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c, const CrsInfo& crs,
@@ -129,9 +105,20 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   const Eigen::Vector3d offset = lo.array().floor().matrix();
 
   lap();
-  // Draco's encoder is sequential and the slowest writer (37 s of 60 on the demo's 25.5 M
-  // points): it runs on its own thread, with its file's checksum, while this one writes LAS and
-  // PLY and theirs. Its cloud is its own copy (1.6 GB there), so that the two never share data.
+  const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
+  tm.las_s = lap();
+
+  formats::PointCloud pc = Fields(c);
+  if (o.ply_double) {
+    pc.xyz = c.xyz;
+    pc.position_type = formats::ScalarType::kFloat64;
+  } else {
+    for (size_t i = 0; i < c.size(); ++i) pc.xyz[i] = c.xyz[i] - offset;
+    pc.position_type = formats::ScalarType::kFloat32;
+  }
+  formats::WritePly(dir + "/map.ply", pc);
+  tm.ply_s = lap();
+
   formats::DracoWriteOptions dopt;
   dopt.position_bits = o.draco_position_bits;
   dopt.max_position_error = o.draco_max_error_m;
@@ -143,36 +130,26 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   } else {
     dopt.metadata["crs"] = "local";
   }
-  std::string drc_sum;
-  std::future<formats::DracoSummary> draco =
-      std::async(std::launch::async, [&c, &o, &dopt, &dir, &tm, &drc_sum] {
-        const auto start = std::chrono::steady_clock::now();
-        const formats::DracoSummary summary =
-            WriteDraco(dir + "/map.drc", DracoFields(c, o.las_intensity_scale), dopt);
-        tm.draco_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        drc_sum = formats::Sha256File(dir + "/map.drc");
-        return summary;
-      });
-  // The future's destructor waits for the encoder if LAS or PLY throws first.
-  const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
-  tm.las_s = lap();
-  {
-    formats::PointCloud pc = Fields(c);
-    if (o.ply_double) {
-      pc.xyz = c.xyz;
-      pc.position_type = formats::ScalarType::kFloat64;
-    } else {
-      for (size_t i = 0; i < c.size(); ++i) pc.xyz[i] = c.xyz[i] - offset;
-      pc.position_type = formats::ScalarType::kFloat32;
-    }
-    formats::WritePly(dir + "/map.ply", pc);
+  // Draco carries colour, intensity and the colour flag; the float64 GPS time and the scan id
+  // would cost ~100 bits/point and push Draco to its sequential coder (docs/BENCHMARKS.md),
+  // so they are left to LAS and PLY.
+  // The colour fields move over from the PLY cloud, which is released before Draco's encoder
+  // allocates: that was the stage's peak (8.7 GiB on the 29.5 M-point demo map).
+  formats::PointCloud dc;
+  dc.fields.reserve(5);
+  for (const char* f : {"red", "green", "blue", "colored"}) {
+    dc.fields.push_back(std::move(*pc.Find(f)));
   }
-  tm.ply_s = lap();
-  std::map<std::string, std::string> sums_of;
-  for (const char* f : {"map.las", "map.ply"}) sums_of[f] = formats::Sha256File(dir + "/" + f);
-  const formats::DracoSummary drc = draco.get();  // rethrows the encoder's error
-  sums_of["map.drc"] = drc_sum;
-  lap();
+  pc = formats::PointCloud();
+  dc.xyz = c.xyz;
+  // Intensity as LAS stores it (uint16): a float32 generic attribute is coded losslessly at
+  // 32 bits/point, the integer one costs a few.
+  formats::ScalarField din{"intensity", formats::ScalarType::kUInt16, {}};
+  din.values.reserve(c.size());
+  for (float v : c.intensity) din.values.push_back(LasIntensity(v, o.las_intensity_scale));
+  dc.fields.push_back(std::move(din));
+  const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
+  tm.draco_s = lap();
 
   size_t colored = 0;
   for (uint8_t f : c.colored) colored += f;
@@ -205,10 +182,9 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
                            {"bits_per_point", drc.bits_per_point}};
   formats::WriteFileAtomic(dir + "/deliverables.json", j.dump(2) + "\n");
 
-  sums_of["deliverables.json"] = formats::Sha256File(dir + "/deliverables.json");
   std::string sums;
   for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json"}) {
-    sums += sums_of[f] + "  " + f + "\n";
+    sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
   }
   formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);
   tm.sums_s = lap();
