@@ -80,19 +80,27 @@ test: deps
 # simulated alone first; its coarse map gives the planned viewpoints; the same run (same seed)
 # is simulated again with stationary scans at those viewpoints and the TLS reference (the run's
 # files are taken from the first simulation, --mobile-from: the same bytes, half the time), and
-# the whole chain runs on it. DEMO_PRESET=tiny gives a quick look (minutes), demo the full figures.
+# the whole chain runs on it, $(JOBS) stages at a time where the graph allows (calibrate beside
+# coarse and fine, export beside register and metrics: each one's sequential parts leave a core
+# to the other). DEMO_PRESET=tiny gives a quick look (minutes), demo the full figures.
+# DEMO_SET is passed to both chains: the demo plans for 93 % of the ROI's surface (8 stations on
+# seed 1, 94.0 % covered) so that a fresh machine finishes within 15 minutes; plan's default,
+# 0.97, takes 13 stations (96.6 %) and ~17 minutes (docs/BENCHMARKS.md, "Whole chain on the
+# demo preset"): make demo DEMO_SET=.
 DEMO_DIR ?= demo
 DEMO_PRESET ?= demo
 DEMO_SEED ?= 1
+DEMO_SET ?= plan.target_coverage=0.93
 demo: deps-build
 	$(MAKE) bin
 	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/mobile \
 	  --set station.count=0 --set tls.count=0
-	$(MAKE) run SESSION=$(DEMO_DIR)/mobile WORK=$(DEMO_DIR)/mobile-work STAGES="ingest coarse plan"
+	$(MAKE) run SESSION=$(DEMO_DIR)/mobile WORK=$(DEMO_DIR)/mobile-work STAGES="ingest coarse plan" \
+	  SET="$(DEMO_SET)"
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/session \
 	  --stations $(DEMO_DIR)/mobile-work/plan/viewpoints.yaml --mobile-from $(DEMO_DIR)/mobile
-	$(MAKE) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work
+	$(MAKE) -j$(JOBS) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work SET="$(DEMO_SET)"
 	@echo "demo: work dir $(abspath $(DEMO_DIR))/work; report: $(abspath $(DEMO_DIR))/work/report/index.html"
 
 clean:
