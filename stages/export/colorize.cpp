@@ -104,6 +104,27 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
     radius_[i] = sp > 0 ? std::min(r_max, kDiscInSpacings * sp) : r_max;
   }
   surfaces_.spacing = {};  // radius_ holds what is needed
+  if (!time.empty()) {
+    const auto [lo, hi] = std::minmax_element(time.begin(), time.end());
+    time_t0_ = *lo;
+    // 1 s bins, at most 2^20 of them whatever the span.
+    time_bin_s_ = std::max(1.0, (*hi - *lo) / double(1 << 20));
+    const size_t bins = static_cast<size_t>((*hi - *lo) / time_bin_s_) + 1;
+    time_cum_.assign(bins + 1, 0);
+    for (double t : time) ++time_cum_[static_cast<size_t>((t - time_t0_) / time_bin_s_) + 1];
+    for (size_t b = 1; b <= bins; ++b) time_cum_[b] += time_cum_[b - 1];
+  }
+}
+
+bool Colorizer::HasPointsInWindow(const ColorView& view) const {
+  if (time_cum_.empty() || !(view.t_max >= view.t_min)) return false;
+  const double bins = double(time_cum_.size() - 1);
+  const double b0 = std::floor((view.t_min - time_t0_) / time_bin_s_);
+  const double b1 = std::floor((view.t_max - time_t0_) / time_bin_s_);
+  if (b1 < 0 || b0 >= bins) return false;
+  const size_t first = static_cast<size_t>(std::max(0.0, b0));
+  const size_t last = static_cast<size_t>(std::min(bins - 1, b1));
+  return time_cum_[last + 1] > time_cum_[first];
 }
 
 size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
@@ -177,34 +198,48 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
   // cell of slack so that a footprint touching a cell covers it). Isolated points (mixed
   // returns, see min_occluder_neighbors) occlude nothing.
-  std::fill(zbuf_.begin(), zbuf_.end(), std::numeric_limits<float>::infinity());
-  // Each thread owns a band of z-buffer rows and splats every point's part in it: no two
-  // threads write one cell, and the minimum does not depend on the order.
-#pragma omp parallel
-  {
-    long band = 0, bands = 1;
+  // Each thread splats its share of the points into its own z-buffer, and the buffers merge by
+  // a per-cell minimum: the result does not depend on the order. (One band of rows per thread
+  // had every thread read every point's projection, 1.2 GB per view on 25 M points.)
+  int threads = 1;
 #ifdef _OPENMP
-    band = omp_get_thread_num();
-    bands = omp_get_num_threads();
+  threads = omp_get_max_threads();
 #endif
-    const long r0 = grid_rows_ * band / bands, r1 = grid_rows_ * (band + 1) / bands;
-    for (size_t i = 0; i < n; ++i) {
+  zbufs_.resize(static_cast<size_t>(threads));
+  const float inf = std::numeric_limits<float>::infinity();
+#pragma omp parallel num_threads(threads)
+  {
+    int tid = 0;
+#ifdef _OPENMP
+    tid = omp_get_thread_num();
+#endif
+    std::vector<float>& zb = zbufs_[static_cast<size_t>(tid)];
+    zb.assign(static_cast<size_t>(grid_rows_ * grid_cols_), inf);
+#pragma omp for schedule(static)
+    for (long li = 0; li < static_cast<long>(n); ++li) {
+      const size_t i = static_cast<size_t>(li);
       const Projection& pr = proj[i];
       if (pr.cell < 0 || surfaces_.neighbours[i] < o_.min_occluder_neighbors) continue;
       const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
       const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
       const long s = static_cast<long>(std::max(a, b));
-      if (cu + s < r0 || cu - s >= r1) continue;
       const float ia2 = 1.0f / (a * a), ib2 = 1.0f / (b * b);
-      for (long du = std::max(-s, r0 - cu); du <= s && cu + du < r1; ++du) {
+      for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
         for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
           const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
           if (x * x * ia2 + y * y * ib2 > 1.0f) continue;
-          float& z = zbuf_[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
+          float& z = zb[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
           z = std::min(z, pr.range);
         }
       }
     }
+  }
+  const long cells = grid_rows_ * grid_cols_;
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < cells; ++c) {
+    float z = inf;
+    for (const std::vector<float>& zb : zbufs_) z = std::min(z, zb[static_cast<size_t>(c)]);
+    zbuf_[static_cast<size_t>(c)] = z;
   }
   // 3. Depth test and colour sample for the points of the view's time window.
   size_t hidden = 0, visible = 0;

@@ -84,6 +84,10 @@ class Colorizer {
   // Depth test and colour samples of one view; the image must have the calibration's size.
   // Returns the number of points the view gave a sample to.
   size_t AddView(const ColorView& view, const RgbImage& image);
+  // False when no point's time falls in the view's window: AddView would sample nothing, so the
+  // view (and the loading of its images) can be skipped with the same result. Exact up to the
+  // bins of a time histogram, i.e. it may say true for a view that then samples nothing.
+  bool HasPointsInWindow(const ColorView& view) const;
   // Weighted mean of each point's best samples that agree with its best one.
   ColorizeResult Finish() const;
 
@@ -106,8 +110,13 @@ class Colorizer {
   long grid_rows_ = 0, grid_cols_ = 0;
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
+  std::vector<std::vector<float>> zbufs_;  // one per thread, merged into zbuf_
   std::vector<Projection> proj_;  // this view's projection of every point
   std::vector<float> radius_;     // each point's z-buffer disc radius [m]
+  // Point times as a histogram: bin b holds the points with time in t0 + [b, b+1) · bin_s_;
+  // time_cum_[b] counts the points of the bins before b.
+  double time_t0_ = 0, time_bin_s_ = 1;
+  std::vector<size_t> time_cum_;
   PointSurfaces surfaces_;        // neighbour counts and normals of the map points
   size_t isolated_ = 0;           // points too isolated to occlude (kMinOccluderSupport)
   size_t hidden_ = 0, visible_ = 0;

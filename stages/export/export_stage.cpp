@@ -113,7 +113,17 @@ void Run(const StageOptions& base, RunContext& ctx) {
   if (o.colorize) {
     Colorizer colorizer(in.xyz, in.time, in.cal, o.color);
     Progress progress(&ctx.log(), "colorize", in.views.size());
+    size_t skipped = 0;
     for (const ViewSpec& v : in.views) {
+      // A mobile image's window may hold no point of a fine map (its points are the stations'):
+      // such a view would colour nothing, so its images are not even read.
+      if (!colorizer.HasPointsInWindow(v.view)) {
+        ctx.log().debug("{}: no map point captured within {} s of it, skipped", v.label,
+                        o.max_time_offset_s);
+        ++skipped;
+        progress.Tick();
+        continue;
+      }
       try {
         const size_t got = colorizer.AddView(v.view, LoadView(v, o));
         ctx.log().debug("{}: {} samples", v.label, got);
@@ -123,6 +133,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
       progress.Tick();
     }
     progress.Done();
+    if (skipped > 0) {
+      ctx.log().info("{} of {} views skipped: no map point was captured within {} s of them",
+                     skipped, in.views.size(), o.max_time_offset_s);
+    }
     col = colorizer.Finish();
   } else {
     ctx.log().warn("colorize is off: every point is flagged uncoloured");

@@ -1,6 +1,7 @@
 // The whole Make chain on a simulated tiny session (issue 10): the figures of every stage
-// against the simulator's truth, the report in a real browser, a second run that does nothing,
-// and the nightly batch over three tiny sessions, one broken. The session and the chain's work
+// (calibration, trajectory, station poses, registration, accuracy) against the simulator's
+// truth, the report in a real browser, a second run that does nothing, and the nightly batch
+// over three tiny sessions, one broken. The session and the chain's work
 // dir come from the ctest fixtures E2ESetup.SimulateTiny and E2ESetup.ChainOnTiny
 // (tests/e2e/CMakeLists.txt); HM_E2E_DIR names their folder.
 #include <gtest/gtest.h>
@@ -39,6 +40,22 @@ class Chain : public ::testing::Test {
         << "the chain fixture did not finish: see E2ESetup.ChainOnTiny's output";
   }
 };
+
+TEST_F(Chain, CalibrationAgainstTruth) {
+  const auto c = Metrics("calibrate");
+  // The paper's projection error (eq. 10) and the report's threshold: at most 3 px.
+  EXPECT_LE(c["projection_error_px"].get<double>(), 3.0);
+  EXPECT_LT(c["projection_error_px"].get<double>(), c["initial_projection_error_px"].get<double>());
+  // Against the simulator's truth the solution must at least halve the initial guess's error
+  // (the session's nominal calibration, off by ~2°, ~4 cm, ~7 px). Issue 4's bounds (0.1°,
+  // 1 cm, 1 px) are not met at tiny's 256 × 306 px (docs/calibrate.md): not asserted here.
+  EXPECT_LT(c["truth_rotation_error_deg"].get<double>(),
+            0.5 * c["initial_rotation_error_deg"].get<double>());
+  EXPECT_LT(c["truth_translation_error_m"].get<double>(),
+            0.5 * c["initial_translation_error_m"].get<double>());
+  EXPECT_LT(c["truth_intrinsics_max_px"].get<double>(),
+            0.5 * c["initial_intrinsics_max_px"].get<double>());
+}
 
 TEST_F(Chain, CoarseTrajectoryAgainstTruth) {
   const auto t = Metrics("coarse")["truth"];

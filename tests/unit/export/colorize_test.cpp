@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "stages/common/camera_model.h"
 #include "stages/common/options.h"
 #include "stages/export/export.h"
@@ -211,6 +213,33 @@ TEST(Colorize, BlendLeavesOutSamplesThatShowSomethingElse) {
   EXPECT_EQ(r.views[0], 2);
   EXPECT_GT(r.rgb[0], 190);
   EXPECT_LT(r.rgb[0], 200);
+}
+
+// A view whose time window holds no point's time would sample nothing: the stage skips it
+// (and its images) on HasPointsInWindow's word, so that must never say false for a view that
+// has points, and it says false for windows before, between and after the points' times.
+TEST(Colorize, ViewsWithoutPointsInTheirWindowAreKnownBeforehand) {
+  const formats::Calibration cal = test::SmallRingCalibration(128, 153);
+  const std::vector<Eigen::Vector3d> pts = {{3, 0, 0}, {3, 0.1, 0}, {3, 0.2, 0}};
+  const std::vector<double> time = {1000.2, 1001.7, 1250.0};
+  Colorizer c(pts, time, cal, Defaults());
+  auto window = [](double a, double b) {
+    ColorView v = ViewAt({0, 0, 0});
+    v.t_min = a;
+    v.t_max = b;
+    return v;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(c.HasPointsInWindow(window(-inf, inf)));
+  EXPECT_TRUE(c.HasPointsInWindow(window(1001.5, 1001.8)));
+  EXPECT_TRUE(c.HasPointsInWindow(window(1240, 1260)));
+  EXPECT_TRUE(c.HasPointsInWindow(window(1250, 1250)));
+  EXPECT_FALSE(c.HasPointsInWindow(window(900, 990)));    // before
+  EXPECT_FALSE(c.HasPointsInWindow(window(1100, 1200)));  // between
+  EXPECT_FALSE(c.HasPointsInWindow(window(1260, inf)));   // after
+  EXPECT_FALSE(c.HasPointsInWindow(window(5, 4)));        // empty
+  // Every point's own instant is inside: a true answer for each.
+  for (double t : time) EXPECT_TRUE(c.HasPointsInWindow(window(t, t))) << t;
 }
 
 TEST(Colorize, UnseenPointsAreFlaggedAndBadInputRejected) {
