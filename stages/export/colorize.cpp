@@ -104,19 +104,33 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
     radius_[i] = sp > 0 ? std::min(r_max, kDiscInSpacings * sp) : r_max;
   }
   surfaces_.spacing = {};  // radius_ holds what is needed
-  if (!time.empty()) {
-    const auto [lo, hi] = std::minmax_element(time.begin(), time.end());
-    time_t0_ = *lo;
+  // A point whose time is not finite passes every view's window test in AddView: then no view
+  // may be skipped (HasPointsInWindow says true throughout).
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double t : time) {
+    if (!std::isfinite(t)) {
+      any_time_ = true;
+      continue;
+    }
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  if (!any_time_ && lo <= hi) {
+    time_t0_ = lo;
     // 1 s bins, at most 2^20 of them whatever the span.
-    time_bin_s_ = std::max(1.0, (*hi - *lo) / double(1 << 20));
-    const size_t bins = static_cast<size_t>((*hi - *lo) / time_bin_s_) + 1;
+    time_bin_s_ = std::max(1.0, (hi - lo) / double(1 << 20));
+    const size_t bins = static_cast<size_t>((hi - lo) / time_bin_s_) + 1;
     time_cum_.assign(bins + 1, 0);
-    for (double t : time) ++time_cum_[static_cast<size_t>((t - time_t0_) / time_bin_s_) + 1];
+    for (double t : time) {
+      const size_t b = std::min(bins - 1, static_cast<size_t>((t - time_t0_) / time_bin_s_));
+      ++time_cum_[b + 1];
+    }
     for (size_t b = 1; b <= bins; ++b) time_cum_[b] += time_cum_[b - 1];
   }
 }
 
 bool Colorizer::HasPointsInWindow(const ColorView& view) const {
+  if (any_time_) return true;
   if (time_cum_.empty() || !(view.t_max >= view.t_min)) return false;
   const double bins = double(time_cum_.size() - 1);
   const double b0 = std::floor((view.t_min - time_t0_) / time_bin_s_);
@@ -207,6 +221,10 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
 #endif
   zbufs_.resize(static_cast<size_t>(threads));
   const float inf = std::numeric_limits<float>::infinity();
+  // Reset here, not in the team: a team smaller than asked for must not leave an old view's
+  // depths in a buffer the merge reads.
+  for (std::vector<float>& zb : zbufs_)
+    zb.assign(static_cast<size_t>(grid_rows_ * grid_cols_), inf);
 #pragma omp parallel num_threads(threads)
   {
     int tid = 0;
@@ -214,7 +232,6 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     tid = omp_get_thread_num();
 #endif
     std::vector<float>& zb = zbufs_[static_cast<size_t>(tid)];
-    zb.assign(static_cast<size_t>(grid_rows_ * grid_cols_), inf);
 #pragma omp for schedule(static)
     for (long li = 0; li < static_cast<long>(n); ++li) {
       const size_t i = static_cast<size_t>(li);

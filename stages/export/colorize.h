@@ -111,14 +111,15 @@ class Colorizer {
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
   std::vector<std::vector<float>> zbufs_;  // one per thread, merged into zbuf_
-  std::vector<Projection> proj_;  // this view's projection of every point
-  std::vector<float> radius_;     // each point's z-buffer disc radius [m]
+  std::vector<Projection> proj_;           // this view's projection of every point
+  std::vector<float> radius_;              // each point's z-buffer disc radius [m]
   // Point times as a histogram: bin b holds the points with time in t0 + [b, b+1) · bin_s_;
   // time_cum_[b] counts the points of the bins before b.
   double time_t0_ = 0, time_bin_s_ = 1;
   std::vector<size_t> time_cum_;
-  PointSurfaces surfaces_;        // neighbour counts and normals of the map points
-  size_t isolated_ = 0;           // points too isolated to occlude (kMinOccluderSupport)
+  bool any_time_ = false;   // a point's time is not finite: every window holds it
+  PointSurfaces surfaces_;  // neighbour counts and normals of the map points
+  size_t isolated_ = 0;     // points too isolated to occlude (kMinOccluderSupport)
   size_t hidden_ = 0, visible_ = 0;
   int views_used_ = 0;
 };

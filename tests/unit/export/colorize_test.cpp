@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "stages/common/camera_model.h"
@@ -240,6 +241,10 @@ TEST(Colorize, ViewsWithoutPointsInTheirWindowAreKnownBeforehand) {
   EXPECT_FALSE(c.HasPointsInWindow(window(5, 4)));        // empty
   // Every point's own instant is inside: a true answer for each.
   for (double t : time) EXPECT_TRUE(c.HasPointsInWindow(window(t, t))) << t;
+  // A point without a finite time passes AddView's window test for any view: none is skipped.
+  const std::vector<double> with_nan = {1000.2, std::nan(""), 1250.0};
+  Colorizer d(pts, with_nan, cal, Defaults());
+  EXPECT_TRUE(d.HasPointsInWindow(window(1100, 1200)));
 }
 
 TEST(Colorize, UnseenPointsAreFlaggedAndBadInputRejected) {

@@ -148,7 +148,7 @@ TEST(Camera, ExposureNoiseHasTheModelledMeanAndSpread) {
   const double signal_dn = 100;
   r.rgb.assign(size_t(r.rows) * r.cols * 3, float(signal_dn / 255.0));
   r.face.assign(size_t(r.rows) * r.cols, 0);
-  r.face[0] = -1;  // one masked pixel
+  r.face[0] = -1;                                     // one masked pixel
   const auto img = Expose(r, o.saturation_us, o, 5);  // gain 1
   double sum = 0, sq = 0, pairs = 0;
   size_t n = 0;
@@ -163,8 +163,8 @@ TEST(Camera, ExposureNoiseHasTheModelledMeanAndSpread) {
   }
   const double mean = sum / n, var = sq / n - mean * mean;
   const double expected = o.read_noise_dn * o.read_noise_dn + o.shot_noise * signal_dn + 1 / 12.0;
-  EXPECT_NEAR(mean, 0.0, 0.05);                 // σ/√n ≈ 0.01 DN
-  EXPECT_NEAR(var / expected, 1.0, 0.015);      // sampling error of a variance ≈ √(2/n) = 0.4 %
+  EXPECT_NEAR(mean, 0.0, 0.05);             // σ/√n ≈ 0.01 DN
+  EXPECT_NEAR(var / expected, 1.0, 0.015);  // sampling error of a variance ≈ √(2/n) = 0.4 %
   EXPECT_NEAR(pairs / (n / 3) / expected, 0.0, 0.02);  // channels are independent
   EXPECT_EQ(img[0], 0);
   EXPECT_EQ(img[1], 0);
