@@ -88,35 +88,6 @@ Radiance RenderRadiance(const Scene& scene, const RayCaster& caster,
   return r;
 }
 
-namespace {
-
-// Pixel noise draws from 2^kNormalBits equiprobable standard-normal quantiles, Φ⁻¹((k + ½)/N),
-// indexed by a hash: std::normal_distribution on a Mersenne twister was a third of a station
-// simulation's time (three draws per pixel, 15 M per image). The table's variance is 1 − 2e-4
-// (its tails end at ±4.4σ), far below what 8-bit quantization leaves of the noise.
-constexpr int kNormalBits = 16;
-
-const std::vector<float>& NormalQuantiles() {
-  static const std::vector<float> table = [] {
-    const int n = 1 << kNormalBits;
-    std::vector<float> t(static_cast<size_t>(n));
-    for (int k = 0; k < n; ++k) {
-      const double p = (k + 0.5) / n;
-      // Φ(x) = erfc(−x/√2)/2 is monotone: bisection to double precision.
-      double lo = -10, hi = 10;
-      for (int it = 0; it < 80; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-      }
-      t[size_t(k)] = float(0.5 * (lo + hi));
-    }
-    return t;
-  }();
-  return table;
-}
-
-}  // namespace
-
 std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraOptions& o,
                             uint64_t seed) {
   std::vector<uint8_t> out(size_t(r.rows) * r.cols * 3, 0);
@@ -140,17 +111,15 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
     while (c < 255 && step[size_t(c)] <= lin) ++c;
     return uint8_t(c);
   };
-  const std::vector<float>& normal = NormalQuantiles();
 #pragma omp parallel for schedule(static)
   for (int u = 0; u < r.rows; ++u) {
-    const uint64_t row_key = StreamSeed(seed, "row", uint64_t(u));
+    std::mt19937_64 rng(StreamSeed(seed, "row", uint64_t(u)));
+    std::normal_distribution<double> gauss(0.0, 1.0);
     for (int v = 0; v < r.cols; ++v) {
       const size_t i = size_t(u) * r.cols + v;
-      if (r.face[i] < 0) continue;
       for (int c = 0; c < 3; ++c) {
-        // Counter-based: the sample of (row, pixel, channel) is a hash of the three, so that
-        // masked pixels cost nothing and no stream has to stay aligned.
-        const double n = normal[SplitMix(row_key ^ uint64_t(3 * v + c)) >> (64 - kNormalBits)];
+        const double n = gauss(rng);  // drawn for masked pixels too: keeps the stream aligned
+        if (r.face[i] < 0) continue;
         const double dn = 255.0 * gain * r.rgb[3 * i + c];
         const double sigma =
             std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
