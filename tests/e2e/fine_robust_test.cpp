@@ -22,13 +22,12 @@
 #include "formats/csv.h"
 #include "formats/session.h"
 #include "formats/yaml_util.h"
+#include "stages/common/geometry.h"
 #include "tests/support/test_support.h"
 
 namespace hm {
 namespace {
 namespace fs = std::filesystem;
-
-constexpr double kDeg = M_PI / 180.0;
 
 std::string E2EDir() {
   const char* d = std::getenv("HM_E2E_DIR");
