@@ -29,8 +29,10 @@ calibrate:
   canny_low: 30
   # Canny hysteresis high threshold [DN].
   canny_high: 90
-  # Gaussian sigma applied to the fused image before Canny [px]; 0 = none.
-  image_blur_px: 1.0
+  # Gaussian sigma applied to the fused image before Canny [px]; 0 = none (the default: on the
+  # simulated sessions a 1 px blur biased the camera tilt by 0.1-0.2 deg at 256 rows,
+  # docs/calibrate.md; Canny's own 3x3 Sobel smooths enough).
+  image_blur_px: 0
   # Camera edges closer than this to the ring mask's border are dropped [px] (the border is an
   # artificial edge and the initial centre may be a few px off).
   ring_margin_px: 8
@@ -138,6 +140,18 @@ calibrate:
   refine_gate_bandwidths: 2
   # Huber scale of the refinement's point-to-edge distance [px].
   refine_huber_px: 0.25
+  # Every gimbal state of the calibration station that has images joins the solve as one more
+  # view of the same LiDAR edges, through its stitched pose (the camera rides with the LiDAR);
+  # false = only the calibration capture's image (the paper's single view) [true|false].
+  all_states: true
+  # --- Visibility: the camera sees from ~8 cm beside the LiDAR, so points on the far side of a
+  # depth step can be hidden from it (they project onto the foreground, all pulled the same way).
+  # The stitched cloud in the camera frame gives the nearest range per cell of this size on the
+  # viewing sphere; an edge point farther than that is left out, re-tested every round [deg];
+  # 0 = keep every point.
+  visibility_cell_deg: 0.5
+  # A point is hidden when its range exceeds its cell's nearest return by more than this [-].
+  visibility_tolerance: 0.05
   # --- Diagnostics ---
   # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8), scaled like
   # bandwidths_px [px].

@@ -64,6 +64,9 @@ struct CalibrateOptions : StageOptions {
   int refine_iterations;          // point-to-edge refinements after the KDE rounds [-]
   double refine_gate_bandwidths;  // association gate, × the last round's bandwidth [-]
   double refine_huber_px;         // Huber scale of the point-to-edge distance [px]
+  bool all_states;                // every gimbal state with images joins the solve as a view [-]
+  double visibility_cell_deg;     // camera-view depth buffer cell; 0 = no visibility test [deg]
+  double visibility_tolerance;    // hidden when range > the cell's nearest·(1 + this) [-]
   // Diagnostics.
   std::vector<double> curve_bandwidths_px;  // cost-vs-parameter curve bandwidths [px at ref rows]
   int curve_steps;                          // samples per curve (odd) [-]

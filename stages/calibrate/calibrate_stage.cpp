@@ -53,6 +53,8 @@ SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   s.refine_iterations = o.refine_iterations;
   s.refine_gate_bandwidths = o.refine_gate_bandwidths;
   s.refine_huber_px = o.refine_huber_px;
+  s.visibility_cell_deg = o.visibility_cell_deg;
+  s.visibility_tolerance = o.visibility_tolerance;
   return s;
 }
 
@@ -114,6 +116,38 @@ YAML::Node RoundsYaml(const SolveResult& r) {
   return rounds;
 }
 
+// One gimbal state's images as a view of the solve: the fused bracket and its edges.
+struct CameraView {
+  int state = 0;
+  int bracket = 0;  // images fused (0: the state has none)
+  Image8 fused, edge_image;
+  EdgeSet edges;
+  double fusion_s = 0;
+};
+
+CameraView ReadCameraView(const formats::IndexedStation& st, int state,
+                          const formats::SessionMeta& meta, const CalibrateOptions& opt,
+                          const CameraEdgeOptions& ceo, RunContext& ctx) {
+  CameraView v;
+  v.state = state;
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Image8> bracket;
+  for (const auto& im : st.images) {
+    if (im.state != state) continue;
+    bracket.push_back(ReadImage(im.path));
+    ctx.AddInput(im.path);
+  }
+  v.bracket = int(bracket.size());
+  if (bracket.empty()) return v;
+  v.fused = FuseExposures(bracket);
+  v.fusion_s = Since(t0);
+  v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo);
+  v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, opt.image_blur_px)
+                               : EdgeSetFromImage(v.edge_image);
+  if (opt.refine_iterations > 0) AddEdgeNormals(v.fused, opt.image_blur_px, &v.edges);
+  return v;
+}
+
 void Run(const StageOptions& base, RunContext& ctx) {
   const auto& opt = static_cast<const CalibrateOptions&>(base);
   auto& log = ctx.log();
@@ -128,30 +162,22 @@ void Run(const StageOptions& base, RunContext& ctx) {
   ctx.AddInput(index.session_yaml);
   const formats::IndexedStation& st = CaptureStation(index, meta, index.session_yaml);
 
-  // Camera edges Q.
+  // Camera edges Q of the calibration capture.
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<Image8> bracket;
-  for (const auto& im : st.images) {
-    if (im.state != meta.calibration.state) continue;
-    bracket.push_back(ReadImage(im.path));
-    ctx.AddInput(im.path);
-  }
-  if (bracket.empty()) {
+  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
+  const CameraView ref_view = ReadCameraView(st, meta.calibration.state, meta, opt, ceo, ctx);
+  if (ref_view.bracket == 0) {
     throw DataError(index.session_yaml + ": station " + st.id + " has no image of state " +
                     std::to_string(meta.calibration.state) + " (calibration capture)");
   }
-  const Image8 fused = FuseExposures(bracket);
-  metrics["fusion_s"] = Since(t0);
-  t0 = std::chrono::steady_clock::now();
-  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
-  const Image8 cam_edges = CameraEdges(fused, meta.camera.image, meta.camera.intrinsics, ceo);
-  EdgeSet q_set = opt.subpixel_edges ? SubpixelEdges(fused, cam_edges, opt.image_blur_px)
-                                     : EdgeSetFromImage(cam_edges);
-  if (opt.refine_iterations > 0) AddEdgeNormals(fused, opt.image_blur_px, &q_set);
-  const size_t n_q = q_set.q.size();
-  metrics["camera_edges_s"] = Since(t0);
+  const Image8& fused = ref_view.fused;
+  const Image8& cam_edges = ref_view.edge_image;
+  const size_t n_q = ref_view.edges.q.size();
+  metrics["fusion_s"] = ref_view.fusion_s;
+  metrics["camera_edges_s"] = Since(t0) - ref_view.fusion_s;
   metrics["camera_edge_pixels"] = n_q;
-  log.info("camera: {} bracketed image(s) fused, {} edge pixels in the ring", bracket.size(), n_q);
+  log.info("camera: {} bracketed image(s) fused, {} edge pixels in the ring", ref_view.bracket,
+           n_q);
   WritePng(ctx.StagePath("fused.png"), fused);
   WritePng(ctx.StagePath("camera_edges.png"), cam_edges);
   if (int(n_q) < opt.min_camera_edges) {
@@ -261,12 +287,42 @@ void Run(const StageOptions& base, RunContext& ctx) {
                     std::to_string(opt.min_overlap) + ")");
   }
 
+  // The other gimbal states' images join as more views of the same P, through their stitched
+  // poses: the camera rides with the LiDAR, and each view sees other parts of the scene under
+  // another tilt, so the biases of any one image's edge set (edges it misses, clutter the LiDAR
+  // does not see) average out and the tilt, centre and translation decouple.
+  std::vector<CameraView> more;
+  if (opt.all_states) {
+    t0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < st.scans.size(); ++i) {
+      if (int(i) == reference) continue;
+      CameraView v = ReadCameraView(st, st.scans[i].state, meta, opt, ceo, ctx);
+      if (v.bracket == 0) continue;
+      v.state = int(i);  // index into the stitched states
+      if (int(v.edges.q.size()) < opt.min_camera_edges) {
+        log.warn("state {}: {} camera edge pixels (< min_camera_edges), not used",
+                 st.scans[i].state, v.edges.q.size());
+        continue;
+      }
+      more.push_back(std::move(v));
+    }
+    metrics["extra_views_s"] = Since(t0);
+  }
+  std::vector<View> views{{&ref_view.edges, Eigen::Isometry3d::Identity()}};
+  for (const auto& v : more) {
+    views.push_back({&v.edges, stitched.ref_from_state[size_t(v.state)].inverse()});
+  }
+  log.info("solve: {} view(s): the calibration capture (state {}) and {} more state(s)",
+           views.size(), meta.calibration.state, more.size());
   const SolveOptions so = ToSolveOptions(opt, initial.image.rows);
-  const SolveResult res = Solve(q_set, le.points, initial, so, &log);
+  const SolveResult res = Solve(views, le.points, initial, so, &log, &stitched.xyz);
+  metrics["views"] = views.size();
+  metrics["view_projection_error_px"] = res.view_projection_error_px;
   const formats::Calibration& cal = res.calibration;
   metrics["initial_projection_error_px"] = res.initial_projection_error_px;
   metrics["projection_error_px"] = res.projection_error_px;
   metrics["points_used"] = res.points_used;
+  metrics["points_hidden"] = res.points_hidden;
   metrics["converged"] = res.converged;
   metrics["parameters_at_bounds"] = res.at_bounds;
   nlohmann::json rounds = nlohmann::json::array();
@@ -298,7 +354,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
       "lidar_edges.png",  "overlay_before.png", "overlay_after.png"};
   for (double h_ref : opt.curve_bandwidths_px) {
     const double h = ScaledBandwidth(opt, h_ref, initial.image.rows);
-    const KdeGrid grid = BuildKde(q_set, h, so.kernel, so.step_per_bandwidth);
+    const KdeGrid grid = BuildKde(ref_view.edges, h, so.kernel, so.step_per_bandwidth);
     const auto curves = CostCurves(grid, le.points, cal, so, opt.curve_steps,
                                    opt.curve_rotation_deg, opt.curve_translation_m);
     const std::string stem = "cost_curves_h" + formats::FormatDouble(h_ref);

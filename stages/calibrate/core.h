@@ -98,6 +98,15 @@ struct LidarEdges {
 LidarEdges ExtractLidarEdges(const std::vector<Eigen::Vector3f>& xyz,
                              const std::vector<float>& intensity, const LidarEdgeOptions& o);
 
+// Which of `points` (lidar frame) the camera sees: the stitched `cloud` (lidar frame), moved
+// into the camera frame, gives the nearest range in each cell of `cell_deg` on the viewing
+// sphere; a point farther than that by more than `tolerance` (relative) is hidden behind a
+// nearer surface (visibility.cpp). All visible when the cloud is empty or cell_deg ≤ 0.
+std::vector<char> VisibleFromCamera(const std::vector<Eigen::Vector3f>& cloud,
+                                    const std::vector<Eigen::Vector3d>& points,
+                                    const Eigen::Isometry3d& camera_from_lidar, double cell_deg,
+                                    double tolerance);
+
 // ---- KDE of the camera edges on the pixel grid (kde.cpp), eq. (6)–(9) ----
 enum class Kernel { kGaussian, kEpanechnikov };
 Kernel KernelFromName(const std::string& name);  // throws std::invalid_argument
@@ -136,6 +145,11 @@ struct EdgeDistance {
 };
 EdgeDistance BuildEdgeDistance(const EdgeSet& edges);
 EdgeDistance BuildEdgeDistance(const Image8& edges);
+// The distance [px] of each projected P inside the ring to its nearest edge point.
+std::vector<double> EdgeDistances(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,
+                                  const formats::Calibration& cal);
+// Mean of `e` with the largest `trim` share dropped; *used = values that counted; NaN if empty.
+double TrimmedMean(std::vector<double> e, double trim, int* used);
 // Mean distance [px] of the projected P inside the ring to the nearest edge pixel, the largest
 // `trim` share dropped. *used = points that counted. NaN when none projects into the ring.
 double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,

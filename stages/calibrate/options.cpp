@@ -115,6 +115,19 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            0.5, 100);
   b.Double("refine_huber_px", &refine_huber_px, "px",
            "Huber scale of the refinement's point-to-edge distance", 0.01, 100);
+  b.Bool("all_states", &all_states,
+         "Every gimbal state of the calibration station that has images joins the solve as one "
+         "more view of the same LiDAR edges (through its stitched pose); false = the "
+         "calibration capture's image alone");
+  b.Double("visibility_cell_deg", &visibility_cell_deg, "deg",
+           "LiDAR edge points the camera does not see (farther than the nearest stitched return "
+           "in their cell of this size on the camera's viewing sphere) are left out of the "
+           "solve, re-tested every round; 0 = keep all",
+           0, 10);
+  b.Double("visibility_tolerance", &visibility_tolerance, "",
+           "A point is hidden when its range from the camera exceeds its cell's nearest return "
+           "by more than this share",
+           0, 10);
   b.Doubles("curve_bandwidths_px", &curve_bandwidths_px, "px",
             "Bandwidths of the cost-vs-parameter curves (Fig. 6 and 8)", 0, 10, 0.3, 1000);
   b.Int("curve_steps", &curve_steps, "", "Samples per cost curve", 3, 1001);

@@ -58,8 +58,8 @@ EdgeDistance BuildEdgeDistance(const EdgeSet& set) {
   return d;
 }
 
-double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,
-                       const formats::Calibration& cal, double trim, int* used) {
+std::vector<double> EdgeDistances(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,
+                                  const formats::Calibration& cal) {
   const RingCamera cam(cal.intrinsics);
   std::vector<double> e;
   e.reserve(p.size());
@@ -83,6 +83,10 @@ double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector
     }
     if (std::isfinite(best)) e.push_back(best);
   }
+  return e;
+}
+
+double TrimmedMean(std::vector<double> e, double trim, int* used) {
   *used = int(e.size());
   if (e.empty()) return NAN;
   std::sort(e.begin(), e.end());
@@ -91,6 +95,11 @@ double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector
   for (size_t i = 0; i < keep; ++i) sum += e[i];
   *used = int(keep);
   return sum / double(keep);
+}
+
+double ProjectionError(const EdgeDistance& dist, const std::vector<Eigen::Vector3d>& p,
+                       const formats::Calibration& cal, double trim, int* used) {
+  return TrimmedMean(EdgeDistances(dist, p, cal), trim, used);
 }
 
 }  // namespace hm::calibrate

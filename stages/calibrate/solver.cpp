@@ -189,43 +189,167 @@ void SetBounds(ceres::Problem* pb, Params* p, const Params& p0, const SolveOptio
 
 }  // namespace
 
+namespace {
+
+// One image of the solve: its edges, P moved into its LiDAR frame, its nearest-edge map.
+struct ViewData {
+  const EdgeSet* edges = nullptr;
+  Eigen::Isometry3d lidar_from_ref = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> points;  // P in this view's lidar frame [m]
+  EdgeDistance dist;
+  std::vector<char> visible;
+};
+
+// Eq. (10) over every view: the distances of all views pooled, the largest share dropped.
+double PooledProjectionError(const std::vector<ViewData>& views, const formats::Calibration& cal,
+                             double trim, int* used) {
+  std::vector<double> e;
+  for (const auto& v : views) {
+    const std::vector<double> d = EdgeDistances(v.dist, v.points, cal);
+    e.insert(e.end(), d.begin(), d.end());
+  }
+  return TrimmedMean(std::move(e), trim, used);
+}
+
+// Adds one KDE residual per visible point of every view that projects into the ring.
+int AddKdeResiduals(const std::vector<ViewData>& views, const std::vector<const Density*>& dens,
+                    const formats::Calibration& cal, const SolveOptions& o, double alpha,
+                    Params* p, ceres::Problem* problem) {
+  const int nc = o.poly_degree + 1;
+  int n = 0;
+  for (size_t k = 0; k < views.size(); ++k) {
+    for (size_t i = 0; i < views[k].points.size(); ++i) {
+      const Eigen::Vector3d& pt = views[k].points[i];
+      Eigen::Vector2d uv;
+      if (!views[k].visible[i] || !ProjectInRing(cal, pt, &uv)) continue;
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<KdeResidual, 8>(
+          new KdeResidual{dens[k], pt, nc, alpha, o.kde_saturation});
+      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
+      cost->SetNumResiduals(1);
+      problem->AddResidualBlock(cost, MakeLoss(o.robust_loss, o.robust_scale),
+                                {p->q, p->t, p->centre, p->affine, p->a.data()});
+      ++n;
+    }
+  }
+  return n;
+}
+
+// Adds one point-to-edge residual per visible point whose nearest camera edge of its view lies
+// within `gate` [px].
+int AddEdgeResiduals(const std::vector<ViewData>& views, const formats::Calibration& cal,
+                     const SolveOptions& o, double gate, double alpha, Params* p,
+                     ceres::Problem* problem) {
+  const int nc = o.poly_degree + 1;
+  int n = 0;
+  for (const auto& view : views) {
+    const EdgeDistance& dist = view.dist;
+    for (size_t i = 0; i < view.points.size(); ++i) {
+      const Eigen::Vector3d& pt = view.points[i];
+      Eigen::Vector2d uv;
+      if (!view.visible[i] || !ProjectInRing(cal, pt, &uv)) continue;
+      const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
+      if (u < 0 || v < 0 || u >= dist.rows || v >= dist.cols) continue;
+      const int k = dist.nearest[size_t(u) * dist.cols + v];
+      if (k < 0) continue;
+      const Eigen::Vector2d& q = view.edges->q[size_t(k)];
+      const Eigen::Vector2d& nrm = view.edges->n[size_t(k)];
+      if ((uv - q).norm() > gate || nrm.isZero()) continue;
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<EdgeResidual, 8>(
+          new EdgeResidual{pt, q, nrm, nc, alpha});
+      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
+      cost->SetNumResiduals(1);
+      problem->AddResidualBlock(cost, new ceres::HuberLoss(o.refine_huber_px),
+                                {p->q, p->t, p->centre, p->affine, p->a.data()});
+      ++n;
+    }
+  }
+  return n;
+}
+
+// Parameters that ended on a bound: the data pushed them there (a weak direction or a guess
+// farther off than the bounds allow); worth a look.
+std::vector<std::string> AtBounds(const Params& p, const Params& p0, const SolveOptions& o) {
+  std::vector<std::string> names;
+  auto at = [&](const std::string& name, double v, double v0, double half) {
+    if (half > 0 && std::abs(std::abs(v - v0) - half) <= 1e-9 * std::max(1.0, half)) {
+      names.push_back(name);
+    }
+  };
+  const char* tn[] = {"tx", "ty", "tz"};
+  for (int i = 0; i < 3; ++i) at(tn[i], p.t[i], p0.t[i], o.bound_translation_m);
+  at("u0", p.centre[0], p0.centre[0], o.bound_centre_px);
+  at("v0", p.centre[1], p0.centre[1], o.bound_centre_px);
+  at("c", p.affine[0], p0.affine[0], o.bound_affine);
+  at("d+e", p.affine[1], p0.affine[1], o.bound_affine);
+  for (size_t i = 0; i < p.a.size(); ++i) {
+    at("a" + std::to_string(i), p.a[i], p0.a[i], o.bound_a[i]);
+  }
+  return names;
+}
+
+}  // namespace
+
 SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
-                  const formats::Calibration& initial, const SolveOptions& o, spdlog::logger* log) {
+                  const formats::Calibration& initial, const SolveOptions& o, spdlog::logger* log,
+                  const std::vector<Eigen::Vector3f>* cloud) {
+  return Solve(std::vector<View>{{&camera_edges, Eigen::Isometry3d::Identity()}}, points, initial,
+               o, log, cloud);
+}
+
+SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Vector3d>& points,
+                  const formats::Calibration& initial, const SolveOptions& o, spdlog::logger* log,
+                  const std::vector<Eigen::Vector3f>* cloud) {
   const int nc = o.poly_degree + 1;
   if (int(initial.intrinsics.a.size()) != nc || int(o.bound_a.size()) < nc) {
     throw std::invalid_argument("solve: intrinsics or bound_a do not match the degree");
   }
+  if (views_in.empty()) throw std::invalid_argument("solve: no view");
+  std::vector<ViewData> views(views_in.size());
+  for (size_t k = 0; k < views.size(); ++k) {
+    views[k].edges = views_in[k].edges;
+    views[k].lidar_from_ref = views_in[k].lidar_from_ref;
+    for (const auto& pt : points) views[k].points.push_back(views_in[k].lidar_from_ref * pt);
+    views[k].dist = BuildEdgeDistance(*views_in[k].edges);
+    views[k].visible.assign(points.size(), 1);
+  }
   SolveResult res;
   res.calibration = initial;
-  const EdgeDistance dist = BuildEdgeDistance(camera_edges);
   int used = 0;
-  res.initial_projection_error_px = ProjectionError(dist, points, initial, o.trim_fraction, &used);
+  res.initial_projection_error_px =
+      PooledProjectionError(views, initial, o.trim_fraction, &used);
   const Params p0(initial);
   Params p(initial);
+  // The camera's view of the points at the current estimate (parallax hides some).
+  auto update_visibility = [&] {
+    if (!cloud || !(o.visibility_cell_deg > 0)) return;
+    res.points_hidden = 0;
+    for (auto& v : views) {
+      v.visible = VisibleFromCamera(*cloud, points,
+                                    res.calibration.camera_from_lidar * v.lidar_from_ref,
+                                    o.visibility_cell_deg, o.visibility_tolerance);
+      res.points_hidden += int(std::count(v.visible.begin(), v.visible.end(), 0));
+    }
+  };
   for (size_t round = 0; round < o.bandwidths_px.size(); ++round) {
     const double h = o.bandwidths_px[round];
     RoundReport rep;
     rep.bandwidth_px = h;
     auto t0 = std::chrono::steady_clock::now();
-    const KdeGrid grid = BuildKde(camera_edges, h, o.kernel, o.step_per_bandwidth);
-    rep.kde_s = Seconds(t0);
-    rep.grid_step_px = grid.step;
-    const Density density(grid);
-    t0 = std::chrono::steady_clock::now();
-    ceres::Problem::Options popts;
-    ceres::Problem problem(popts);
-    int n_res = 0;
-    for (const auto& pt : points) {
-      Eigen::Vector2d uv;
-      if (!ProjectInRing(res.calibration, pt, &uv)) continue;
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<KdeResidual, 8>(
-          new KdeResidual{&density, pt, nc, p0.alpha, o.kde_saturation});
-      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
-      cost->SetNumResiduals(1);
-      problem.AddResidualBlock(cost, MakeLoss(o.robust_loss, o.robust_scale),
-                               {p.q, p.t, p.centre, p.affine, p.a.data()});
-      ++n_res;
+    std::vector<KdeGrid> grids;
+    grids.reserve(views.size());  // Density keeps a reference: no reallocation
+    std::vector<std::unique_ptr<Density>> density;
+    std::vector<const Density*> dens;
+    for (const auto& v : views) {
+      grids.push_back(BuildKde(*v.edges, h, o.kernel, o.step_per_bandwidth));
+      density.push_back(std::make_unique<Density>(grids.back()));
+      dens.push_back(density.back().get());
     }
+    rep.kde_s = Seconds(t0);
+    rep.grid_step_px = grids.front().step;
+    t0 = std::chrono::steady_clock::now();
+    ceres::Problem problem;
+    update_visibility();
+    const int n_res = AddKdeResiduals(views, dens, res.calibration, o, p0.alpha, &p, &problem);
     if (n_res == 0) throw std::runtime_error("solve: no LiDAR edge point projects into the ring");
     problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
     const Eigen::Quaterniond q0(p0.q[3], p0.q[0], p0.q[1], p0.q[2]);
@@ -243,54 +367,37 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
     SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
     rep.projection_error_px =
-        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
+        PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
     const Eigen::Vector3d dr = LogSO3(res.calibration.camera_from_lidar.linear() *
                                       initial.camera_from_lidar.linear().transpose());
     if (log) {
       log->info(
-          "round h={} px (grid step {} px): {} points, cost {:.5f} -> {:.5f}, {} "
-          "iterations, projection error {:.3f} px, rotation from the guess [{:.3f} {:.3f} "
-          "{:.3f}] deg ({:.2f} s KDE, {:.2f} s solve)",
-          h, grid.step, n_res, rep.initial_cost, rep.final_cost, rep.iterations,
-          rep.projection_error_px, dr.x() * 180 / M_PI, dr.y() * 180 / M_PI, dr.z() * 180 / M_PI,
-          rep.kde_s, rep.solve_s);
+          "round h={} px (grid step {} px): {} points in {} view(s) ({} hidden), cost {:.5f} -> "
+          "{:.5f}, {} iterations, projection error {:.3f} px, rotation from the guess [{:.3f} "
+          "{:.3f} {:.3f}] deg ({:.2f} s KDE, {:.2f} s solve)",
+          h, grids.front().step, n_res, views.size(), res.points_hidden, rep.initial_cost,
+          rep.final_cost, rep.iterations, rep.projection_error_px, dr.x() / kDeg, dr.y() / kDeg,
+          dr.z() / kDeg, rep.kde_s, rep.solve_s);
     }
     res.rounds.push_back(rep);
   }
-  const bool can_refine =
-      camera_edges.n.size() == camera_edges.q.size() && !o.bandwidths_px.empty();
+  bool can_refine = !o.bandwidths_px.empty();
+  for (const auto& v : views) can_refine = can_refine && v.edges->n.size() == v.edges->q.size();
   for (int it = 0; it < o.refine_iterations && can_refine; ++it) {
     RoundReport rep;
     rep.bandwidth_px = 0;  // marks the point-to-edge refinement
     auto t0 = std::chrono::steady_clock::now();
     const double gate = o.refine_gate_bandwidths * o.bandwidths_px.back();
     ceres::Problem problem;
-    int n_res = 0;
-    for (const auto& pt : points) {
-      Eigen::Vector2d uv;
-      if (!ProjectInRing(res.calibration, pt, &uv)) continue;
-      const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
-      if (u < 0 || v < 0 || u >= dist.rows || v >= dist.cols) continue;
-      const int k = dist.nearest[size_t(u) * dist.cols + v];
-      if (k < 0) continue;
-      const Eigen::Vector2d& q = camera_edges.q[size_t(k)];
-      const Eigen::Vector2d& n = camera_edges.n[size_t(k)];
-      if ((uv - q).norm() > gate || n.isZero()) continue;
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<EdgeResidual, 8>(
-          new EdgeResidual{pt, q, n, nc, p0.alpha});
-      for (int s : {4, 3, 2, 2, nc}) cost->AddParameterBlock(s);
-      cost->SetNumResiduals(1);
-      problem.AddResidualBlock(cost, new ceres::HuberLoss(o.refine_huber_px),
-                               {p.q, p.t, p.centre, p.affine, p.a.data()});
-      ++n_res;
-    }
+    update_visibility();
+    const int n_res = AddEdgeResiduals(views, res.calibration, o, gate, p0.alpha, &p, &problem);
     if (n_res < 20) break;  // nothing left to refine against
     problem.SetManifold(p.q, new ceres::EigenQuaternionManifold);
     SetBounds(&problem, &p, p0, o);
     SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
     rep.projection_error_px =
-        ProjectionError(dist, points, res.calibration, o.trim_fraction, &used);
+        PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
     if (log) {
       log->info(
           "point-to-edge refinement {} (gate {:.2f} px): {} pairs, cost {:.4f} -> {:.4f} px², {} "
@@ -303,30 +410,20 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
   {
     // The penalty keeps R within the bound up to a sliver; beyond 1 % more the solve failed.
     const double rot = RotationAngle(res.calibration.camera_from_lidar, initial.camera_from_lidar);
-    if (rot * 180 / M_PI > 1.01 * o.bound_rotation_deg) {
-      throw std::runtime_error("solve: the rotation moved " + std::to_string(rot * 180 / M_PI) +
+    if (rot / kDeg > 1.01 * o.bound_rotation_deg) {
+      throw std::runtime_error("solve: the rotation moved " + std::to_string(rot / kDeg) +
                                " deg from the initial guess, beyond bound_rotation_deg");
     }
   }
   res.projection_error_px =
       res.rounds.empty() ? res.initial_projection_error_px : res.rounds.back().projection_error_px;
   res.points_used = used;
-  // Parameters that ended on a bound: the data pushed them there (a weak direction or a guess
-  // farther off than the bounds allow); worth a look.
-  auto at = [&](const char* name, double v, double v0, double half) {
-    if (half > 0 && std::abs(std::abs(v - v0) - half) <= 1e-9 * std::max(1.0, half)) {
-      res.at_bounds.push_back(name);
-    }
-  };
-  const char* tn[] = {"tx", "ty", "tz"};
-  for (int i = 0; i < 3; ++i) at(tn[i], p.t[i], p0.t[i], o.bound_translation_m);
-  at("u0", p.centre[0], p0.centre[0], o.bound_centre_px);
-  at("v0", p.centre[1], p0.centre[1], o.bound_centre_px);
-  at("c", p.affine[0], p0.affine[0], o.bound_affine);
-  at("d+e", p.affine[1], p0.affine[1], o.bound_affine);
-  for (int i = 0; i < nc; ++i) {
-    at(("a" + std::to_string(i)).c_str(), p.a[size_t(i)], p0.a[size_t(i)], o.bound_a[size_t(i)]);
+  for (const auto& v : views) {
+    int n = 0;
+    res.view_projection_error_px.push_back(
+        TrimmedMean(EdgeDistances(v.dist, v.points, res.calibration), o.trim_fraction, &n));
   }
+  res.at_bounds = AtBounds(p, p0, o);
   if (log && !res.at_bounds.empty()) {
     std::string names;
     for (const auto& n : res.at_bounds) names += (names.empty() ? "" : ", ") + n;
@@ -354,61 +451,6 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
     sum += rho[0];
   }
   return points.empty() ? 0 : sum / double(points.size());
-}
-
-std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-                                  const formats::Calibration& cal, const SolveOptions& o, int steps,
-                                  double rotation_deg, double translation_m) {
-  std::vector<CostCurve> curves;
-  const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
-  for (int k = 0; k < 6; ++k) {
-    CostCurve c;
-    c.parameter = names[k];
-    c.unit = k < 3 ? "deg" : "m";
-    const double span = k < 3 ? rotation_deg : translation_m;
-    for (int i = 0; i < steps; ++i) {
-      const double off = steps > 1 ? -span + 2 * span * i / (steps - 1) : 0;
-      formats::Calibration x = cal;
-      Eigen::Vector3d e = Eigen::Vector3d::Zero();
-      if (k < 3) {
-        e[k] = off * M_PI / 180;
-        x.camera_from_lidar.linear() = ExpSO3(e) * cal.camera_from_lidar.linear();
-      } else {
-        e[k - 3] = off;
-        x.camera_from_lidar.translation() += e;
-      }
-      c.offsets.push_back(off);
-      c.costs.push_back(MeanCost(grid, points, x, o.robust_loss, o.robust_scale, o.kde_saturation));
-    }
-    curves.push_back(std::move(c));
-  }
-  return curves;
-}
-
-formats::Calibration CanonicalGauge(const formats::Calibration& c) {
-  formats::Calibration out = c;
-  const double alpha = 0.5 * (c.intrinsics.e - c.intrinsics.d);
-  out.camera_from_lidar =
-      Eigen::Isometry3d(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitZ())) * c.camera_from_lidar;
-  out.intrinsics.d = out.intrinsics.e = 0.5 * (c.intrinsics.d + c.intrinsics.e);
-  return out;
-}
-
-double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
-                              int stride) {
-  const RingCamera ca(a.intrinsics), cb(b);
-  double worst = 0;
-  for (int u = 0; u < a.image.rows; u += stride) {
-    for (int v = 0; v < a.image.cols; v += stride) {
-      const Eigen::Vector2d uv(u, v);
-      if (!InRing(a.image, a.intrinsics, uv)) continue;
-      Eigen::Vector3d ray;
-      Eigen::Vector2d uv2;
-      if (!ca.Unproject(uv, &ray) || !cb.Project(ray, &uv2)) return INFINITY;
-      worst = std::max(worst, (uv2 - uv).norm());
-    }
-  }
-  return worst;
 }
 
 }  // namespace hm::calibrate

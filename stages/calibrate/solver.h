@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,10 @@ struct SolveOptions {
   int refine_iterations = 0;
   double refine_gate_bandwidths = 0;  // pairs farther apart than this × the last h are dropped [-]
   double refine_huber_px = 0;         // Huber scale of the normal distance [px]
+  // Points hidden from the camera (VisibleFromCamera at the current estimate, every round) are
+  // left out; needs the stitched cloud. 0 = keep every point [deg].
+  double visibility_cell_deg = 0;
+  double visibility_tolerance = 0;  // relative range beyond a cell's nearest return [-]
 };
 
 struct RoundReport {
@@ -52,15 +57,32 @@ struct SolveResult {
   double initial_projection_error_px = 0;
   double projection_error_px = 0;
   int points_used = 0;                 // P inside the ring at the end
+  std::vector<double> view_projection_error_px;  // eq. (10) per view at the end [px]
+  int points_hidden = 0;               // P the camera does not see at the end (visibility)
   std::vector<std::string> at_bounds;  // parameters that ended on a bound (tx, u0, a2, ...)
   bool converged = false;
 };
 
-// `points` are P in the lidar frame; `initial` holds the initial guess (intrinsics padded to
-// n+1 coefficients by the caller). Throws std::runtime_error when a bound is left.
+// One image of the solve: its camera edges and its state's LiDAR frame from the reference
+// state's (the stitched pose; identity for the calibration capture itself). The camera rides
+// with the LiDAR, so one camera_from_lidar and one set of intrinsics serve every view.
+struct View {
+  const EdgeSet* edges = nullptr;
+  Eigen::Isometry3d lidar_from_ref = Eigen::Isometry3d::Identity();
+};
+
+// `points` are P in the (reference) lidar frame; `initial` holds the initial guess (intrinsics padded to
+// n+1 coefficients by the caller); `cloud` the stitched cloud (lidar frame) for the visibility
+// test (nullptr: none). Throws std::runtime_error when a bound is left.
 SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
                   const formats::Calibration& initial, const SolveOptions& o,
-                  spdlog::logger* log = nullptr);
+                  spdlog::logger* log = nullptr,
+                  const std::vector<Eigen::Vector3f>* cloud = nullptr);
+// The joint solve over several views of the same P (the projection errors pooled over views).
+SolveResult Solve(const std::vector<View>& views, const std::vector<Eigen::Vector3d>& points,
+                  const formats::Calibration& initial, const SolveOptions& o,
+                  spdlog::logger* log = nullptr,
+                  const std::vector<Eigen::Vector3f>* cloud = nullptr);
 
 // Cost (mean of ρ(r²), r as in SolveOptions::kde_saturation) of `cal` on a grid; what the
 // solver minimizes.

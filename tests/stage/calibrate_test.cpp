@@ -38,10 +38,9 @@ class CalibrateTiny : public ::testing::TestWithParam<int> {
   }
 };
 
-// Issue 4's acceptance tolerances. NOT MET yet on tiny (rotation 0.20-0.49 deg, translation
-// 1.4-1.7 cm, docs/BENCHMARKS.md "Calibrate"), so disabled with the tolerances kept: run it with
-// --gtest_also_run_disabled_tests. Issue 4 stays open until it passes.
-TEST_P(CalibrateTiny, DISABLED_MeetsTheAcceptanceTolerances) {
+// Issue 4's acceptance tolerances (docs/BENCHMARKS.md "Calibrate": 0.035-0.066 deg, 0.9-2.3 mm,
+// 0.40-0.48 px, 0.67-0.82 px on these seeds with the defaults).
+TEST_P(CalibrateTiny, MeetsTheAcceptanceTolerances) {
   test::TempDir d("calibrate-tiny");
   const nlohmann::json m = Calibrate(d);
   ASSERT_FALSE(m.is_null());

@@ -1,0 +1,66 @@
+// Tools around the solve: cost-vs-parameter curves (Fig. 6 and 8), the canonical gauge of the
+// image rotation, and the image-plane difference of two intrinsics.
+#include <cmath>
+
+#include "stages/calibrate/solver.h"
+#include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
+
+namespace hm::calibrate {
+
+std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                                  const formats::Calibration& cal, const SolveOptions& o, int steps,
+                                  double rotation_deg, double translation_m) {
+  std::vector<CostCurve> curves;
+  const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+  for (int k = 0; k < 6; ++k) {
+    CostCurve c;
+    c.parameter = names[k];
+    c.unit = k < 3 ? "deg" : "m";
+    const double span = k < 3 ? rotation_deg : translation_m;
+    for (int i = 0; i < steps; ++i) {
+      const double off = steps > 1 ? -span + 2 * span * i / (steps - 1) : 0;
+      formats::Calibration x = cal;
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      if (k < 3) {
+        e[k] = off * M_PI / 180;
+        x.camera_from_lidar.linear() = ExpSO3(e) * cal.camera_from_lidar.linear();
+      } else {
+        e[k - 3] = off;
+        x.camera_from_lidar.translation() += e;
+      }
+      c.offsets.push_back(off);
+      c.costs.push_back(MeanCost(grid, points, x, o.robust_loss, o.robust_scale, o.kde_saturation));
+    }
+    curves.push_back(std::move(c));
+  }
+  return curves;
+}
+
+formats::Calibration CanonicalGauge(const formats::Calibration& c) {
+  formats::Calibration out = c;
+  const double alpha = 0.5 * (c.intrinsics.e - c.intrinsics.d);
+  out.camera_from_lidar =
+      Eigen::Isometry3d(Eigen::AngleAxisd(alpha, Eigen::Vector3d::UnitZ())) * c.camera_from_lidar;
+  out.intrinsics.d = out.intrinsics.e = 0.5 * (c.intrinsics.d + c.intrinsics.e);
+  return out;
+}
+
+double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
+                              int stride) {
+  const RingCamera ca(a.intrinsics), cb(b);
+  double worst = 0;
+  for (int u = 0; u < a.image.rows; u += stride) {
+    for (int v = 0; v < a.image.cols; v += stride) {
+      const Eigen::Vector2d uv(u, v);
+      if (!InRing(a.image, a.intrinsics, uv)) continue;
+      Eigen::Vector3d ray;
+      Eigen::Vector2d uv2;
+      if (!ca.Unproject(uv, &ray) || !cb.Project(ray, &uv2)) return INFINITY;
+      worst = std::max(worst, (uv2 - uv).norm());
+    }
+  }
+  return worst;
+}
+
+}  // namespace hm::calibrate
