@@ -102,6 +102,69 @@ TEST(Solve, PointToEdgeRefinementKeepsTheTruthOnSyntheticEdges) {
   EXPECT_LT(r.projection_error_px, 1.0);
 }
 
+// Three gimbal states (pitch 0, 60 and 120 degrees about the LiDAR's y axis through a pivot
+// beside it) seen jointly: each view's points go through its own lidar_from_ref. A transform
+// applied the wrong way round (ref_from_lidar) leaves the pitched views 18-22 px off.
+TEST(Solve, JointViewsOfSeveralGimbalStatesRecoverTheTruth) {
+  const test::Synthetic s = test::MakeSynthetic(512, 14, 0.002);
+  const formats::Calibration guess = Perturbed(s.truth);
+  std::vector<EdgeSet> edges;
+  std::vector<Eigen::Isometry3d> lidar_from_ref;
+  for (double pitch_deg : {0.0, 60.0, 120.0}) {
+    Eigen::Isometry3d ref_from_state = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d pivot(-0.03, 0, -0.05);  // pitch axis beside the LiDAR origin
+    ref_from_state.linear() =
+        Eigen::AngleAxisd(pitch_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    ref_from_state.translation() = pivot - ref_from_state.linear() * pivot;
+    lidar_from_ref.push_back(ref_from_state.inverse());
+    edges.push_back(EdgeSetFromImage(test::RenderView(s, lidar_from_ref.back())));
+  }
+  std::vector<View> views;
+  for (size_t k = 0; k < edges.size(); ++k) views.push_back({&edges[k], lidar_from_ref[k]});
+  SolveOptions o = Defaults();
+  o.bandwidths_px = {8, 4, 2, 1, 1};  // the defaults scaled to 512 rows
+  const SolveResult r = Solve(views, s.points, guess, o);
+  ASSERT_EQ(r.view_projection_error_px.size(), 3u);
+  const formats::Calibration est = CanonicalGauge(r.calibration), tru = CanonicalGauge(s.truth);
+  EXPECT_LT(RotationAngle(est.camera_from_lidar, tru.camera_from_lidar) * 180 / M_PI, 0.1);
+  EXPECT_LT(TranslationDistance(r.calibration.camera_from_lidar, s.truth.camera_from_lidar), 0.01);
+  EXPECT_LT(IntrinsicsDifferencePx(s.truth, r.calibration.intrinsics, 2), 1.0);
+  for (double e : r.view_projection_error_px) EXPECT_LT(e, 1.0);
+  EXPECT_GT(r.initial_projection_error_px, 3 * r.projection_error_px);
+}
+
+// A wall 3 m ahead and a 40 cm panel 1.5 m ahead; the camera 20 cm to the LiDAR's right.
+TEST(Visibility, HidesWhatANearerSurfaceCoversFromTheCameraNotFromTheLidar) {
+  std::vector<Eigen::Vector3f> cloud;
+  for (double y = -2; y <= 2; y += 0.01) {
+    for (double z = -1; z <= 1; z += 0.01) cloud.emplace_back(3.f, float(y), float(z));
+  }
+  for (double y = -0.2; y <= 0.2; y += 0.005) {
+    for (double z = -0.5; z <= 0.5; z += 0.005) cloud.emplace_back(1.5f, float(y), float(z));
+  }
+  const std::vector<Eigen::Vector3d> points = {
+      {3, 0, 0},     // behind the panel's middle from both: hidden
+      {3, 1, 0},     // open wall: visible
+      {1.5, 0, 0},   // on the panel: visible
+      {3, 0.5, 0},   // the LiDAR sees it past the panel's edge, the camera looks through the panel
+      {3, -0.5, 0},  // on the camera's side of the panel: visible to both
+  };
+  Eigen::Isometry3d camera_from_lidar = Eigen::Isometry3d::Identity();
+  camera_from_lidar.translation() = Eigen::Vector3d(0, 0.2, 0);  // camera at y = −0.2 m
+  const std::vector<char> vis = VisibleFromCamera(cloud, points, camera_from_lidar, 0.5, 0.05);
+  ASSERT_EQ(vis.size(), points.size());
+  EXPECT_FALSE(vis[0]);
+  EXPECT_TRUE(vis[1]);
+  EXPECT_TRUE(vis[2]);
+  EXPECT_FALSE(vis[3]);
+  EXPECT_TRUE(vis[4]);
+  // Seen from the LiDAR itself the point past the panel's edge is visible.
+  EXPECT_TRUE(VisibleFromCamera(cloud, points, Eigen::Isometry3d::Identity(), 0.5, 0.05)[3]);
+  // No cloud or no cell size: no test, everything visible.
+  for (char v : VisibleFromCamera({}, points, camera_from_lidar, 0.5, 0.05)) EXPECT_TRUE(v);
+  for (char v : VisibleFromCamera(cloud, points, camera_from_lidar, 0, 0.05)) EXPECT_TRUE(v);
+}
+
 TEST(Solve, CostCurvesHaveTheirMinimumAtTheResult) {
   const test::Synthetic s = test::MakeSynthetic(512, 12, 0.0);
   const KdeGrid g = BuildKde(s.camera_edges, 4, Kernel::kGaussian, 0.25);

@@ -56,25 +56,36 @@ Synthetic MakeSynthetic(int rows, unsigned seed, double noise_m) {
       segs.push_back({on_wall(a, z), on_wall(std::min(1.0, a + len / span), z)});
     }
   }
-  s.camera_edges.rows = c.image.rows;
-  s.camera_edges.cols = c.image.cols;
-  s.camera_edges.data.assign(size_t(c.image.rows) * c.image.cols, 0);
-  const RingCamera cam(c.intrinsics);
+  s.segments = segs;
+  s.camera_edges = RenderView(s, Eigen::Isometry3d::Identity());
   for (const auto& [a, b] : segs) {
     const double len = (b - a).norm();
-    for (double t = 0; t <= len; t += 0.001) {
-      const Eigen::Vector3d p = a + (b - a) * (t / len);
-      Eigen::Vector2d uv;
-      if (!cam.Project(c.camera_from_lidar * p, &uv) || !InRing(c.image, c.intrinsics, uv))
-        continue;
-      const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
-      s.camera_edges.data[size_t(u) * c.image.cols + v] = 255;
-    }
     for (double t = 0; t <= len; t += 0.02) {
       s.points.push_back(a + (b - a) * (t / len) + Eigen::Vector3d(N(rng), N(rng), N(rng)));
     }
   }
   return s;
+}
+
+Image8 RenderView(const Synthetic& s, const Eigen::Isometry3d& lidar_from_ref) {
+  const formats::Calibration& c = s.truth;
+  Image8 img;
+  img.rows = c.image.rows;
+  img.cols = c.image.cols;
+  img.data.assign(size_t(c.image.rows) * c.image.cols, 0);
+  const RingCamera cam(c.intrinsics);
+  const Eigen::Isometry3d camera_from_ref = c.camera_from_lidar * lidar_from_ref;
+  for (const auto& [a, b] : s.segments) {
+    const double len = (b - a).norm();
+    for (double t = 0; t <= len; t += 0.001) {
+      const Eigen::Vector3d p = a + (b - a) * (t / len);
+      Eigen::Vector2d uv;
+      if (!cam.Project(camera_from_ref * p, &uv) || !InRing(c.image, c.intrinsics, uv)) continue;
+      const int u = int(std::lround(uv[0])), v = int(std::lround(uv[1]));
+      img.data[size_t(u) * c.image.cols + v] = 255;
+    }
+  }
+  return img;
 }
 
 }  // namespace hm::calibrate::test
