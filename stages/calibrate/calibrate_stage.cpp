@@ -12,6 +12,7 @@
 #include "formats/session_index.h"
 #include "formats/yaml_util.h"
 #include "stages/calibrate/calibrate.h"
+#include "stages/calibrate/inputs.h"
 #include "stages/calibrate/outputs.h"
 #include "stages/calibrate/solver.h"
 #include "stages/common/camera_model.h"
@@ -58,48 +59,6 @@ SolveOptions ToSolveOptions(const CalibrateOptions& o, int rows) {
   return s;
 }
 
-// The capture named by session.yaml's calibration: entry.
-const formats::IndexedStation& CaptureStation(const formats::SessionIndex& index,
-                                              const formats::SessionMeta& meta,
-                                              const std::string& file) {
-  if (!meta.calibration.present) {
-    throw DataError(file + ": no 'calibration: {station, state}' entry; calibrate needs one");
-  }
-  for (const auto& s : index.stations) {
-    if (s.id == meta.calibration.station) return s;
-  }
-  throw DataError(file + ": calibration.station '" + meta.calibration.station +
-                  "' is not a station of the session");
-}
-
-std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const formats::SessionMeta& m,
-                                   RunContext& ctx, int* reference) {
-  std::vector<StateCloud> states;
-  *reference = -1;
-  for (const auto& scan : st.scans) {
-    const formats::PointCloud pc = formats::ReadPcd(scan.path);
-    ctx.AddInput(scan.path);
-    const formats::ScalarField* in = pc.Find("intensity");
-    if (!in) throw DataError(scan.path + ": no intensity field");
-    StateCloud s;
-    s.base_from_lidar =
-        BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch, m.gimbal.pitch_from_lidar,
-                      scan.pitch_deg * kDeg, scan.yaw_deg * kDeg);
-    s.xyz.reserve(pc.size());
-    for (size_t i = 0; i < pc.size(); ++i) {
-      s.xyz.push_back(pc.xyz[i].cast<float>());
-      s.intensity.push_back(float(in->values[i]));
-    }
-    if (scan.state == m.calibration.state) *reference = int(states.size());
-    states.push_back(std::move(s));
-  }
-  if (*reference < 0) {
-    throw DataError("session.yaml: calibration.state " + std::to_string(m.calibration.state) +
-                    " has no scan at station " + st.id);
-  }
-  return states;
-}
-
 YAML::Node RoundsYaml(const SolveResult& r) {
   YAML::Node rounds(YAML::NodeType::Sequence);
   for (const auto& x : r.rounds) {
@@ -114,38 +73,6 @@ YAML::Node RoundsYaml(const SolveResult& r) {
     rounds.push_back(n);
   }
   return rounds;
-}
-
-// One gimbal state's images as a view of the solve: the fused bracket and its edges.
-struct CameraView {
-  int state = 0;
-  int bracket = 0;  // images fused (0: the state has none)
-  Image8 fused, edge_image;
-  EdgeSet edges;
-  double fusion_s = 0;
-};
-
-CameraView ReadCameraView(const formats::IndexedStation& st, int state,
-                          const formats::SessionMeta& meta, const CalibrateOptions& opt,
-                          const CameraEdgeOptions& ceo, RunContext& ctx) {
-  CameraView v;
-  v.state = state;
-  auto t0 = std::chrono::steady_clock::now();
-  std::vector<Image8> bracket;
-  for (const auto& im : st.images) {
-    if (im.state != state) continue;
-    bracket.push_back(ReadImage(im.path));
-    ctx.AddInput(im.path);
-  }
-  v.bracket = int(bracket.size());
-  if (bracket.empty()) return v;
-  v.fused = FuseExposures(bracket);
-  v.fusion_s = Since(t0);
-  v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo);
-  v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, opt.image_blur_px)
-                               : EdgeSetFromImage(v.edge_image);
-  if (opt.refine_iterations > 0) AddEdgeNormals(v.fused, opt.image_blur_px, &v.edges);
-  return v;
 }
 
 void Run(const StageOptions& base, RunContext& ctx) {
@@ -417,7 +344,10 @@ const StageDef& CalibrateStage() {
         "GICP from the gimbal prior, give an azimuth/elevation reflectivity image whose Canny "
         "edges map back to 3-D edge points; Levenberg-Marquardt (Ceres) maximizes the KDE of "
         "the camera edges at the projected points, eq. (6)-(9), over rounds of decreasing "
-        "bandwidth. Writes W/calibrate/: calibration.yaml (with per-round cost, iterations and "
+        "bandwidth, then point-to-edge refinements; by default every gimbal state with images "
+        "is one more view of the same points (all_states) and points hidden from the camera are "
+        "left out (visibility_cell_deg). Writes W/calibrate/: calibration.yaml (with per-round "
+        "cost, iterations and "
         "projection error, eq. (10)), fused.png, camera_edges.png, lidar_reflectivity.png, "
         "lidar_edges.png, overlay_before/after.png, cost_curves_h<bw>.csv/.svg, "
         "cloud_before/after.ply. With simulator truth the manifest holds the errors.";

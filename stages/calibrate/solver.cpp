@@ -4,95 +4,20 @@
 // interpolation, so minimizing Σ ρ(r²) drives Π(P) onto dense camera edges.
 #include "stages/calibrate/solver.h"
 
-#include <ceres/ceres.h>
-#include <ceres/cubic_interpolation.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
+#include "stages/calibrate/solver_internal.h"
 #include "stages/common/camera_model.h"
 #include "stages/common/geometry.h"
 
 namespace hm::calibrate {
 namespace {
 
-using Grid = ceres::Grid2D<double, 1>;
-using Interp = ceres::BiCubicInterpolator<Grid>;
-
-// Everything a residual reads from the KDE grid.
-struct Density {
-  explicit Density(const KdeGrid& g)
-      : grid(g), data(g.values.data(), 0, g.rows, 0, g.cols), interp(data) {}
-  const KdeGrid& grid;
-  Grid data;
-  Interp interp;
-};
-
-// Block order: quaternion (x, y, z, w), t, centre (u0, v0), affine (c, s), a0 … an.
-// The affine [[c, d], [e, 1]] of eq. (5) has an antisymmetric part α = (e − d)/2 that is an
-// image rotation, i.e. the same as a rotation of the camera about its optical axis: the two
-// cannot be told apart from any image. The solve fixes this gauge by holding α at the initial
-// guess's value (d = s − α, e = s + α) and lets R carry the rotation about the axis.
-struct KdeResidual {
-  const Density* density;
-  Eigen::Vector3d p;
-  int n_coeffs;
-  double alpha;
-  double saturation;  // > 0: r = exp(−f / (saturation · line density)); 0: r = 1 − f/f_max
-
-  template <typename T>
-  bool operator()(T const* const* x, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
-    const Eigen::Matrix<T, 3, 1> pc =
-        q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
-    T u, v;
-    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
-    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
-      r[0] = T(1);
-      return true;
-    }
-    const KdeGrid& g = density->grid;
-    const T off(0.5 * (g.step - 1));
-    T f;
-    density->interp.Evaluate((u - off) / T(g.step), (v - off) / T(g.step), &f);
-    if (saturation > 0) {
-      // Saturating: a point on one edge scores nearly as well as one in dense clutter, so
-      // clutter the LiDAR does not see (texture) cannot pull the projected points into it.
-      r[0] = exp(-f / T(saturation * g.line_value));
-    } else {
-      r[0] = T(1) - f / T(g.max_value);
-    }
-    return true;
-  }
-};
-
-// Point-to-edge refinement: the normal distance [px] of Π(R P + t) from the associated camera
-// edge point q (the line through q across its gradient n). Near the optimum this is what the
-// KDE's gradient approximates as h → 0, without the KDE's pull toward dense clutter.
-struct EdgeResidual {
-  Eigen::Vector3d p;
-  Eigen::Vector2d q, n;
-  int n_coeffs;
-  double alpha;
-
-  template <typename T>
-  bool operator()(T const* const* x, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> qr(x[0]);
-    const Eigen::Matrix<T, 3, 1> pc =
-        qr * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
-    T u, v;
-    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
-    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
-      r[0] = T(0);
-      return true;
-    }
-    r[0] = T(n[0]) * (u - T(q[0])) + T(n[1]) * (v - T(q[1]));
-    return true;
-  }
-};
+using namespace internal;
 
 // The rotation bound as a one-sided penalty on the quaternion: zero while angle(R, R⁰) ≤ the
 // bound, growing linearly in sin(angle/2) beyond it (a quaternion has no box bounds).
@@ -110,18 +35,6 @@ struct RotationBound {
     return true;
   }
 };
-
-ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
-  if (name == "cauchy") return new ceres::CauchyLoss(scale);
-  if (name == "huber") return new ceres::HuberLoss(scale);
-  if (name == "none") return nullptr;
-  throw std::invalid_argument("unknown robust loss '" + name + "' (cauchy | huber | none)");
-}
-
-bool ProjectInRing(const formats::Calibration& cal, const Eigen::Vector3d& p, Eigen::Vector2d* uv) {
-  const RingCamera cam(cal.intrinsics);
-  return cam.Project(cal.camera_from_lidar * p, uv) && InRing(cal.image, cal.intrinsics, *uv);
-}
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -147,32 +60,6 @@ void SolveRound(ceres::Problem* problem, int n_res, int max_iterations,
   rep->converged = summary.termination_type == ceres::CONVERGENCE;
   rep->termination = summary.message;
 }
-
-// The parameter blocks of one calibration.
-struct Params {
-  explicit Params(const formats::Calibration& c) {
-    const Eigen::Quaterniond qd(c.camera_from_lidar.linear());
-    q[0] = qd.x(), q[1] = qd.y(), q[2] = qd.z(), q[3] = qd.w();
-    for (int i = 0; i < 3; ++i) t[i] = c.camera_from_lidar.translation()[i];
-    centre[0] = c.intrinsics.u0, centre[1] = c.intrinsics.v0;
-    affine[0] = c.intrinsics.c;
-    affine[1] = 0.5 * (c.intrinsics.d + c.intrinsics.e);
-    alpha = 0.5 * (c.intrinsics.e - c.intrinsics.d);
-    a = c.intrinsics.a;
-  }
-  void To(formats::Calibration* c) const {
-    const Eigen::Quaterniond qd(q[3], q[0], q[1], q[2]);
-    c->camera_from_lidar.linear() = qd.normalized().toRotationMatrix();
-    c->camera_from_lidar.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-    c->intrinsics.u0 = centre[0], c->intrinsics.v0 = centre[1];
-    c->intrinsics.c = affine[0];
-    c->intrinsics.d = affine[1] - alpha;
-    c->intrinsics.e = affine[1] + alpha;
-    c->intrinsics.a = a;
-  }
-  double q[4], t[3], centre[2], affine[2], alpha;
-  std::vector<double> a;
-};
 
 void Bound(ceres::Problem* pb, double* block, int i, double centre, double half) {
   pb->SetParameterLowerBound(block, i, centre - half);
@@ -213,8 +100,8 @@ double PooledProjectionError(const std::vector<ViewData>& views, const formats::
 
 // Adds one KDE residual per visible point of every view that projects into the ring.
 int AddKdeResiduals(const std::vector<ViewData>& views, const std::vector<const Density*>& dens,
-                    const formats::Calibration& cal, const SolveOptions& o, double alpha,
-                    Params* p, ceres::Problem* problem) {
+                    const formats::Calibration& cal, const SolveOptions& o, double alpha, Params* p,
+                    ceres::Problem* problem) {
   const int nc = o.poly_degree + 1;
   int n = 0;
   for (size_t k = 0; k < views.size(); ++k) {
@@ -315,8 +202,7 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
   SolveResult res;
   res.calibration = initial;
   int used = 0;
-  res.initial_projection_error_px =
-      PooledProjectionError(views, initial, o.trim_fraction, &used);
+  res.initial_projection_error_px = PooledProjectionError(views, initial, o.trim_fraction, &used);
   const Params p0(initial);
   Params p(initial);
   // The camera's view of the points at the current estimate (parallax hides some).
@@ -324,9 +210,9 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
     if (!cloud || !(o.visibility_cell_deg > 0)) return;
     res.points_hidden = 0;
     for (auto& v : views) {
-      v.visible = VisibleFromCamera(*cloud, points,
-                                    res.calibration.camera_from_lidar * v.lidar_from_ref,
-                                    o.visibility_cell_deg, o.visibility_tolerance);
+      v.visible =
+          VisibleFromCamera(*cloud, points, res.calibration.camera_from_lidar * v.lidar_from_ref,
+                            o.visibility_cell_deg, o.visibility_tolerance);
       res.points_hidden += int(std::count(v.visible.begin(), v.visible.end(), 0));
     }
   };
@@ -366,8 +252,7 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
     SetBounds(&problem, &p, p0, o);
     SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
-    rep.projection_error_px =
-        PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
+    rep.projection_error_px = PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
     const Eigen::Vector3d dr = LogSO3(res.calibration.camera_from_lidar.linear() *
                                       initial.camera_from_lidar.linear().transpose());
     if (log) {
@@ -396,8 +281,7 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
     SetBounds(&problem, &p, p0, o);
     SolveRound(&problem, n_res, o.max_iterations, t0, &rep);
     p.To(&res.calibration);
-    rep.projection_error_px =
-        PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
+    rep.projection_error_px = PooledProjectionError(views, res.calibration, o.trim_fraction, &used);
     if (log) {
       log->info(
           "point-to-edge refinement {} (gate {:.2f} px): {} pairs, cost {:.4f} -> {:.4f} px², {} "
@@ -431,26 +315,6 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
   }
   res.converged = !res.rounds.empty() && res.rounds.back().converged;
   return res;
-}
-
-double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-                const formats::Calibration& cal, const std::string& robust_loss,
-                double robust_scale, double saturation) {
-  const Density density(grid);
-  std::unique_ptr<ceres::LossFunction> loss(MakeLoss(robust_loss, robust_scale));
-  const Params p(cal);
-  const double* x[5] = {p.q, p.t, p.centre, p.affine, p.a.data()};
-  double sum = 0;
-  for (const auto& pt : points) {
-    double r = 1;
-    Eigen::Vector2d uv;
-    if (ProjectInRing(cal, pt, &uv))
-      KdeResidual{&density, pt, int(p.a.size()), p.alpha, saturation}(x, &r);
-    double rho[3] = {r * r, 1, 0};
-    if (loss) loss->Evaluate(r * r, rho);
-    sum += rho[0];
-  }
-  return points.empty() ? 0 : sum / double(points.size());
 }
 
 }  // namespace hm::calibrate

@@ -56,7 +56,7 @@ struct SolveResult {
   std::vector<RoundReport> rounds;
   double initial_projection_error_px = 0;
   double projection_error_px = 0;
-  int points_used = 0;                 // P inside the ring at the end
+  int points_used = 0;                           // P inside the ring at the end
   std::vector<double> view_projection_error_px;  // eq. (10) per view at the end [px]
   int points_hidden = 0;               // P the camera does not see at the end (visibility)
   std::vector<std::string> at_bounds;  // parameters that ended on a bound (tx, u0, a2, ...)
@@ -71,9 +71,9 @@ struct View {
   Eigen::Isometry3d lidar_from_ref = Eigen::Isometry3d::Identity();
 };
 
-// `points` are P in the (reference) lidar frame; `initial` holds the initial guess (intrinsics padded to
-// n+1 coefficients by the caller); `cloud` the stitched cloud (lidar frame) for the visibility
-// test (nullptr: none). Throws std::runtime_error when a bound is left.
+// `points` are P in the (reference) lidar frame; `initial` holds the initial guess (intrinsics
+// padded to n+1 coefficients by the caller); `cloud` the stitched cloud (lidar frame) for the
+// visibility test (nullptr: none). Throws std::runtime_error when a bound is left.
 SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d>& points,
                   const formats::Calibration& initial, const SolveOptions& o,
                   spdlog::logger* log = nullptr,

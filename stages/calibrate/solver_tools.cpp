@@ -1,12 +1,36 @@
-// Tools around the solve: cost-vs-parameter curves (Fig. 6 and 8), the canonical gauge of the
-// image rotation, and the image-plane difference of two intrinsics.
+// Tools around the solve: the mean cost, cost-vs-parameter curves (Fig. 6 and 8), the canonical
+// gauge of the image rotation, and the image-plane difference of two intrinsics.
 #include <cmath>
+#include <memory>
 
 #include "stages/calibrate/solver.h"
+#include "stages/calibrate/solver_internal.h"
 #include "stages/common/camera_model.h"
 #include "stages/common/geometry.h"
 
 namespace hm::calibrate {
+
+using namespace internal;
+
+double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
+                const formats::Calibration& cal, const std::string& robust_loss,
+                double robust_scale, double saturation) {
+  const Density density(grid);
+  std::unique_ptr<ceres::LossFunction> loss(MakeLoss(robust_loss, robust_scale));
+  const Params p(cal);
+  const double* x[5] = {p.q, p.t, p.centre, p.affine, p.a.data()};
+  double sum = 0;
+  for (const auto& pt : points) {
+    double r = 1;
+    Eigen::Vector2d uv;
+    if (ProjectInRing(cal, pt, &uv))
+      KdeResidual{&density, pt, int(p.a.size()), p.alpha, saturation}(x, &r);
+    double rho[3] = {r * r, 1, 0};
+    if (loss) loss->Evaluate(r * r, rho);
+    sum += rho[0];
+  }
+  return points.empty() ? 0 : sum / double(points.size());
+}
 
 std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
                                   const formats::Calibration& cal, const SolveOptions& o, int steps,

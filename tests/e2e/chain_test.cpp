@@ -46,15 +46,14 @@ TEST_F(Chain, CalibrationAgainstTruth) {
   // The paper's projection error (eq. 10) and the report's threshold: at most 3 px.
   EXPECT_LE(c["projection_error_px"].get<double>(), 3.0);
   EXPECT_LT(c["projection_error_px"].get<double>(), c["initial_projection_error_px"].get<double>());
-  // Against the simulator's truth the solution must at least halve the initial guess's error
-  // (the session's nominal calibration, off by ~2°, ~4 cm, ~7 px). Issue 4's bounds (0.1°,
-  // 1 cm, 1 px) are not met at tiny's 256 × 306 px (docs/calibrate.md): not asserted here.
-  EXPECT_LT(c["truth_rotation_error_deg"].get<double>(),
-            0.5 * c["initial_rotation_error_deg"].get<double>());
-  EXPECT_LT(c["truth_translation_error_m"].get<double>(),
-            0.5 * c["initial_translation_error_m"].get<double>());
-  EXPECT_LT(c["truth_intrinsics_max_px"].get<double>(),
-            0.5 * c["initial_intrinsics_max_px"].get<double>());
+  // Against the simulator's truth (the session's nominal calibration is off by ~2°, ~4 cm,
+  // ~7 px): issue 4's bounds, as tests/stage/calibrate_test.cpp asserts on seeds 1-3. This
+  // session (seed 7) gave 0.034°, 0.7 mm, 0.55 px, 0.77 px on 2026-12-17.
+  EXPECT_LE(c["truth_rotation_error_deg"].get<double>(), 0.1);
+  EXPECT_LE(c["truth_translation_error_m"].get<double>(), 0.01);
+  EXPECT_LE(c["truth_intrinsics_max_px"].get<double>(), 1.0);
+  EXPECT_LE(c["projection_error_px"].get<double>(), 1.5);
+  EXPECT_GT(c["initial_rotation_error_deg"].get<double>(), 0.5);  // the guess really was off
 }
 
 TEST_F(Chain, CoarseTrajectoryAgainstTruth) {

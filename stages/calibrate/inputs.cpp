@@ -1,0 +1,76 @@
+// The calibrate stage's inputs: the capture's station, the gimbal-state clouds, the brackets.
+#include "stages/calibrate/inputs.h"
+
+#include <chrono>
+
+#include "formats/pcd.h"
+#include "stages/calibrate/outputs.h"
+#include "stages/common/geometry.h"
+
+namespace hm::calibrate {
+
+const formats::IndexedStation& CaptureStation(const formats::SessionIndex& index,
+                                              const formats::SessionMeta& meta,
+                                              const std::string& file) {
+  if (!meta.calibration.present) {
+    throw DataError(file + ": no 'calibration: {station, state}' entry; calibrate needs one");
+  }
+  for (const auto& s : index.stations) {
+    if (s.id == meta.calibration.station) return s;
+  }
+  throw DataError(file + ": calibration.station '" + meta.calibration.station +
+                  "' is not a station of the session");
+}
+
+std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const formats::SessionMeta& m,
+                                   RunContext& ctx, int* reference) {
+  std::vector<StateCloud> states;
+  *reference = -1;
+  for (const auto& scan : st.scans) {
+    const formats::PointCloud pc = formats::ReadPcd(scan.path);
+    ctx.AddInput(scan.path);
+    const formats::ScalarField* in = pc.Find("intensity");
+    if (!in) throw DataError(scan.path + ": no intensity field");
+    StateCloud s;
+    s.base_from_lidar =
+        BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch, m.gimbal.pitch_from_lidar,
+                      scan.pitch_deg * kDeg, scan.yaw_deg * kDeg);
+    s.xyz.reserve(pc.size());
+    for (size_t i = 0; i < pc.size(); ++i) {
+      s.xyz.push_back(pc.xyz[i].cast<float>());
+      s.intensity.push_back(float(in->values[i]));
+    }
+    if (scan.state == m.calibration.state) *reference = int(states.size());
+    states.push_back(std::move(s));
+  }
+  if (*reference < 0) {
+    throw DataError("session.yaml: calibration.state " + std::to_string(m.calibration.state) +
+                    " has no scan at station " + st.id);
+  }
+  return states;
+}
+
+CameraView ReadCameraView(const formats::IndexedStation& st, int state,
+                          const formats::SessionMeta& meta, const CalibrateOptions& opt,
+                          const CameraEdgeOptions& ceo, RunContext& ctx) {
+  CameraView v;
+  v.state = state;
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Image8> bracket;
+  for (const auto& im : st.images) {
+    if (im.state != state) continue;
+    bracket.push_back(ReadImage(im.path));
+    ctx.AddInput(im.path);
+  }
+  v.bracket = int(bracket.size());
+  if (bracket.empty()) return v;
+  v.fused = FuseExposures(bracket);
+  v.fusion_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo);
+  v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, opt.image_blur_px)
+                               : EdgeSetFromImage(v.edge_image);
+  if (opt.refine_iterations > 0) AddEdgeNormals(v.fused, opt.image_blur_px, &v.edges);
+  return v;
+}
+
+}  // namespace hm::calibrate
