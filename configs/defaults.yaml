@@ -279,6 +279,9 @@ fine:
   num_threads: 2
   # Voxel edge of the clouds that are registered (the output map keeps every point) [m].
   voxel_m: 0.04
+  # That voxel grid turned oblique to every cloud's axes [bool]: a grid parallel to noisy
+  # walls, floors and ceilings pulls each towards its voxels' middles (docs/register.md).
+  oblique_grid: true
   # Shrinking correspondence distances of the pre-registration (chain of gimbal states and
   # station cloud to coarse map): the first must exceed the prior's error at the walls [m].
   map_correspondence_m: [1.0, 0.5, 0.25]
@@ -392,6 +395,10 @@ register:
   initial_alignment: auto
   # Voxel edge for downsampling both clouds before GICP [m].
   voxel_size_m: 0.03
+  # That voxel grid turned oblique to the clouds' axes [bool]. A grid parallel to a noisy map's
+  # walls, floor and ceiling pulls each of them towards its voxels' middles (demo: 6.2 mm of
+  # registration error with the axis-aligned grid, 1.4 mm oblique; docs/register.md).
+  oblique_grid: true
   # One GICP run per entry, each with this pair-distance limit, shrinking [m]. The first must
   # exceed the initial error (the simulator's rough guess: 0.5 m, 2 deg).
   gicp_max_correspondence_m: [1.0, 0.3, 0.1, 0.05]

@@ -104,5 +104,17 @@ GicpResult AlignGicp(const GicpCloud& target, const GicpCloud& source,
 // spans more than 2²⁰ voxels along an axis.
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_size_m);
+// The same with the grid's axes the rows of `grid_from_points` (a rotation).
+std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
+                                             double voxel_size_m,
+                                             const Eigen::Matrix3d& grid_from_points);
+
+// A fixed rotation far from every axis-aligned frame, for voxel grids. The centroid of a voxel
+// that a noisy plane crosses is pulled towards the voxel's middle along the plane's normal; when
+// the plane is parallel to the grid (a building's walls, floor and ceiling in a levelled frame)
+// every voxel is crossed at the same offset and the pulls add up to a shift of the whole plane
+// (a few mm for 1-2 cm of noise at 3 cm voxels). A grid oblique to the plane is crossed at
+// every offset along it, and the pulls cancel.
+Eigen::Matrix3d ObliqueGrid();
 
 }  // namespace hm

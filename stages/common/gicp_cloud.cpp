@@ -218,8 +218,22 @@ GicpCloud::~GicpCloud() = default;
 GicpCloud::GicpCloud(GicpCloud&&) noexcept = default;
 GicpCloud& GicpCloud::operator=(GicpCloud&&) noexcept = default;
 
+Eigen::Matrix3d ObliqueGrid() {
+  // Euler angles with no simple ratio to each other or to a right angle.
+  return (Eigen::AngleAxisd(0.6435, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(0.4115, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(0.2618, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
 std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
                                              double voxel_size_m) {
+  return VoxelDownsample(points, voxel_size_m, Eigen::Matrix3d::Identity());
+}
+
+std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>& points,
+                                             double voxel_size_m,
+                                             const Eigen::Matrix3d& grid_from_points) {
   if (!(voxel_size_m > 0.0) || !std::isfinite(voxel_size_m)) {
     throw std::invalid_argument("VoxelDownsample: voxel_size_m must be > 0");
   }
@@ -232,7 +246,7 @@ std::vector<Eigen::Vector3d> VoxelDownsample(const std::vector<Eigen::Vector3d>&
   for (size_t i = 0; i < points.size(); ++i) {
     uint64_t key = 0;
     for (int a = 0; a < 3; ++a) {
-      const double c = std::floor(points[i][a] * inv);
+      const double c = std::floor(grid_from_points.row(a).dot(points[i]) * inv);
       if (!(c >= -kHalfRange && c < kHalfRange)) {
         throw std::invalid_argument("VoxelDownsample: point " + std::to_string(i) +
                                     " lies beyond 2^20 voxels from the origin (or is NaN)");

@@ -129,7 +129,7 @@ FineResult RunFine(const std::vector<StationIn>& stations, const std::vector<Sca
     for (size_t k : idx) {
       for (const auto& p : scans[k].points) station_pts.push_back(poses[k] * p);
     }
-    const GicpCloud station_cloud(VoxelDownsample(station_pts, opt.voxel_m), opt.gicp);
+    const GicpCloud station_cloud(VoxelDownsample(station_pts, opt.voxel_m, Grid(opt)), opt.gicp);
     const GicpResult r =
         AlignSchedule(*maps[b], station_cloud, Eigen::Isometry3d::Identity(), wide, opt.gicp);
     if (!r.converged || r.num_inliers < opt.min_inlier_fraction * station_cloud.size()) {

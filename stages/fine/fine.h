@@ -20,8 +20,9 @@ namespace hm::fine {
 bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin);
 
 struct FineOptions : StageOptions {
-  GicpOptions gicp;  // the registration core; max_correspondence_distance_m is set per round
-  double voxel_m;    // voxel edge of the clouds registered (not of the output map) [m]
+  GicpOptions gicp;   // the registration core; max_correspondence_distance_m is set per round
+  double voxel_m;     // voxel edge of the clouds registered (not of the output map) [m]
+  bool oblique_grid;  // that voxel grid oblique to every cloud's axes (ObliqueGrid(), gicp.h)
   std::vector<double> map_correspondence_m;  // schedule of correspondence distances of the
                                              // station-to-coarse-map alignment [m]
   double pair_correspondence_m;  // correspondence distance of the graph's GICP edges [m]
@@ -126,5 +127,10 @@ struct GraphResult {
 GraphResult SolveGraph(GraphInput* in, const Gimbal& g, const FineOptions& opt);
 
 const StageDef& FineStage();
+
+// The voxel grid of the registered clouds: ObliqueGrid() or the clouds' own axes.
+inline Eigen::Matrix3d Grid(const FineOptions& o) {
+  return o.oblique_grid ? ObliqueGrid() : Eigen::Matrix3d::Identity();
+}
 
 }  // namespace hm::fine

@@ -28,6 +28,9 @@ void FineOptions::Bind(OptionBinder& b) {
   b.Int("gicp_min_inliers", &gicp.min_inliers, "", "Fewer GICP pairs: not converged", 6, 100000000);
   b.Int("num_threads", &gicp.num_threads, "", "Threads of GICP and Ceres", 1, 256);
   b.Double("voxel_m", &voxel_m, "m", "Voxel edge of the clouds registered", 0.005, 1);
+  b.Bool("oblique_grid", &oblique_grid,
+         "That voxel grid oblique to the clouds' axes: a grid parallel to noisy walls, floors "
+         "and ceilings shifts each towards its voxels' middles (docs/register.md)");
   b.Doubles("map_correspondence_m", &map_correspondence_m, "m",
             "Shrinking correspondence distances of the pre-registration", 1, 10, 0.01, 10);
   b.Double("pair_correspondence_m", &pair_correspondence_m, "m",

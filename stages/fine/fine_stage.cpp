@@ -75,7 +75,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
       s.state = sc.state;
       s.pitch_deg = sc.pitch_deg;
       s.yaw_deg = sc.yaw_deg;
-      s.points = VoxelDownsample(c.xyz, opt.voxel_m);
+      s.points = VoxelDownsample(c.xyz, opt.voxel_m, Grid(opt));
       scans.push_back(std::move(s));
       raw.push_back(std::move(c));
     }
@@ -87,7 +87,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const formats::PlyData coarse = formats::ReadPly(map_path);
   ctx.AddInput(map_path);
   ctx.AddInput(ctx.WorkPath("coarse/manifest.json"));
-  const std::vector<Eigen::Vector3d> coarse_ds = VoxelDownsample(coarse.cloud.xyz, opt.voxel_m);
+  const std::vector<Eigen::Vector3d> coarse_ds =
+      VoxelDownsample(coarse.cloud.xyz, opt.voxel_m, Grid(opt));
   ctx.log().info("coarse map: {} points ({} after the {:.3f} m voxel grid)", coarse.cloud.size(),
                  coarse_ds.size(), opt.voxel_m);
 

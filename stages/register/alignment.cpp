@@ -83,15 +83,15 @@ ResidualStats Residuals(const std::vector<double>& distances, double overlap_dis
   return r;
 }
 
-Points Downsample(const Points& p, double voxel_m) {
+Points Downsample(const Points& p, double voxel_m, const Eigen::Matrix3d& grid_from_cloud) {
   if (!(voxel_m > 0)) throw std::invalid_argument("Downsample: voxel size must be > 0");
   if (p.empty()) return {};
-  Eigen::Vector3d lo = p[0];
-  for (const auto& x : p) lo = lo.cwiseMin(x);
+  Eigen::Vector3d lo = grid_from_cloud * p[0];
+  for (const auto& x : p) lo = lo.cwiseMin(grid_from_cloud * x);
   // 21 bits per axis in one 64-bit key; sorting the keys groups each voxel's points.
   std::vector<std::pair<uint64_t, size_t>> keys(p.size());
   for (size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3d g = ((p[i] - lo) / voxel_m).array().floor();
+    const Eigen::Vector3d g = ((grid_from_cloud * p[i] - lo) / voxel_m).array().floor();
     if ((g.array() >= double(1 << 21)).any()) {
       throw std::invalid_argument("Downsample: the cloud spans more than 2^21 voxels");
     }
@@ -107,6 +107,10 @@ Points Downsample(const Points& p, double voxel_m) {
     i = j;
   }
   return out;
+}
+
+Points Downsample(const Points& p, double voxel_m) {
+  return Downsample(p, voxel_m, Eigen::Matrix3d::Identity());
 }
 
 }  // namespace hm::reg

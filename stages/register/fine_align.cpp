@@ -20,8 +20,9 @@ FineResult FineAlign(const Points& target, const Points& source,
   g.robust_kernel_width_m = 0;
   g.min_inliers = o.gicp_min_inliers;
   g.num_threads = o.num_threads;
-  const GicpCloud tc(Downsample(target, o.voxel_size_m), g);
-  const GicpCloud sc(Downsample(source, o.voxel_size_m), g);
+  const Eigen::Matrix3d grid = o.oblique_grid ? ObliqueGrid() : Eigen::Matrix3d::Identity();
+  const GicpCloud tc(Downsample(target, o.voxel_size_m, grid), g);
+  const GicpCloud sc(Downsample(source, o.voxel_size_m, grid), g);
   FineResult res;
   Eigen::Isometry3d T = initial_target_from_source;
   for (double dist : o.gicp_max_correspondence_m) {

@@ -23,6 +23,7 @@ struct RegisterOptions : StageOptions {
   std::string map_path;           // map to register; "" = W/fine/map.ply, else W/coarse/map.ply
   std::string initial_alignment;  // auto | guess | control_points | global
   double voxel_size_m;            // downsampling of both clouds for GICP [m]
+  bool oblique_grid;              // that voxel grid oblique to the clouds' axes (ObliqueGrid())
   std::vector<double> gicp_max_correspondence_m;  // one GICP run per entry, shrinking [m]
   int gicp_max_iterations;                        // per run [count]
   int gicp_num_neighbors;                         // k for the point covariances [count]
@@ -124,8 +125,10 @@ struct ResidualStats {
 };
 ResidualStats Residuals(const std::vector<double>& distances, double overlap_distance_m);
 
-// Voxel-grid centroids (edge voxel_m > 0), deterministic order.
+// Voxel-grid centroids (edge voxel_m > 0), deterministic order; the grid's axes are
+// grid_from_cloud's rows (identity: the cloud's own axes).
 Points Downsample(const Points& p, double voxel_m);
+Points Downsample(const Points& p, double voxel_m, const Eigen::Matrix3d& grid_from_cloud);
 
 // Quantile q in [0, 1] of v (linear interpolation); 0 for an empty vector.
 double Quantile(std::vector<double> v, double q);

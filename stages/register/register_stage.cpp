@@ -21,6 +21,9 @@ void RegisterOptions::Bind(OptionBinder& b) {
            {"auto", "guess", "control_points", "global"});
   b.Double("voxel_size_m", &voxel_size_m, "m", "Voxel downsampling of both clouds for GICP", 0.001,
            10);
+  b.Bool("oblique_grid", &oblique_grid,
+         "That voxel grid oblique to the clouds' axes: a grid parallel to a noisy map's walls "
+         "shifts each wall towards its voxels' middles (docs/register.md)");
   b.Doubles("gicp_max_correspondence_m", &gicp_max_correspondence_m, "m",
             "One GICP run per entry (coarse to fine pair distance limits)", 1, 10, 1e-4, 100);
   b.Int("gicp_max_iterations", &gicp_max_iterations, "", "GICP iterations per run", 1, 10000);

@@ -21,7 +21,6 @@ using test::GicpTestOptions;
 using test::kPi;
 using test::PoseYpr;
 
-
 const std::string kPairDir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair/";
 
 // Two station scans of the synthetic room 3.6 m apart, 35° of yaw and a little tilt between
@@ -248,6 +247,26 @@ TEST(VoxelDownsample, AveragesEachVoxel) {
   EXPECT_TRUE(out[2].isApprox(Eigen::Vector3d(1.5, 0.2, 0.2)));
   EXPECT_THROW(VoxelDownsample(pts, 0.0), std::invalid_argument);
   EXPECT_THROW(VoxelDownsample({{1e9, 0, 0}}, 0.01), std::invalid_argument);
+}
+
+// A noisy horizontal plane (1 cm noise) a quarter of a 3 cm voxel above a layer boundary: the
+// axis-aligned grid shifts its centroids as a whole, the oblique grid does not (ObliqueGrid()).
+TEST(VoxelDownsample, ObliqueGridKeepsANoisyPlaneWhereItIs) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 3.0);
+  std::normal_distribution<double> n(0.0, 0.01);
+  const double z0 = 0.0075;
+  std::vector<Eigen::Vector3d> pts(200000);
+  for (auto& p : pts) p = Eigen::Vector3d(u(rng), u(rng), z0 + n(rng));
+  auto mean_z = [&](const std::vector<Eigen::Vector3d>& c) {
+    double s = 0;
+    for (const auto& p : c) s += p.z();
+    return s / double(c.size());
+  };
+  EXPECT_GT(std::abs(mean_z(VoxelDownsample(pts, 0.03)) - z0), 1e-3);
+  EXPECT_LT(std::abs(mean_z(VoxelDownsample(pts, 0.03, ObliqueGrid())) - z0), 2e-4);
+  // The identity grid is the plain overload.
+  EXPECT_EQ(VoxelDownsample(pts, 0.03, Eigen::Matrix3d::Identity()), VoxelDownsample(pts, 0.03));
 }
 
 TEST(GicpCloud, PlaneCovarianceAndNormal) {

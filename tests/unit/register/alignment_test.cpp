@@ -8,6 +8,7 @@
 
 #include "formats/ply.h"
 #include "stages/common/geometry.h"
+#include "stages/common/gicp.h"
 #include "stages/register/register.h"
 #include "stages/register/tls_input.h"
 
@@ -75,6 +76,36 @@ TEST(Downsample, OneCentroidPerVoxel) {
   ASSERT_EQ(d.size(), 2u);
   EXPECT_NEAR(d[0].x(), 0.02, 1e-12);
   EXPECT_NEAR(d[1].x(), 0.51, 1e-12);
+}
+
+// Mean height of the voxel centroids of a noisy horizontal plane (1 cm noise, 3 cm voxels) at
+// true height z0; an anchor point far below fixes where the grid's layers fall (lo), so that the
+// plane crosses its voxels a quarter of a voxel above a layer boundary.
+double MeanCentroidHeight(const Eigen::Matrix3d& grid, double z0) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 3.0);
+  std::normal_distribution<double> n(0.0, 0.01);
+  Points p = {{0, 0, -0.1}};
+  for (int i = 0; i < 200000; ++i) p.push_back({u(rng), u(rng), z0 + n(rng)});
+  double sum = 0;
+  int k = 0;
+  for (const auto& c : Downsample(p, 0.03, grid)) {
+    if (std::abs(c.z() - z0) > 0.05) continue;  // the anchor
+    sum += c.z();
+    ++k;
+  }
+  return sum / k;
+}
+
+// docs/register.md "Where the demo's 5 mm came from": a grid parallel to a noisy plane shifts
+// its centroids as a whole; an oblique grid does not.
+TEST(Downsample, ObliqueGridDoesNotShiftANoisyPlane) {
+  const double z0 = -0.1 + 3 * 0.03 + 0.0075;
+  const double parallel = MeanCentroidHeight(Eigen::Matrix3d::Identity(), z0) - z0;
+  const double oblique = MeanCentroidHeight(ObliqueGrid(), z0) - z0;
+  EXPECT_GT(std::abs(parallel), 1e-3) << parallel;  // the effect the oblique grid removes
+  EXPECT_LT(std::abs(oblique), 2e-4) << oblique;
+  EXPECT_TRUE(ObliqueGrid().isUnitary(1e-12));
 }
 
 TEST(TlsInput, ControlPointsAndScansFromTlsYaml) {
