@@ -26,6 +26,18 @@ struct Density {
   Interp interp;
 };
 
+// Π(R P + t) of eq. (2)-(5) from the parameter blocks x (the order below) with the image
+// rotation α held fixed; false when P does not project.
+template <typename T>
+bool ProjectBlocks(T const* const* x, const Eigen::Vector3d& p, int n_coeffs, double alpha, T* u,
+                   T* v) {
+  const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
+  const Eigen::Matrix<T, 3, 1> pc =
+      q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
+  const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
+  return ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, u, v);
+}
+
 // Block order: quaternion (x, y, z, w), t, centre (u0, v0), affine (c, s), a0 … an.
 // The affine [[c, d], [e, 1]] of eq. (5) has an antisymmetric part α = (e − d)/2 that is an
 // image rotation, i.e. the same as a rotation of the camera about its optical axis: the two
@@ -40,12 +52,8 @@ struct KdeResidual {
 
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(x[0]);
-    const Eigen::Matrix<T, 3, 1> pc =
-        q * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
     T u, v;
-    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
-    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
+    if (!ProjectBlocks(x, p, n_coeffs, alpha, &u, &v)) {
       r[0] = T(1);
       return true;
     }
@@ -75,12 +83,8 @@ struct EdgeResidual {
 
   template <typename T>
   bool operator()(T const* const* x, T* r) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> qr(x[0]);
-    const Eigen::Matrix<T, 3, 1> pc =
-        qr * p.cast<T>() + Eigen::Map<const Eigen::Matrix<T, 3, 1>>(x[1]);
     T u, v;
-    const T d = x[3][1] - T(alpha), e = x[3][1] + T(alpha);
-    if (!ProjectRing(pc.data(), x[2][0], x[2][1], x[3][0], d, e, x[4], n_coeffs, &u, &v)) {
+    if (!ProjectBlocks(x, p, n_coeffs, alpha, &u, &v)) {
       r[0] = T(0);
       return true;
     }
