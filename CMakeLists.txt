@@ -37,6 +37,7 @@ find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # PNG encoding (formats/png.cpp)
+find_package(pugixml REQUIRED)  # E57's XML section (formats/e57*.cpp)
 
 # Heavy libraries are found once here and linked only where a .cpp needs them.
 find_package(CGAL REQUIRED)

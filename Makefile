@@ -21,7 +21,7 @@ endif
 BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
   libeigen3-dev libpcl-dev libcgal-dev libceres-dev libopencv-dev libgeographiclib-dev \
   libdraco-dev libproj-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev \
-  libgtest-dev libgmock-dev libomp-dev zlib1g-dev
+  libgtest-dev libgmock-dev libomp-dev zlib1g-dev libpugixml-dev
 # The tests' independent checkers: draco_decoder, Chromium for the report's browser test,
 # CloudCompare for C2C distances (153 MB more to fetch, 446 MB installed; make demo skips them).
 TEST_PACKAGES := draco chromium cloudcompare

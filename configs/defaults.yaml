@@ -545,6 +545,9 @@ export:
   draco_position_bits: 0
   # Draco effort, 0 fastest .. 10 smallest [-].
   draco_compression_level: 7
+  # Coordinate step of scans.e57 (cartesian ScaledInteger, one data3D per stationary scan of a
+  # fine map, in each scanner's frame) [m].
+  e57_resolution_m: 0.0001
 
 report:
   # Calibration passes when the projection error (paper eq. 10) is at most this [px].
@@ -561,3 +564,13 @@ report:
   # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
   # many pixels on their longest side, to keep the page small [px].
   thumbnail_px: 900
+
+convert:
+  # `hybridmap convert IN OUT` (not a stage: a tool). LAS coordinate step [m].
+  las_scale_m: 0.001
+  # E57 ScaledInteger coordinate step [m] (0.1 mm, as export writes scans.e57).
+  e57_resolution_m: 0.0001
+  # Draco position error bound over the cloud's extent [m].
+  draco_max_error_m: 0.001
+  # Draco effort, 0 fastest .. 10 smallest [-].
+  draco_compression_level: 7

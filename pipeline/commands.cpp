@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "formats/atomic_file.h"
+#include "pipeline/convert.h"
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/calibrate/calibrate.h"
@@ -161,6 +162,8 @@ const std::vector<Command>& Commands() {
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
 #endif
+    v.push_back({"convert", "Convert a point cloud by extension (E57, PTX, LAS, PLY, PCD, Draco)",
+                 RunConvert});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

@@ -10,6 +10,7 @@
 #include "formats/las.h"
 #include "formats/ply.h"
 #include "formats/sha256.h"
+#include "stages/export/scans_e57.h"
 
 namespace hm::exporter {
 namespace {
@@ -151,9 +152,16 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   const formats::DracoSummary drc = WriteDraco(dir + "/map.drc", dc, dopt);
   tm.draco_s = lap();
 
+  nlohmann::json e57;
+  if (!c.scans.empty()) {
+    e57 = WriteScansE57(dir + "/scans.e57", c, crs, o.e57_resolution_m, o.las_intensity_scale);
+    tm.e57_s = lap();
+  }
+
   size_t colored = 0;
   for (uint8_t f : c.colored) colored += f;
   nlohmann::json j = extra;
+  if (!c.scans.empty()) j["files"]["scans.e57"] = e57;
   j["crs"] = crs.georeferenced
                  ? nlohmann::json{{"frame", "utm"}, {"code", crs.crs}, {"wkt", crs.wkt}}
                  : nlohmann::json{{"frame", "local map"}, {"code", nullptr}, {"wkt", nullptr}};
@@ -186,6 +194,7 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json"}) {
     sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
   }
+  if (!c.scans.empty()) sums += formats::Sha256File(dir + "/scans.e57") + "  scans.e57\n";
   formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);
   tm.sums_s = lap();
   return j;

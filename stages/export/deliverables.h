@@ -3,7 +3,7 @@
 // SHA256SUMS. Formats and field meanings: docs/export.md.
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,6 +19,13 @@ struct ExportCloud {
   std::vector<double> time;          // session clock [s]
   std::vector<uint8_t> rgb;          // 3 per point, 8 bit; the fill colour where not coloured
   std::vector<uint8_t> colored;      // 1 = colour from the images, 0 = fill
+  // The stationary scans of a fine map, by scan_id: scans.e57 gets one data3D each. Empty (a
+  // coarse map) = no scans.e57.
+  struct Scan {
+    std::string name;                    // "S01 state 2"
+    Eigen::Isometry3d output_from_scan;  // the scanner's pose in the output frame
+  };
+  std::vector<Scan> scans;
   size_t size() const { return xyz.size(); }
 };
 
@@ -35,16 +42,18 @@ struct DeliverableOptions {
   double draco_max_error_m;     // Draco position error bound when bits are automatic [m]
   int draco_position_bits;      // Draco quantization bits, 0 = from draco_max_error_m [-]
   int draco_compression_level;  // Draco 0 (fast) .. 10 (small) [-]
+  double e57_resolution_m;      // scans.e57 coordinate step [m]
 };
 
 // Wall time of each file [s] (for metrics and the benchmark; not written into the files).
 struct DeliverableTimes {
-  double las_s = 0, ply_s = 0, draco_s = 0, sums_s = 0;
+  double las_s = 0, ply_s = 0, draco_s = 0, sums_s = 0, e57_s = 0;
 };
 
-// Writes the five files into `dir`, each atomically: the three maps, deliverables.json, then
-// SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures,
-// inputs). Returns deliverables.json's content. Throws on any write error.
+// Writes the files into `dir`, each atomically: the three maps, scans.e57 (when cloud.scans is
+// not empty), deliverables.json, then SHA256SUMS over the others. `extra` is merged into
+// deliverables.json (origin, colour figures, inputs). Returns deliverables.json's content. Throws
+// on any write error.
 nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& cloud,
                                  const CrsInfo& crs, const DeliverableOptions& o,
                                  const nlohmann::json& extra, DeliverableTimes* times = nullptr);

@@ -6,6 +6,7 @@
 #include "stages/export/georef.h"
 #include "stages/export/images.h"
 #include "stages/export/inputs.h"
+#include "stages/export/scans_e57.h"
 
 namespace hm::exporter {
 
@@ -67,6 +68,7 @@ void ExportOptions::Bind(OptionBinder& b) {
         "Draco position quantization; 0 = the fewest bits within draco_max_error_m", 0, 30);
   b.Int("draco_compression_level", &out.draco_compression_level, "",
         "Draco effort: 0 fastest .. 10 smallest", 0, 10);
+  b.Double("e57_resolution_m", &out.e57_resolution_m, "m", "scans.e57 coordinate step", 1e-9, 1);
 }
 
 bool ExportOptions::Check(std::string* why) const {
@@ -158,6 +160,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   cloud.time = std::move(in.time);
   cloud.colored = col.colored;
   cloud.rgb = col.rgb;
+  for (const auto& [name, map_from_lidar] : in.scan_poses) {
+    cloud.scans.push_back({name, OutputFromScan(geo, map_from_lidar)});
+  }
   for (size_t i = 0; i < cloud.size(); ++i) {
     if (cloud.colored[i]) continue;
     for (int c = 0; c < 3; ++c) cloud.rgb[3 * i + c] = static_cast<uint8_t>(o.uncolored_rgb[c]);
@@ -185,6 +190,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json", "SHA256SUMS"}) {
     ctx.AddOutput(ctx.StagePath(f));
   }
+  if (!cloud.scans.empty()) ctx.AddOutput(ctx.StagePath("scans.e57"));
   auto& m = ctx.metrics();
   m["points"] = d["points"];
   m["colored_points"] = d["colored_points"];
@@ -197,6 +203,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["write_s"] = {{"las", times.las_s},
                   {"ply", times.ply_s},
                   {"draco", times.draco_s},
+                  {"e57", times.e57_s},
                   {"sha256", times.sums_s}};
   m["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ctx.log().info("{} points, {:.1f} % coloured, CRS {}; wrote {}", cloud.size(),
@@ -216,7 +223,8 @@ const StageDef& ExportStage() {
         "ring images through the calibration with a z-buffer depth test, georeferences it to "
         "UTM when session.yaml has a georeference (else keeps the local map frame), and "
         "writes W/export/: map.las (LAS 1.4 PDRF 7, WKT CRS), map.ply (binary), map.drc "
-        "(Draco), deliverables.json (CRS, offsets, counts, bbox, colour coverage), SHA256SUMS "
+        "(Draco), scans.e57 (E57, one data3D per stationary scan, fine maps only), "
+        "deliverables.json (CRS, offsets, counts, bbox, colour coverage), SHA256SUMS "
         "and manifest.json. Reads W/ingest/, W/calibrate/calibration.yaml, "
         "W/coarse/trajectory.tum and map.ply, and W/fine/stations.yaml, map.ply when present. "
         "See docs/export.md.";

@@ -170,6 +170,10 @@ ExportInputs ReadExportInputs(RunContext& ctx, const ExportOptions& o) {
       }
       ctx.AddInput(fine_map);
       ReadFineMap(fine_map, states, &in);
+      for (const FineState& st : states) {
+        in.scan_poses.emplace_back(st.station + " state " + std::to_string(st.state),
+                                   st.map_from_lidar);
+      }
     } else {
       ReadCoarseMap(Required(ctx, "coarse/map.ply", "coarse"), traj, &in);
     }

@@ -36,6 +36,8 @@ struct ExportInputs {
   std::vector<uint32_t> scan_id;     // coarse: frame (trajectory row); fine: state index
   std::vector<float> intensity;
   std::string map_source;  // "coarse" or "fine"
+  // Fine map: each scan_id's station state ("S01 state 2") and map_from_lidar; empty for coarse.
+  std::vector<std::pair<std::string, Eigen::Isometry3d>> scan_poses;
   formats::Calibration cal;
   formats::SessionMeta meta;
   std::vector<ViewSpec> views;

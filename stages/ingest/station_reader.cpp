@@ -4,8 +4,13 @@
 #include <map>
 #include <set>
 
+#include "formats/e57.h"
 #include "formats/error.h"
 #include "formats/image_header.h"
+#include "formats/las.h"
+#include "formats/pcd.h"
+#include "formats/ply.h"
+#include "formats/ptx.h"
 #include "formats/yaml_util.h"
 #include "stages/common/logging.h"
 #include "stages/ingest/reader_util.h"
@@ -152,6 +157,24 @@ void ReadStations(const Ctx& c, SessionReadResult* r, spdlog::logger* log) {
   }
 }
 
+namespace {
+
+// Points in a TLS scan file: E57 and LAS from their headers (E57's XML and section headers,
+// every page read CRC-checked), the others read whole. Throws FormatError naming the file.
+uint64_t TlsPointCount(const std::string& path, const std::string& format) {
+  if (format == "e57") {
+    uint64_t n = 0;
+    for (const auto& s : formats::ReadE57Info(path).scans) n += s.record_count;
+    return n;
+  }
+  if (format == "las") return formats::ReadLasHeader(path).point_count;
+  if (format == "ply") return formats::ReadPly(path).cloud.size();
+  if (format == "pcd") return formats::ReadPcd(path).size();
+  return formats::ReadPtx(path).cloud.size();
+}
+
+}  // namespace
+
 void ReadTls(const Ctx& c, SessionReadResult* r) {
   const std::string where = "tls/tls.yaml";
   const fs::path p = c.root / where;
@@ -167,6 +190,7 @@ void ReadTls(const Ctx& c, SessionReadResult* r) {
                                  "scans: need a list of {file, format}");
     }
     static const std::set<std::string> kFormats = {"ptx", "e57", "ply", "las", "pcd"};
+    uint64_t points = 0;
     for (size_t i = 0; i < scans.size(); ++i) {
       const std::string key = "scans[" + std::to_string(i) + "]";
       const std::string file = formats::YamlString(scans[i]["file"], where, key + ".file");
@@ -178,9 +202,17 @@ void ReadTls(const Ctx& c, SessionReadResult* r) {
       }
       std::string abs = SafePath(c, "tls", file, where, formats::YamlLine(scans[i]));
       if (abs.empty()) continue;
+      // Opened now, so that a broken reference fails here with its name, not in register.
+      try {
+        points += TlsPointCount(abs, fmt);
+      } catch (const formats::FormatError& e) {
+        c.rep->Add("tls/" + file, e.line(), e.message());
+        continue;
+      }
       r->index.tls.scan_paths.push_back(abs);
       r->index.tls.scan_formats.push_back(fmt);
     }
+    r->summary["tls"]["points"] = points;
     if (n["initial_guess"].IsDefined()) {
       formats::YamlRigid(n["initial_guess"]["tls_from_map"], where, "initial_guess.tls_from_map");
     }

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "formats/e57.h"
 #include "formats/error.h"
 #include "formats/las.h"
 #include "formats/pcd.h"
@@ -19,11 +20,7 @@ std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
   if (format == "ply") return formats::ReadPly(path).cloud.xyz;
   if (format == "pcd") return formats::ReadPcd(path).xyz;
   if (format == "las") return formats::ReadLas(path).cloud.xyz;
-  if (format == "e57") {
-    throw DataError(path +
-                    ": E57 reference scans are not supported yet; export the scan as "
-                    "PTX, PLY, PCD or LAS");
-  }
+  if (format == "e57") return formats::ReadE57(path).cloud.xyz;  // every scan, poses applied
   throw DataError(path + ": unknown point-cloud format '" + format + "'");
 }
 

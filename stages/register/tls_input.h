@@ -1,5 +1,6 @@
 // Reading the TLS reference of a session: tls/tls.yaml (docs/session-format.md) and its scans
-// in the TLS frame (PTX with header matrices applied, PLY, PCD, LAS; E57 not yet).
+// in the TLS frame (PTX with header matrices applied, E57 with each data3D's pose applied,
+// PLY, PCD, LAS).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -18,11 +19,11 @@ struct TlsReference {
   std::vector<Eigen::Vector3d> cp_map, cp_tls;          // control-point pairs [m]
 };
 
-// Throws FormatError (file, line, field) for bad YAML and DataError for an E57 or unknown
-// format, or no points.
+// Throws FormatError (file, line, field) for bad YAML or a broken scan file, DataError for an
+// unknown format or no points.
 TlsReference ReadTlsReference(const formats::IndexedTls& tls);
 
-// Reads the point positions of any cloud file we read (ply, pcd, las, ptx by extension).
+// Reads the point positions of any cloud file we read (ply, pcd, las, ptx, e57).
 std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path, const std::string& format);
 
 // A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.

@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <functional>
 
+#include "formats/e57.h"
 #include "formats/pcd.h"
+#include "formats/ply.h"
 #include "tests/support/test_support.h"
 
 namespace hm {
@@ -140,6 +142,29 @@ std::vector<BrokenCase> Cases() {
       {"TlsUnknownFormat",
        [](const std::string& s) { Replace(s, "tls/tls.yaml", "format: ply", "format: xyz"); },
        {"tls/tls.yaml", "unknown format 'xyz'"}},
+      {"TlsBrokenE57",
+       [](const std::string& s) {
+         // A valid E57 of ours with one byte changed: its page's CRC no longer matches.
+         formats::E57WriteOptions o;
+         o.resolution_m = 1e-4;
+         formats::E57ScanData scan;
+         scan.xyz = formats::ReadPly(s + "/tls/ref.ply").cloud.xyz;
+         formats::E57Writer w(s + "/tls/ref.e57", o);
+         w.AddScan(scan);
+         w.Close();
+         std::string b = test::ReadText(s + "/tls/ref.e57");
+         b[2000] = char(b[2000] ^ 0x10);
+         test::WriteText(s + "/tls/ref.e57", b);
+         Replace(s, "tls/tls.yaml", "format: ply", "format: e57");
+         Replace(s, "tls/tls.yaml", "ref.ply", "ref.e57");
+       },
+       {"tls/ref.e57", "page 1 (bytes 1024..2047): CRC-32C mismatch"}},
+      {"TlsTruncatedPly",
+       [](const std::string& s) {
+         const std::string b = test::ReadText(s + "/tls/ref.ply");
+         test::WriteText(s + "/tls/ref.ply", b.substr(0, b.size() - 100));
+       },
+       {"tls/ref.ply"}},
       {"ImuGap",
        [](const std::string& s) {
          std::istringstream in(test::ReadText(s + "/imu.csv"));

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <random>
 
+#include "formats/e57.h"
+#include "formats/error.h"
 #include "formats/ply.h"
 #include "stages/common/geometry.h"
 #include "stages/common/gicp.h"
@@ -135,14 +137,31 @@ TEST(TlsInput, ControlPointsAndScansFromTlsYaml) {
   ASSERT_EQ(ref.cp_map.size(), 4u);
   const Isometry3d T = UmeyamaRigid(ref.cp_map, ref.cp_tls);
   EXPECT_LT(TranslationDistance(T, truth), 1e-4);  // the YAML holds 6 significant digits
-  // An E57 scan is a clear error naming the file.
+  // An E57 scan: its data3D pose applied; a broken one is a clear error naming the file.
+  formats::E57WriteOptions eo;
+  eo.resolution_m = 1e-4;
+  formats::E57ScanData scan;
+  scan.xyz = {{1, 0, 0}, {0, 2, 0}, {0, 0, 3}};
+  scan.file_from_scan = MakeIsometry(Eigen::Vector3d(0, 0, M_PI / 2), Eigen::Vector3d(10, 0, 0));
+  {
+    formats::E57Writer w(dir + "/s.e57", eo);
+    w.AddScan(scan);
+    w.Close();
+  }
   tls.scan_paths.push_back(dir + "/s.e57");
   tls.scan_formats.push_back("e57");
+  const TlsReference with_e57 = ReadTlsReference(tls);
+  ASSERT_EQ(with_e57.points.size(), 5u);
+  EXPECT_EQ(with_e57.scan_points[1], 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT((with_e57.points[2 + i] - scan.file_from_scan * scan.xyz[i]).norm(), 1e-4);
+  }
+  std::ofstream(dir + "/s.e57", std::ios::binary | std::ios::trunc) << std::string(1024, 'x');
   try {
     ReadTlsReference(tls);
-    ADD_FAILURE() << "E57 accepted";
-  } catch (const DataError& e) {
-    EXPECT_NE(std::string(e.what()).find("s.e57: E57"), std::string::npos) << e.what();
+    ADD_FAILURE() << "broken E57 accepted";
+  } catch (const formats::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.e57: not an E57 file"), std::string::npos) << e.what();
   }
 }
 
