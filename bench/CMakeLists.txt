@@ -4,6 +4,8 @@ target_include_directories(ingest_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(ingest_bench PRIVATE hm_formats ${PCL_LIBRARIES} hm_warnings)
 add_executable(las_bench las_bench.cpp)
 target_link_libraries(las_bench PRIVATE hm_formats hm_warnings)
+add_executable(e57_bench e57_bench.cpp)
+target_link_libraries(e57_bench PRIVATE hm_formats hm_warnings)
 
 # GICP core vs PCL's GeneralizedIterativeClosestPoint on the real pair and a synthetic pair.
 add_executable(gicp_bench gicp_bench.cpp)

@@ -98,6 +98,8 @@ simulate:
     initial_guess: true            # write a rough tls_from_map into tls/tls.yaml
     guess_rot_deg: 2               # rotation error of that guess [deg]
     guess_trans_m: 0.5             # translation error of that guess [m]
+    format: e57                    # tls.yaml lists e57 (reference.e57, a data3D per setup) | ptx
+    e57_resolution_m: 0.0001       # E57 coordinate step [m]
   perturb:
     rot_deg: 1.5                   # camera_from_lidar truth − guess per axis, |·| in [½, 1]× [deg]
     trans_m: 0.03                  # same for the translation [m]

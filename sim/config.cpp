@@ -250,6 +250,10 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Bool("initial_guess", &t.initial_guess, "write a rough tls_from_map into tls/tls.yaml");
     b.Double("guess_rot_deg", &t.guess_rot_deg, "deg", "rotation error of that guess", 0, 180);
     b.Double("guess_trans_m", &t.guess_trans_m, "m", "translation error of that guess", 0, 1e3);
+    b.String("format", &t.format,
+             "what tls.yaml lists: e57 (tls/reference.e57, one data3D per setup) or ptx",
+             {"e57", "ptx"});
+    b.Double("e57_resolution_m", &t.e57_resolution_m, "m", "E57 coordinate step", 1e-7, 0.01);
   });
   bind("perturb", [&](OptionBinder& b) {
     auto& p = o.perturb;

@@ -45,6 +45,8 @@ struct TlsOptions {
   bool initial_guess = true;       // write a rough tls_from_map guess into tls/tls.yaml
   double guess_rot_deg = 2;        // rotation error of that guess [deg]
   double guess_trans_m = 0.5;      // translation error of that guess [m]
+  std::string format = "e57";      // what tls.yaml lists: e57 (one file) | ptx (one per scan)
+  double e57_resolution_m = 1e-4;  // E57 coordinate step [m]
 };
 
 struct PerturbOptions {

@@ -1,11 +1,14 @@
 #include "sim/tls.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <random>
 #include <sstream>
 
 #include "formats/atomic_file.h"
+#include "formats/e57.h"
 #include "formats/ply.h"
 #include "formats/ptx.h"
 #include "sim/rng.h"
@@ -53,6 +56,15 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
   res.info.present = !scanners.empty();
   const int cols = int(std::round(360.0 / o.step_deg));
   const int rows = int(std::round((o.elevation_max_deg - o.elevation_min_deg) / o.step_deg)) + 1;
+  // E57: every setup is a data3D of one file, its points in scanner coordinates, its pose
+  // tls_from_scanner (as a scanner's own export); PTX: one file per setup.
+  std::unique_ptr<formats::E57Writer> e57;
+  if (o.format == "e57" && !scanners.empty()) {
+    formats::E57WriteOptions eo;
+    eo.resolution_m = o.e57_resolution_m;
+    eo.library_version = "hybridmap simulate";
+    e57 = std::make_unique<formats::E57Writer>(tls_dir + "/reference.e57", eo);
+  }
   for (size_t s = 0; s < scanners.size(); ++s) {
     std::mt19937_64 srng(StreamSeed(seed, "tls_scan", s));
     // Each setup: its own heading, levelled to a few arc-seconds.
@@ -105,7 +117,21 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
       grid.xyz[i] = valid[i] ? local[i] : Eigen::Vector3d::Constant(std::nan(""));
       grid.intensity[i] = float(refl[i]);
     }
-    formats::WritePtx(tls_dir + "/" + base + ".ptx", {grid});
+    if (e57) {
+      formats::E57ScanData d;
+      d.name = base;
+      d.sensor_model = "hybridmap simulated TLS";
+      d.file_from_scan = tls_from_scanner;
+      for (size_t i = 0; i < local.size(); ++i) {
+        if (!valid[i]) continue;
+        d.xyz.push_back(local[i]);
+        d.intensity.push_back(float(std::clamp(refl[i], 0.0, 1.0)));
+      }
+      e57->AddScan(d);
+    } else {
+      formats::WritePtx(tls_dir + "/" + base + ".ptx", {grid});
+      res.info.scans.push_back(formats::TlsScan{std::string(base) + ".ptx", "ptx"});
+    }
     formats::PointCloud ply;
     ply.AddField("intensity", formats::ScalarType::kFloat32);
     std::vector<double> inten;
@@ -119,9 +145,12 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
     ply.position_type = formats::ScalarType::kFloat64;
     formats::WritePly(tls_dir + "/" + base + ".ply", ply);
     res.points += ply.size();
-    // tls.yaml lists the PTX (the scanner's own export); the PLY is the same points in the
-    // tls frame, for viewers.
-    res.info.scans.push_back(formats::TlsScan{std::string(base) + ".ptx", "ptx"});
+    // tls.yaml lists the E57 or PTX (the scanner's own export); the PLY is the same points in
+    // the tls frame, for viewers.
+  }
+  if (e57) {
+    e57->Close();
+    res.info.scans.push_back(formats::TlsScan{"reference.e57", "e57"});
   }
   return res;
 }

@@ -1,6 +1,7 @@
 // The terrestrial laser scanner reference: dense, precise tripod scans of the ROI on a
 // regular angular grid, in the TLS project frame (unknown to the pipeline: tls_from_map is
-// truth), written as PTX (grid, scanner-local points, header pose) and PLY (tls frame).
+// truth), written as E57 (one data3D per setup with its pose, scanner-local points) or PTX
+// (grid, scanner-local points, header pose), and PLY (tls frame).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -21,7 +22,8 @@ struct TlsResult {
   size_t points = 0;      // returns over all scans
 };
 
-// scanners: scanner centres in the map frame [m]. Writes <tls_dir>/scan_NN.ptx and .ply.
+// scanners: scanner centres in the map frame [m]. Writes <tls_dir>/reference.e57 (tls.format
+// e57) or scan_NN.ptx (ptx), and scan_NN.ply.
 TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
                       const std::vector<Eigen::Vector3d>& scanners, const TlsOptions& o,
                       uint64_t seed, const std::string& tls_dir);

@@ -17,7 +17,7 @@
 #include "formats/atomic_file.h"
 #include "formats/e57_internal.h"
 #include "formats/error.h"
-#include "test_support.h"
+#include "tests/support/test_support.h"
 
 namespace hm::formats {
 namespace {
