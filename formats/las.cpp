@@ -10,6 +10,7 @@
 #include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/las_internal.h"
+#include "formats/laz_file.h"
 
 namespace hm::formats {
 namespace {
@@ -77,11 +78,28 @@ LasWriter::LasWriter(const std::string& path, LasWriteOptions options)
   if (!options_.wkt.empty()) {
     offset_to_points_ += static_cast<uint32_t>(kVlrHeaderSize + options_.wkt.size() + 1);
   }
-  // Placeholder header (counts are patched by Close()), then the CRS record.
+  std::string laszip;
+  if (options_.laz_chunk_points > 0) {
+    laszip = internal::LaszipVlrPayload(7, options_.laz_chunk_points);
+    offset_to_points_ += static_cast<uint32_t>(kVlrHeaderSize + laszip.size());
+  }
+  // Placeholder header (counts are patched by Close()), then the CRS and LASzip records.
   WriteHeader();
   if (!options_.wkt.empty()) {
     std::string rec = WktRecord(options_.wkt);
     file_->stream().write(rec.data(), static_cast<std::streamsize>(rec.size()));
+  }
+  if (options_.laz_chunk_points > 0) {
+    std::string rec;
+    Put<uint16_t>(&rec, 0);  // reserved
+    PutFixed(&rec, internal::kLaszipUserId, 16);
+    Put<uint16_t>(&rec, internal::kLaszipRecordId);
+    Put<uint16_t>(&rec, static_cast<uint16_t>(laszip.size()));
+    PutFixed(&rec, "LASzip layered chunked", 32);
+    rec += laszip;
+    file_->stream().write(rec.data(), static_cast<std::streamsize>(rec.size()));
+    laz_ = std::make_unique<internal::LazChunkWriter>(&file_->stream(), file_->temp_path(),
+                                                      options_.laz_chunk_points, kPdrf7Length);
   }
 }
 
@@ -159,7 +177,11 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
     }
     ++by_return[p.return_number - 1];
   }
-  file_->stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  if (laz_) {
+    laz_->Add(buffer_);
+  } else {
+    file_->stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  }
   if (!file_->stream()) throw FormatError(file_->temp_path(), 0, "write failed");
   summary_.point_count += points.size();
   summary_.points_by_return = by_return;
@@ -241,8 +263,9 @@ void LasWriter::WriteHeader() {
   Put<uint16_t>(&h, options_.creation_year);
   Put<uint16_t>(&h, kLasHeaderSize14);
   Put<uint32_t>(&h, offset_to_points_);
-  Put<uint32_t>(&h, options_.wkt.empty() ? 0 : 1);
-  Put<uint8_t>(&h, 7);
+  Put<uint32_t>(&h, (options_.wkt.empty() ? 0 : 1) + (options_.laz_chunk_points > 0 ? 1 : 0));
+  // Bit 7 of the point format marks LASzip-compressed point data.
+  Put<uint8_t>(&h, options_.laz_chunk_points > 0 ? 0x80 | 7 : 7);
   Put<uint16_t>(&h, kPdrf7Length);
   // R15: the legacy point counts must be zero for PDRF 6-10; readers use the 64-bit ones.
   Put<uint32_t>(&h, 0);
@@ -276,6 +299,7 @@ LasSummary LasWriter::Close() {
   } else if (options_.offset) {
     Begin(*options_.offset);
   }
+  if (laz_) laz_->Finish();
   WriteHeader();
   file_->stream().seekp(0, std::ios::end);
   file_->Commit();

@@ -1,5 +1,6 @@
 // ASPRS LAS 1.4 (R15): a streamed writer of point data record format 7 and a reader of formats
-// 0-3 and 6-8. The layout and the rules we follow are in docs/las-format.md.
+// 0-3 and 6-8, both also for LAZ (LASzip-compressed formats 6-7, see formats/laz.h). The layout
+// and the rules we follow are in docs/las-format.md.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,6 +17,9 @@
 namespace hm::formats {
 
 class AtomicFile;
+namespace internal {
+class LazChunkWriter;
+}
 
 // How the GPS time of each point is to be read (global encoding bit 0).
 enum class LasTimeType {
@@ -37,6 +41,9 @@ struct LasWriteOptions {
   std::string generating_software = "hybridmap";
   uint16_t creation_day_of_year = 0;  // 1..366; 0 with year 0 = unknown
   uint16_t creation_year = 0;         // four digits, e.g. 2026
+  // > 0: write LAZ (LASzip layered chunked compression) in chunks of this many points, each
+  // compressed on its own (in parallel); 0: plain LAS.
+  uint32_t laz_chunk_points = 0;
 };
 
 // One PDRF 7 record before quantization. Fields follow R15 table "Point Data Record Format 6"
@@ -107,6 +114,7 @@ class LasWriter {
   LasSummary summary_;
   std::array<int32_t, 3> imin_{}, imax_{};
   std::string buffer_;  // one chunk of encoded records, reused
+  std::unique_ptr<internal::LazChunkWriter> laz_;  // set when writing LAZ
 };
 
 // Convenience: writes a whole cloud in one call (chunked internally).
@@ -140,6 +148,8 @@ struct LasHeader {
   std::vector<LasVlr> vlrs;  // VLRs then EVLRs, in file order
   std::string wkt;           // from the LASF_Projection/2112 record; empty when none
   int wkt_record_count = 0;  // how many such records the file has (one is valid)
+  bool laz = false;          // point data LASzip-compressed (point format byte bit 7)
+  uint32_t laz_chunk_points = 0;  // points per LAZ chunk (from the LASzip VLR)
 };
 
 struct LasData {
@@ -152,7 +162,8 @@ struct LasData {
 };
 
 // Throws FormatError naming the file for a bad signature, an unsupported version or point
-// format, a record length below the format's, a truncated header, VLR or point block.
+// format, a record length below the format's, a truncated header, VLR or point block. LAZ
+// files are read too (formats/laz.h lists what is supported and what is refused).
 LasHeader ReadLasHeader(const std::string& path);
 LasData ReadLas(const std::string& path);
 

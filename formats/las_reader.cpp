@@ -2,11 +2,13 @@
 // TLS exports produce). Byte offsets are those of ASPRS LAS 1.4 R15.
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "formats/error.h"
 #include "formats/las.h"
 #include "formats/las_internal.h"
+#include "formats/laz_file.h"
 
 namespace hm::formats {
 namespace {
@@ -108,11 +110,12 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   h.offset_to_points = Get<uint32_t>(p + 96);
   const uint32_t vlr_count = Get<uint32_t>(p + 100);
   const uint8_t format_byte = Get<uint8_t>(p + 104);
-  if (format_byte & 0xC0) {
+  if (format_byte & 0x40) {
     throw FormatError(path, 0,
-                      "compressed (LAZ) point data is not supported; decompress it "
-                      "first (e.g. with laszip or PDAL)");
+                      "point format bit 6 set: old-style (LASzip 1.x) compression is not "
+                      "supported; decompress it first (e.g. with laszip or PDAL)");
   }
+  h.laz = (format_byte & 0x80) != 0;
   h.point_format = format_byte & 0x3F;
   h.record_length = Get<uint16_t>(p + 105);
   h.legacy_point_count = Get<uint32_t>(p + 107);
@@ -194,11 +197,21 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
     evlr_start += len;
     h.vlrs.push_back(std::move(v));
   }
+  bool laszip_vlr = false;
   for (const LasVlr& v : h.vlrs) {
     if (v.user_id == "LASF_Projection" && v.record_id == 2112) {
       ++h.wkt_record_count;
       if (h.wkt.empty()) h.wkt = GetFixed(v.data.data(), v.data.size());
     }
+    if (h.laz && !v.extended && v.user_id == internal::kLaszipUserId &&
+        v.record_id == internal::kLaszipRecordId) {
+      h.laz_chunk_points =
+          internal::ParseLaszipVlr(v.data, h.point_format, h.record_length, path).chunk_points;
+      laszip_vlr = true;
+    }
+  }
+  if (h.laz && !laszip_vlr) {
+    throw FormatError(path, 0, "LAZ point data (point format bit 7) but no LASzip VLR");
   }
   return h;
 }
@@ -219,7 +232,11 @@ LasData ReadLas(const std::string& path) {
   const bool extended = f >= 6;
   const uint64_t n = h.point_count;
   const uint64_t len = h.record_length;
-  if (n > (in.size() - std::min<uint64_t>(in.size(), h.offset_to_points)) / len) {
+  std::unique_ptr<internal::LazChunkReader> laz;
+  if (h.laz) {
+    laz = std::make_unique<internal::LazChunkReader>(
+        path, h.offset_to_points, n, internal::LaszipInfo{h.laz_chunk_points, len});
+  } else if (n > (in.size() - std::min<uint64_t>(in.size(), h.offset_to_points)) / len) {
     throw FormatError(path, 0,
                       "truncated point data: the header declares " + std::to_string(n) +
                           " records of " + std::to_string(len) + " bytes from offset " +
@@ -252,9 +269,17 @@ LasData ReadLas(const std::string& path) {
   }
   double* nir = f == 8 ? c.AddField("nir", T::kUInt16).values.data() : nullptr;
   std::vector<char> buf;
-  for (uint64_t begin = 0; begin < n; begin += kRecordsPerRead) {
-    const uint64_t count = std::min<uint64_t>(kRecordsPerRead, n - begin);
-    in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf, "point data");
+  for (uint64_t begin = 0, count = 0; begin < n; begin += count) {
+    if (laz) {
+      count = laz->Next(&buf);  // whole chunks, decompressed in parallel
+      if (count == 0 || begin + count > n) {
+        throw FormatError(path, 0, "LAZ chunks hold fewer points than the header's count");
+      }
+    } else {
+      count = std::min<uint64_t>(kRecordsPerRead, n - begin);
+      in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf,
+              "point data");
+    }
     for (uint64_t j = 0; j < count; ++j) {
       const char* r = buf.data() + j * len;
       const uint64_t i = begin + j;

@@ -1,0 +1,265 @@
+// LAZ file level: LASzip VLR, chunk table, parallel chunk compression (see laz_file.h).
+#include "formats/laz.h"
+
+#include <omp.h>
+
+#include <algorithm>
+
+#include "formats/error.h"
+#include "formats/las_internal.h"
+#include "formats/laz_chunk.h"
+#include "formats/laz_file.h"
+
+namespace hm::formats {
+namespace internal {
+namespace {
+
+constexpr uint16_t kCompressorLayeredChunked = 3;  // LASzip compressor for PDRF 6-10
+constexpr uint16_t kItemPoint14 = 10, kItemRgb14 = 11;
+constexpr uint16_t kItemVersion3 = 3;
+constexpr uint32_t kVariableChunks = 0xFFFFFFFFu;
+
+size_t BatchChunks() { return 2 * static_cast<size_t>(std::max(1, omp_get_max_threads())); }
+
+}  // namespace
+
+std::string LaszipVlrPayload(int point_format, uint32_t chunk_points) {
+  std::string v;
+  Put<uint16_t>(&v, kCompressorLayeredChunked);
+  Put<uint16_t>(&v, 0);  // coder: arithmetic
+  // The LASzip version the layout follows (3.4 r3, the one that defined these items).
+  Put<uint8_t>(&v, 3);
+  Put<uint8_t>(&v, 4);
+  Put<uint16_t>(&v, 3);
+  Put<uint32_t>(&v, 0);  // options
+  Put<uint32_t>(&v, chunk_points);
+  Put<int64_t>(&v, -1);  // number of special EVLRs: none
+  Put<int64_t>(&v, -1);  // offset of special EVLRs: none
+  const bool rgb = point_format == 7;
+  Put<uint16_t>(&v, rgb ? 2 : 1);
+  Put<uint16_t>(&v, kItemPoint14);
+  Put<uint16_t>(&v, static_cast<uint16_t>(laz::kPoint14Size));
+  Put<uint16_t>(&v, kItemVersion3);
+  if (rgb) {
+    Put<uint16_t>(&v, kItemRgb14);
+    Put<uint16_t>(&v, static_cast<uint16_t>(laz::kRgb14Size));
+    Put<uint16_t>(&v, kItemVersion3);
+  }
+  return v;
+}
+
+LaszipInfo ParseLaszipVlr(const std::string& p, int point_format, uint16_t record_length,
+                          const std::string& path) {
+  auto fail = [&](const std::string& why) { throw FormatError(path, 0, "LASzip VLR: " + why); };
+  if (p.size() < 34) fail("shorter than its 34 fixed bytes");
+  const uint16_t compressor = Get<uint16_t>(p.data());
+  const uint16_t coder = Get<uint16_t>(p.data() + 2);
+  if (compressor != kCompressorLayeredChunked) {
+    fail("unsupported compressor version " + std::to_string(compressor) +
+         " (supported: 3, layered chunked, for point formats 6-7)");
+  }
+  if (coder != 0) fail("unsupported coder " + std::to_string(coder) + " (supported: 0)");
+  LaszipInfo info;
+  info.chunk_points = Get<uint32_t>(p.data() + 12);
+  if (info.chunk_points == kVariableChunks || info.chunk_points == 0) {
+    fail("variable-size chunks are not supported");
+  }
+  const uint16_t items = Get<uint16_t>(p.data() + 32);
+  if (p.size() < 34 + 6 * size_t(items)) fail("item list runs past the record");
+  std::string list;
+  for (uint16_t i = 0; i < items; ++i) {
+    const char* it = p.data() + 34 + 6 * i;
+    const uint16_t type = Get<uint16_t>(it), size = Get<uint16_t>(it + 2);
+    const uint16_t version = Get<uint16_t>(it + 4);
+    list += (i ? ", " : "") + std::to_string(type) + "/" + std::to_string(size) + "/v" +
+            std::to_string(version);
+    info.record_size += size;
+  }
+  const std::string want = point_format == 7 ? "10/30/v3, 11/6/v3" : "10/30/v3";
+  if ((point_format != 6 && point_format != 7) || list != want) {
+    fail("items (type/size/version) " + list + " for point format " +
+         std::to_string(point_format) +
+         " are not supported (supported: POINT14 v3 for format 6, plus RGB14 v3 for 7)");
+  }
+  if (info.record_size != record_length) {
+    fail("items total " + std::to_string(info.record_size) + " bytes, the header's records " +
+         std::to_string(record_length));
+  }
+  return info;
+}
+
+// --- writing -------------------------------------------------------------------------------
+
+LazChunkWriter::LazChunkWriter(std::ofstream* out, const std::string& path,
+                               uint32_t chunk_points, size_t record_size)
+    : out_(out),
+      path_(path),
+      chunk_points_(chunk_points),
+      record_size_(record_size),
+      batch_chunks_(BatchChunks()) {
+  table_offset_pos_ = static_cast<uint64_t>(out_->tellp());
+  std::string placeholder;
+  Put<int64_t>(&placeholder, -1);
+  out_->write(placeholder.data(), 8);
+}
+
+void LazChunkWriter::Add(const std::string& records) {
+  pending_ += records;
+  if (pending_.size() >= batch_chunks_ * chunk_points_ * record_size_) Flush(false);
+}
+
+void LazChunkWriter::Flush(bool all) {
+  const size_t chunk_size = size_t(chunk_points_) * record_size_;
+  size_t chunks = pending_.size() / chunk_size;
+  if (all && pending_.size() % chunk_size != 0) ++chunks;
+  std::vector<std::string> out(chunks);
+  const auto* data = reinterpret_cast<const uint8_t*>(pending_.data());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long i = 0; i < static_cast<long>(chunks); ++i) {
+    const size_t begin = size_t(i) * chunk_size;
+    const size_t n = std::min(chunk_size, pending_.size() - begin) / record_size_;
+    laz::EncodeChunk(data + begin, n, record_size_, &out[size_t(i)]);
+  }
+  for (const std::string& c : out) {
+    out_->write(c.data(), static_cast<std::streamsize>(c.size()));
+    chunk_bytes_.push_back(static_cast<uint32_t>(c.size()));
+  }
+  pending_.erase(0, std::min(pending_.size(), chunks * chunk_size));
+  if (!*out_) throw FormatError(path_, 0, "write failed");
+}
+
+void LazChunkWriter::Finish() {
+  Flush(true);
+  const uint64_t table_pos = static_cast<uint64_t>(out_->tellp());
+  std::string t;
+  Put<uint32_t>(&t, 0);  // chunk table version
+  Put<uint32_t>(&t, static_cast<uint32_t>(chunk_bytes_.size()));
+  if (!chunk_bytes_.empty()) {
+    laz::Encoder enc;
+    laz::IntegerCoder ic(32, 2);
+    for (size_t i = 0; i < chunk_bytes_.size(); ++i) {
+      ic.Compress(enc, i ? int32_t(chunk_bytes_[i - 1]) : 0, int32_t(chunk_bytes_[i]), 1);
+    }
+    enc.Done();
+    t += enc.bytes();
+  }
+  out_->write(t.data(), static_cast<std::streamsize>(t.size()));
+  out_->seekp(static_cast<std::streamoff>(table_offset_pos_));
+  std::string off;
+  Put<int64_t>(&off, static_cast<int64_t>(table_pos));
+  out_->write(off.data(), 8);
+  out_->seekp(0, std::ios::end);
+  if (!*out_) throw FormatError(path_, 0, "write failed");
+}
+
+// --- reading -------------------------------------------------------------------------------
+
+LazChunkReader::LazChunkReader(const std::string& path, uint64_t offset_to_points,
+                               uint64_t point_count, const LaszipInfo& info)
+    : path_(path),
+      in_(path, std::ios::binary),
+      info_(info),
+      point_count_(point_count),
+      batch_chunks_(BatchChunks()) {
+  auto fail = [&](const std::string& why) { throw FormatError(path_, 0, why); };
+  if (!in_) fail("cannot open LAZ file");
+  in_.seekg(0, std::ios::end);
+  const uint64_t size = static_cast<uint64_t>(in_.tellg());
+  if (offset_to_points + 8 > size) fail("truncated: no chunk table offset at the point data");
+  std::vector<char> b(8);
+  in_.seekg(static_cast<std::streamoff>(offset_to_points));
+  in_.read(b.data(), 8);
+  const int64_t table = Get<int64_t>(b.data());
+  const uint64_t first = offset_to_points + 8;
+  if (table < static_cast<int64_t>(first) || uint64_t(table) + 8 > size) {
+    fail("wrong chunk table: its offset " + std::to_string(table) + " is outside " +
+         std::to_string(first) + ".." + std::to_string(size) + " (truncated file?)");
+  }
+  b.resize(size - uint64_t(table));
+  in_.seekg(table);
+  in_.read(b.data(), static_cast<std::streamsize>(b.size()));
+  if (!in_) fail("read error in the chunk table");
+  const uint32_t version = Get<uint32_t>(b.data()), chunks = Get<uint32_t>(b.data() + 4);
+  if (version != 0) fail("wrong chunk table: version " + std::to_string(version) + ", not 0");
+  const uint64_t expected = (point_count + info.chunk_points - 1) / info.chunk_points;
+  if (chunks != expected) {
+    fail("wrong chunk table: " + std::to_string(chunks) + " chunks for " +
+         std::to_string(point_count) + " points in chunks of " +
+         std::to_string(info.chunk_points) + " (expected " + std::to_string(expected) + ")");
+  }
+  offsets_.push_back(first);
+  if (chunks == 0) return;
+  try {
+    const auto* p = reinterpret_cast<const uint8_t*>(b.data());
+    laz::Decoder dec(p + 8, p + b.size());
+    laz::IntegerCoder ic(32, 2);
+    uint32_t prev = 0;
+    for (uint32_t i = 0; i < chunks; ++i) {
+      prev = static_cast<uint32_t>(ic.Decompress(dec, int32_t(prev), 1));
+      offsets_.push_back(offsets_.back() + prev);
+      if (offsets_.back() > uint64_t(table)) {
+        fail("wrong chunk table: chunk " + std::to_string(i) + " ends at byte " +
+             std::to_string(offsets_.back()) + ", past the chunk table at " +
+             std::to_string(table));
+      }
+    }
+  } catch (const laz::CorruptData& e) {
+    fail(std::string("wrong chunk table: ") + e.what());
+  }
+}
+
+uint64_t LazChunkReader::Next(std::vector<char>* records) {
+  const size_t chunks = offsets_.size() - 1;
+  if (next_chunk_ >= chunks) return 0;
+  const size_t end = std::min(chunks, next_chunk_ + batch_chunks_);
+  const uint64_t first_point = uint64_t(next_chunk_) * info_.chunk_points;
+  const uint64_t points = std::min<uint64_t>(point_count_, uint64_t(end) * info_.chunk_points) -
+                          first_point;
+  std::vector<char> bytes(offsets_[end] - offsets_[next_chunk_]);
+  in_.seekg(static_cast<std::streamoff>(offsets_[next_chunk_]));
+  in_.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (!in_) throw FormatError(path_, 0, "read error in the point data");
+  records->resize(points * info_.record_size);
+  std::vector<std::string> errors(end - next_chunk_);
+  const size_t base = next_chunk_;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long k = 0; k < static_cast<long>(end - base); ++k) {
+    const size_t i = base + size_t(k);
+    const uint64_t p0 = uint64_t(i) * info_.chunk_points;
+    const uint64_t n = std::min<uint64_t>(info_.chunk_points, point_count_ - p0);
+    try {
+      laz::DecodeChunk(reinterpret_cast<const uint8_t*>(bytes.data()) +
+                           (offsets_[i] - offsets_[base]),
+                       offsets_[i + 1] - offsets_[i], n, info_.record_size,
+                       reinterpret_cast<uint8_t*>(records->data()) +
+                           (p0 - first_point) * info_.record_size);
+    } catch (const laz::CorruptData& e) {
+      errors[size_t(k)] = "LAZ chunk " + std::to_string(i) + " (points " + std::to_string(p0) +
+                          ".." + std::to_string(p0 + n - 1) + ") is truncated or corrupt: " +
+                          e.what();
+    }
+  }
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw FormatError(path_, 0, e);
+  }
+  next_chunk_ = end;
+  return points;
+}
+
+}  // namespace internal
+
+LasSummary WriteLaz(const std::string& path, const PointCloud& cloud, LasWriteOptions options,
+                    uint32_t chunk_points) {
+  if (chunk_points == 0) throw FormatError(path, 0, "LAZ chunk size must be at least 1 point");
+  options.laz_chunk_points = chunk_points;
+  return WriteLas(path, cloud, options);
+}
+
+LasData ReadLaz(const std::string& path) {
+  if (!ReadLasHeader(path).laz) {
+    throw FormatError(path, 0, "not a LAZ file: the point data is not LASzip-compressed");
+  }
+  return ReadLas(path);
+}
+
+}  // namespace hm::formats

@@ -1,0 +1,113 @@
+// The entropy coder of LASzip ("LAZ specification 1.4", after Said's fast arithmetic coder):
+// a range coder with a 32-bit base and length renormalised byte-wise below 2^24, adaptive bit
+// models (13-bit probability) and adaptive multi-symbol models (15-bit distribution), and the
+// integer compressor that codes a corrector (real - predicted) as its bit length k followed by
+// k bits. Every constant and update rule here is part of the format: a reader we did not write
+// (laz-perf, LASzip) decodes our bytes only if they agree to the bit. Internal to formats/.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hm::formats::laz {
+
+// Thrown when a decoder runs past the bytes of its layer (a truncated or corrupt chunk); the
+// file-level reader adds the file name and the chunk.
+class CorruptData : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class BitModel {
+ public:
+  BitModel() { Reset(); }
+  void Reset();
+  void Update();
+
+  uint32_t bit_0_count = 0, bit_count = 0, bit_0_prob = 0, bits_until_update = 0,
+           update_cycle = 0;
+};
+
+class SymbolModel {
+ public:
+  explicit SymbolModel(uint32_t symbols = 2);
+  void Reset();  // all counts 1, as at the start of a chunk
+  void Update();
+  uint32_t symbols() const { return symbols_; }
+
+  // distribution[s] = cumulative probability of symbols < s, in units of 2^-15.
+  std::vector<uint32_t> distribution, counts;
+  // table[t] = the largest symbol whose distribution is <= t << table_shift; speeds decoding.
+  std::vector<uint32_t> table;
+  uint32_t table_shift = 0;
+  uint32_t total_count = 0, update_cycle = 0, symbols_until_update = 0, last_symbol = 0;
+
+ private:
+  uint32_t symbols_;
+};
+
+class Encoder {
+ public:
+  Encoder() { Reset(); }
+  void Reset();  // empty output, full interval
+  void EncodeBit(BitModel& m, uint32_t bit);
+  void EncodeSymbol(SymbolModel& m, uint32_t sym);
+  void WriteBits(uint32_t bits, uint32_t value);  // 1..32 raw bits
+  void WriteShort(uint32_t value);                // 16 raw bits
+  void WriteInt(uint32_t value);                  // low then high short
+  // Flushes the interval (2 or 3 trailing zero bytes, as LASzip's decoder expects to read).
+  void Done();
+  const std::string& bytes() const { return out_; }
+
+ private:
+  void PropagateCarry();
+  void Renormalize();
+
+  std::string out_;
+  uint32_t base_ = 0, length_ = 0;
+};
+
+class Decoder {
+ public:
+  // Reads the first four bytes of [begin, end); throws CorruptData when there are fewer.
+  Decoder(const uint8_t* begin, const uint8_t* end);
+  uint32_t DecodeBit(BitModel& m);
+  uint32_t DecodeSymbol(SymbolModel& m);
+  uint32_t ReadBits(uint32_t bits);
+  uint32_t ReadShort();
+  uint32_t ReadInt();
+
+ private:
+  uint32_t NextByte() {
+    if (p_ == end_) throw CorruptData("compressed layer ends early");
+    return *p_++;
+  }
+  void Renormalize();
+
+  const uint8_t* p_;
+  const uint8_t* end_;
+  uint32_t value_ = 0, length_ = 0;
+};
+
+// LASzip's IntegerCompressor with bits_high = 8 and no range: corrections wrap modulo 2^bits.
+class IntegerCoder {
+ public:
+  IntegerCoder(uint32_t bits, uint32_t contexts);
+  void Reset();
+  void Compress(Encoder& enc, int32_t pred, int32_t real, uint32_t context);
+  int32_t Decompress(Decoder& dec, int32_t pred, uint32_t context);
+  // Bit length of the last corrector (LASzip's getK()), a context for the next field.
+  uint32_t k() const { return k_; }
+
+ private:
+  uint32_t corr_bits_, corr_range_;
+  int32_t corr_min_, corr_max_;
+  uint32_t k_ = 0;
+  std::vector<SymbolModel> bits_;        // one per context: which k
+  BitModel corrector0_;                  // k == 0: the corrector is 0 or 1
+  std::vector<SymbolModel> correctors_;  // [k]: the corrector's (high) bits, k = 1..corr_bits
+};
+
+}  // namespace hm::formats::laz
