@@ -124,8 +124,8 @@ enum Layer { kXY, kZ, kClass, kFlags, kIntensity, kAngle, kUser, kSource, kGps, 
 
 class ChunkEncoder {
  public:
-  ChunkEncoder(const Point14& first, const uint16_t* rgb)
-      : current_(first.channel), rgb_current_(first.channel) {
+  ChunkEncoder(const Point14& first, const uint16_t* rgb, const std::array<bool, kLayers>& empty)
+      : empty_(empty), current_(first.channel), rgb_current_(first.channel) {
     points_[current_] = std::make_unique<Point14Context>(first);
     if (rgb != nullptr) rgbs_[current_] = std::make_unique<Rgb14Context>(rgb);
   }
@@ -137,6 +137,7 @@ class ChunkEncoder {
   void Rgb(const uint16_t* rgb);
 
   std::array<Encoder, kLayers> enc_;
+  std::array<bool, kLayers> empty_;  // layers of fields constant over the chunk
   std::array<std::unique_ptr<Point14Context>, 4> points_;
   std::array<std::unique_ptr<Rgb14Context>, 4> rgbs_;
   uint32_t current_;  // the POINT14 context (scanner channel) of the last point
@@ -199,17 +200,28 @@ void ChunkEncoder::Add(const Point14& p, const uint16_t* rgb) {
   const int32_t dy = static_cast<int32_t>(static_cast<uint32_t>(p.y) - uint32_t(c.last.y));
   c.dy.Compress(xy, c.median_y[idx].get(), dy, single + (kx < 20 ? (kx & ~1u) : 20));
   c.median_y[idx].add(dy);
-  const uint32_t kz = (c.dx.k() + c.dy.k()) / 2;
-  c.z.Compress(enc_[kZ], c.last_z[l], p.z, single + (kz < 18 ? (kz & ~1u) : 18));
-  c.last_z[l] = p.z;
-  const uint32_t ccc = ((c.last.classification & 0x1F) << 1) + (cpr == 3 ? 1 : 0);
-  enc_[kClass].EncodeSymbol(c.Lazy(c.classification[ccc], 256), p.classification);
-  enc_[kFlags].EncodeSymbol(c.Lazy(c.flags[c.last.flags6()], 64), p.flags6());
-  const uint32_t ii = (cpr << 1) | (gps_change ? 1 : 0);
-  c.intensity.Compress(enc_[kIntensity], c.last_intensity[ii], p.intensity, cpr);
-  c.last_intensity[ii] = p.intensity;
+  // Fields constant over the chunk get an empty layer; the decoder keeps the first value.
+  if (!empty_[kZ]) {
+    const uint32_t kz = (c.dx.k() + c.dy.k()) / 2;
+    c.z.Compress(enc_[kZ], c.last_z[l], p.z, single + (kz < 18 ? (kz & ~1u) : 18));
+    c.last_z[l] = p.z;
+  }
+  if (!empty_[kClass]) {
+    const uint32_t ccc = ((c.last.classification & 0x1F) << 1) + (cpr == 3 ? 1 : 0);
+    enc_[kClass].EncodeSymbol(c.Lazy(c.classification[ccc], 256), p.classification);
+  }
+  if (!empty_[kFlags]) {
+    enc_[kFlags].EncodeSymbol(c.Lazy(c.flags[c.last.flags6()], 64), p.flags6());
+  }
+  if (!empty_[kIntensity]) {
+    const uint32_t ii = (cpr << 1) | (gps_change ? 1 : 0);
+    c.intensity.Compress(enc_[kIntensity], c.last_intensity[ii], p.intensity, cpr);
+    c.last_intensity[ii] = p.intensity;
+  }
   if (angle_change) c.scan_angle.Compress(enc_[kAngle], c.last.scan_angle, p.scan_angle, gps_change);
-  enc_[kUser].EncodeSymbol(c.Lazy(c.user_data[c.last.user_data / 4], 256), p.user_data);
+  if (!empty_[kUser]) {
+    enc_[kUser].EncodeSymbol(c.Lazy(c.user_data[c.last.user_data / 4], 256), p.user_data);
+  }
   if (source_change) c.point_source.Compress(enc_[kSource], c.last.point_source, p.point_source, 0);
   if (gps_change) Gps(c, p.gps_bits);
   c.last = p;
@@ -317,6 +329,7 @@ void ChunkEncoder::Rgb(const uint16_t* rgb) {
       last = rgbs_[rgb_current_]->last.data();
     }
   }
+  if (empty_[kRgb]) return;
   Rgb14Context& c = *rgbs_[rgb_current_];
   Encoder& e = enc_[kRgb];
   auto lo = [](uint16_t v) { return int(v & 0xFF); };
@@ -352,12 +365,14 @@ void ChunkEncoder::Finish(uint32_t count, bool has_rgb, std::string* out) {
   std::memcpy(b, &count, 4);
   out->append(b, 4);
   for (int i = 0; i < layers; ++i) {
-    enc_[i].Done();
-    const uint32_t n = static_cast<uint32_t>(enc_[i].bytes().size());
+    if (!empty_[i]) enc_[i].Done();
+    const uint32_t n = empty_[i] ? 0 : static_cast<uint32_t>(enc_[i].bytes().size());
     std::memcpy(b, &n, 4);
     out->append(b, 4);
   }
-  for (int i = 0; i < layers; ++i) out->append(enc_[i].bytes());
+  for (int i = 0; i < layers; ++i) {
+    if (!empty_[i]) out->append(enc_[i].bytes());
+  }
 }
 
 }  // namespace
@@ -369,9 +384,28 @@ void EncodeChunk(const uint8_t* records, size_t count, size_t record_size, std::
     std::memcpy(c, records + i * record_size + kPoint14Size, 6);
     return c;
   };
+  // A layer is left empty when its field never changes in the chunk (as LASzip does).
+  const Point14 first = Point14::Parse(records);
+  std::array<bool, kLayers> empty;
+  empty.fill(true);
+  empty[kXY] = false;
+  for (size_t i = 1; i < count; ++i) {
+    const uint8_t* r = records + i * record_size;
+    const Point14 p = Point14::Parse(r);
+    empty[kZ] = empty[kZ] && p.z == first.z;
+    empty[kClass] = empty[kClass] && p.classification == first.classification;
+    empty[kFlags] = empty[kFlags] && p.flags6() == first.flags6();
+    empty[kIntensity] = empty[kIntensity] && p.intensity == first.intensity;
+    empty[kAngle] = empty[kAngle] && p.scan_angle == first.scan_angle;
+    empty[kUser] = empty[kUser] && p.user_data == first.user_data;
+    empty[kSource] = empty[kSource] && p.point_source == first.point_source;
+    empty[kGps] = empty[kGps] && p.gps_bits == first.gps_bits;
+    empty[kRgb] = empty[kRgb] && (!rgb || std::memcmp(r + kPoint14Size,
+                                                      records + kPoint14Size, 6) == 0);
+  }
   uint16_t color[3];
   out->append(reinterpret_cast<const char*>(records), record_size);  // the first point, raw
-  ChunkEncoder enc(Point14::Parse(records), rgb ? rgb_of(0, color) : nullptr);
+  ChunkEncoder enc(first, rgb ? rgb_of(0, color) : nullptr, empty);
   for (size_t i = 1; i < count; ++i) {
     enc.Add(Point14::Parse(records + i * record_size), rgb ? rgb_of(i, color) : nullptr);
   }
