@@ -113,7 +113,7 @@ class LasWriter {
   uint32_t offset_to_points_ = 0;
   LasSummary summary_;
   std::array<int32_t, 3> imin_{}, imax_{};
-  std::string buffer_;  // one chunk of encoded records, reused
+  std::string buffer_;                             // one chunk of encoded records, reused
   std::unique_ptr<internal::LazChunkWriter> laz_;  // set when writing LAZ
 };
 
@@ -145,10 +145,10 @@ struct LasHeader {
   std::array<uint64_t, 15> points_by_return{};
   Eigen::Vector3d scale = Eigen::Vector3d::Zero(), offset = Eigen::Vector3d::Zero();
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
-  std::vector<LasVlr> vlrs;  // VLRs then EVLRs, in file order
-  std::string wkt;           // from the LASF_Projection/2112 record; empty when none
-  int wkt_record_count = 0;  // how many such records the file has (one is valid)
-  bool laz = false;          // point data LASzip-compressed (point format byte bit 7)
+  std::vector<LasVlr> vlrs;       // VLRs then EVLRs, in file order
+  std::string wkt;                // from the LASF_Projection/2112 record; empty when none
+  int wkt_record_count = 0;       // how many such records the file has (one is valid)
+  bool laz = false;               // point data LASzip-compressed (point format byte bit 7)
   uint32_t laz_chunk_points = 0;  // points per LAZ chunk (from the LASzip VLR)
 };
 

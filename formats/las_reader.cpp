@@ -234,8 +234,8 @@ LasData ReadLas(const std::string& path) {
   const uint64_t len = h.record_length;
   std::unique_ptr<internal::LazChunkReader> laz;
   if (h.laz) {
-    laz = std::make_unique<internal::LazChunkReader>(
-        path, h.offset_to_points, n, internal::LaszipInfo{h.laz_chunk_points, len});
+    laz = std::make_unique<internal::LazChunkReader>(path, h.offset_to_points, n,
+                                                     internal::LaszipInfo{h.laz_chunk_points, len});
   } else if (n > (in.size() - std::min<uint64_t>(in.size(), h.offset_to_points)) / len) {
     throw FormatError(path, 0,
                       "truncated point data: the header declares " + std::to_string(n) +

@@ -77,8 +77,7 @@ LaszipInfo ParseLaszipVlr(const std::string& p, int point_format, uint16_t recor
   }
   const std::string want = point_format == 7 ? "10/30/v3, 11/6/v3" : "10/30/v3";
   if ((point_format != 6 && point_format != 7) || list != want) {
-    fail("items (type/size/version) " + list + " for point format " +
-         std::to_string(point_format) +
+    fail("items (type/size/version) " + list + " for point format " + std::to_string(point_format) +
          " are not supported (supported: POINT14 v3 for format 6, plus RGB14 v3 for 7)");
   }
   if (info.record_size != record_length) {
@@ -90,8 +89,8 @@ LaszipInfo ParseLaszipVlr(const std::string& p, int point_format, uint16_t recor
 
 // --- writing -------------------------------------------------------------------------------
 
-LazChunkWriter::LazChunkWriter(std::ofstream* out, const std::string& path,
-                               uint32_t chunk_points, size_t record_size)
+LazChunkWriter::LazChunkWriter(std::ofstream* out, const std::string& path, uint32_t chunk_points,
+                               size_t record_size)
     : out_(out),
       path_(path),
       chunk_points_(chunk_points),
@@ -184,8 +183,8 @@ LazChunkReader::LazChunkReader(const std::string& path, uint64_t offset_to_point
   const uint64_t expected = (point_count + info.chunk_points - 1) / info.chunk_points;
   if (chunks != expected) {
     fail("wrong chunk table: " + std::to_string(chunks) + " chunks for " +
-         std::to_string(point_count) + " points in chunks of " +
-         std::to_string(info.chunk_points) + " (expected " + std::to_string(expected) + ")");
+         std::to_string(point_count) + " points in chunks of " + std::to_string(info.chunk_points) +
+         " (expected " + std::to_string(expected) + ")");
   }
   offsets_.push_back(first);
   if (chunks == 0) return;
@@ -213,8 +212,8 @@ uint64_t LazChunkReader::Next(std::vector<char>* records) {
   if (next_chunk_ >= chunks) return 0;
   const size_t end = std::min(chunks, next_chunk_ + batch_chunks_);
   const uint64_t first_point = uint64_t(next_chunk_) * info_.chunk_points;
-  const uint64_t points = std::min<uint64_t>(point_count_, uint64_t(end) * info_.chunk_points) -
-                          first_point;
+  const uint64_t points =
+      std::min<uint64_t>(point_count_, uint64_t(end) * info_.chunk_points) - first_point;
   std::vector<char> bytes(offsets_[end] - offsets_[next_chunk_]);
   in_.seekg(static_cast<std::streamoff>(offsets_[next_chunk_]));
   in_.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -228,15 +227,14 @@ uint64_t LazChunkReader::Next(std::vector<char>* records) {
     const uint64_t p0 = uint64_t(i) * info_.chunk_points;
     const uint64_t n = std::min<uint64_t>(info_.chunk_points, point_count_ - p0);
     try {
-      laz::DecodeChunk(reinterpret_cast<const uint8_t*>(bytes.data()) +
-                           (offsets_[i] - offsets_[base]),
-                       offsets_[i + 1] - offsets_[i], n, info_.record_size,
-                       reinterpret_cast<uint8_t*>(records->data()) +
-                           (p0 - first_point) * info_.record_size);
+      laz::DecodeChunk(
+          reinterpret_cast<const uint8_t*>(bytes.data()) + (offsets_[i] - offsets_[base]),
+          offsets_[i + 1] - offsets_[i], n, info_.record_size,
+          reinterpret_cast<uint8_t*>(records->data()) + (p0 - first_point) * info_.record_size);
     } catch (const laz::CorruptData& e) {
       errors[size_t(k)] = "LAZ chunk " + std::to_string(i) + " (points " + std::to_string(p0) +
-                          ".." + std::to_string(p0 + n - 1) + ") is truncated or corrupt: " +
-                          e.what();
+                          ".." + std::to_string(p0 + n - 1) +
+                          ") is truncated or corrupt: " + e.what();
     }
   }
   for (const std::string& e : errors) {

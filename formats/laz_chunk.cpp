@@ -1,9 +1,9 @@
 // LAZ chunk encoder for PDRF 6/7 (POINT14 v3 + RGB14 v3 layered items); see laz_chunk.h. The
 // decoder is in laz_chunk_decode.cpp; both walk the same contexts in the same order.
+#include "formats/laz_chunk.h"
+
 #include <cmath>
 #include <cstring>
-
-#include "formats/laz_chunk.h"
 
 namespace hm::formats::laz {
 namespace detail {
@@ -11,15 +11,22 @@ namespace detail {
 uint32_t ReturnMap6(uint32_t n, uint32_t r) {
   // LASzip's number_return_map_6ctx: single, first, last, intermediate and the oddities of
   // files that count returns from 0 or swap n and r, on 16 x 16 entries.
-  static constexpr uint8_t kMap[16][16] = {
-      {0, 1, 2, 3, 4, 5, 3, 4, 4, 5, 5, 5, 5, 5, 5, 5}, {1, 0, 1, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3},
-      {2, 1, 2, 4, 4, 4, 4, 4, 4, 4, 4, 3, 3, 3, 3, 3}, {3, 3, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
-      {4, 3, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4}, {5, 3, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
-      {3, 3, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4}, {4, 3, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4},
-      {4, 3, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4}, {5, 3, 4, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4},
-      {5, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4}, {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 4, 4, 4},
-      {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4, 4}, {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4},
-      {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5}, {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5}};
+  static constexpr uint8_t kMap[16][16] = {{0, 1, 2, 3, 4, 5, 3, 4, 4, 5, 5, 5, 5, 5, 5, 5},
+                                           {1, 0, 1, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3, 3},
+                                           {2, 1, 2, 4, 4, 4, 4, 4, 4, 4, 4, 3, 3, 3, 3, 3},
+                                           {3, 3, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+                                           {4, 3, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+                                           {5, 3, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+                                           {3, 3, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4, 4},
+                                           {4, 3, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4, 4},
+                                           {4, 3, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4, 4},
+                                           {5, 3, 4, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4, 4},
+                                           {5, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 4, 4, 4, 4, 4},
+                                           {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 4, 4, 4},
+                                           {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4, 4},
+                                           {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5, 4},
+                                           {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5, 5},
+                                           {5, 3, 3, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 5, 5}};
   return kMap[n & 15][r & 15];
 }
 
@@ -140,8 +147,8 @@ class ChunkEncoder {
   std::array<bool, kLayers> empty_;  // layers of fields constant over the chunk
   std::array<std::unique_ptr<Point14Context>, 4> points_;
   std::array<std::unique_ptr<Rgb14Context>, 4> rgbs_;
-  uint32_t current_;  // the POINT14 context (scanner channel) of the last point
-  uint32_t rgb_current_;  // the RGB14 context
+  uint32_t current_;           // the POINT14 context (scanner channel) of the last point
+  uint32_t rgb_current_;       // the RGB14 context
   uint32_t item_context_ = 0;  // the context POINT14 hands RGB14 for the current point
 };
 
@@ -218,7 +225,8 @@ void ChunkEncoder::Add(const Point14& p, const uint16_t* rgb) {
     c.intensity.Compress(enc_[kIntensity], c.last_intensity[ii], p.intensity, cpr);
     c.last_intensity[ii] = p.intensity;
   }
-  if (angle_change) c.scan_angle.Compress(enc_[kAngle], c.last.scan_angle, p.scan_angle, gps_change);
+  if (angle_change)
+    c.scan_angle.Compress(enc_[kAngle], c.last.scan_angle, p.scan_angle, gps_change);
   if (!empty_[kUser]) {
     enc_[kUser].EncodeSymbol(c.Lazy(c.user_data[c.last.user_data / 4], 256), p.user_data);
   }
@@ -243,7 +251,8 @@ void ChunkEncoder::Gps(Point14Context& c, uint64_t t) {
     };
     auto full = [&](SymbolModel& model, uint32_t sym) {
       e.EncodeSymbol(model, sym);
-      c.gps.Compress(e, static_cast<int32_t>(c.gps_time[s] >> 32), static_cast<int32_t>(t >> 32), 8);
+      c.gps.Compress(e, static_cast<int32_t>(c.gps_time[s] >> 32), static_cast<int32_t>(t >> 32),
+                     8);
       e.WriteInt(static_cast<uint32_t>(t));
       c.gps_next = (c.gps_next + 1) & 3;
       c.gps_last = c.gps_next;
@@ -281,8 +290,11 @@ void ChunkEncoder::Gps(Point14Context& c, uint64_t t) {
     // leaves a small corrector.
     const int32_t d32 = static_cast<int32_t>(d);
     const double ratio = static_cast<double>(d32) / c.gps_diff[s];
-    const int32_t multi = ratio >= 1000 ? 1000 : (ratio <= -1000 ? -1000 : int32_t(std::lround(ratio)));
-    auto times = [&](int32_t k) { return static_cast<int32_t>(uint32_t(k) * uint32_t(c.gps_diff[s])); };
+    const int32_t multi =
+        ratio >= 1000 ? 1000 : (ratio <= -1000 ? -1000 : int32_t(std::lround(ratio)));
+    auto times = [&](int32_t k) {
+      return static_cast<int32_t>(uint32_t(k) * uint32_t(c.gps_diff[s]));
+    };
     auto extreme = [&]() {
       if (++c.gps_extreme[s] > 3) {
         c.gps_diff[s] = d32;
@@ -400,8 +412,8 @@ void EncodeChunk(const uint8_t* records, size_t count, size_t record_size, std::
     empty[kUser] = empty[kUser] && p.user_data == first.user_data;
     empty[kSource] = empty[kSource] && p.point_source == first.point_source;
     empty[kGps] = empty[kGps] && p.gps_bits == first.gps_bits;
-    empty[kRgb] = empty[kRgb] && (!rgb || std::memcmp(r + kPoint14Size,
-                                                      records + kPoint14Size, 6) == 0);
+    empty[kRgb] =
+        empty[kRgb] && (!rgb || std::memcmp(r + kPoint14Size, records + kPoint14Size, 6) == 0);
   }
   uint16_t color[3];
   out->append(reinterpret_cast<const char*>(records), record_size);  // the first point, raw

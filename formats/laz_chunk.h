@@ -105,7 +105,9 @@ struct Rgb14Context {
 // The 6-context map of (number of returns, return number) used for the XY medians.
 uint32_t ReturnMap6(uint32_t n, uint32_t r);
 // |n - r| capped at 7: the context of the Z prediction.
-inline uint32_t ReturnLevel8(uint32_t n, uint32_t r) { return std::min<uint32_t>(n > r ? n - r : r - n, 7); }
+inline uint32_t ReturnLevel8(uint32_t n, uint32_t r) {
+  return std::min<uint32_t>(n > r ? n - r : r - n, 7);
+}
 
 inline bool FitsInt32(int64_t v) { return v == static_cast<int32_t>(v); }
 inline uint8_t Clamp8(int v) { return static_cast<uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v)); }

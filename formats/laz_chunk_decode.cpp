@@ -117,8 +117,8 @@ Point14 ChunkDecoder::Next() {
   }
   if (dec_[kIntensity]) {
     const uint32_t ii = (cpr << 1) | (gps_change ? 1 : 0);
-    p.intensity = static_cast<uint16_t>(
-        c.intensity.Decompress(*dec_[kIntensity], c.last_intensity[ii], cpr));
+    p.intensity =
+        static_cast<uint16_t>(c.intensity.Decompress(*dec_[kIntensity], c.last_intensity[ii], cpr));
     c.last_intensity[ii] = p.intensity;
   }
   if (angle_change && dec_[kAngle]) {
@@ -126,8 +126,8 @@ Point14 ChunkDecoder::Next() {
         static_cast<int16_t>(c.scan_angle.Decompress(*dec_[kAngle], p.scan_angle, gps_change));
   }
   if (dec_[kUser]) {
-    p.user_data = static_cast<uint8_t>(
-        dec_[kUser]->DecodeSymbol(c.Lazy(c.user_data[p.user_data / 4], 256)));
+    p.user_data =
+        static_cast<uint8_t>(dec_[kUser]->DecodeSymbol(c.Lazy(c.user_data[p.user_data / 4], 256)));
   }
   if ((changed & 32) && dec_[kSource]) {
     p.point_source =
@@ -146,8 +146,8 @@ void ChunkDecoder::Gps(Point14Context& c) {
   for (;;) {
     const uint32_t s = c.gps_last;
     auto full = [&]() {
-      const uint32_t high = static_cast<uint32_t>(
-          c.gps.Decompress(d, static_cast<int32_t>(c.gps_time[s] >> 32), 8));
+      const uint32_t high =
+          static_cast<uint32_t>(c.gps.Decompress(d, static_cast<int32_t>(c.gps_time[s] >> 32), 8));
       c.gps_next = (c.gps_next + 1) & 3;
       c.gps_last = c.gps_next;
       c.gps_time[c.gps_last] = (uint64_t(high) << 32) | d.ReadInt();

@@ -26,8 +26,7 @@ class BitModel {
   void Reset();
   void Update();
 
-  uint32_t bit_0_count = 0, bit_count = 0, bit_0_prob = 0, bits_until_update = 0,
-           update_cycle = 0;
+  uint32_t bit_0_count = 0, bit_count = 0, bit_0_prob = 0, bits_until_update = 0, update_cycle = 0;
 };
 
 class SymbolModel {

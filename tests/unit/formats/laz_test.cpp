@@ -1,0 +1,361 @@
+// LAZ (LASzip layered chunked, PDRF 7): the entropy coder on its own, our reader against our
+// writer, the file layout, bad input, and laz-perf (the reference decoder, under node)
+// decoding our file to the records of the same cloud written as LAS.
+#include "formats/laz.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "formats/atomic_file.h"
+#include "formats/error.h"
+#include "formats/laz_coder.h"
+
+namespace hm::formats {
+namespace {
+
+namespace fs = std::filesystem;
+
+class LazTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("hm_laz_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// A scan-like cloud with every PDRF 7 field varied: a sweeping line with noise, multiple
+// returns, four scanner channels switching in runs and at random, GPS time with repeats, steps,
+// jumps and reversals, classes, flags, colour both grey and not.
+PointCloud MakeCloud(size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  PointCloud c;
+  c.position_type = ScalarType::kFloat64;
+  c.fields.reserve(16);
+  const char* names[] = {"intensity",
+                         "return_number",
+                         "number_of_returns",
+                         "classification",
+                         "classification_flags",
+                         "scanner_channel",
+                         "scan_direction",
+                         "edge_of_flight_line",
+                         "user_data",
+                         "scan_angle_deg",
+                         "point_source_id",
+                         "gps_time",
+                         "red",
+                         "green",
+                         "blue"};
+  const ScalarType types[] = {ScalarType::kUInt16,  ScalarType::kUInt8,  ScalarType::kUInt8,
+                              ScalarType::kUInt8,   ScalarType::kUInt8,  ScalarType::kUInt8,
+                              ScalarType::kUInt8,   ScalarType::kUInt8,  ScalarType::kUInt8,
+                              ScalarType::kFloat32, ScalarType::kUInt16, ScalarType::kFloat64,
+                              ScalarType::kUInt16,  ScalarType::kUInt16, ScalarType::kUInt16};
+  c.xyz.resize(n);
+  for (int f = 0; f < 15; ++f) c.AddField(names[f], types[f]);
+  auto v = [&](int f) -> std::vector<double>& { return c.fields[f].values; };
+  double t = 250000.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double a = 0.002 * static_cast<double>(i);
+    c.xyz[i] =
+        Eigen::Vector3d(512345.0 + 8.0 * std::cos(a) + 0.003 * u(rng),
+                        5123456.0 + 8.0 * std::sin(a) + 0.003 * u(rng), 231.5 + 3.0 * u(rng));
+    v(0)[i] = rng() % 4 ? std::floor(3000 * u(rng)) : 65535;
+    v(2)[i] = 1 + rng() % (i % 500 < 250 ? 1 : 4);
+    v(1)[i] = 1 + rng() % static_cast<unsigned>(v(2)[i]);
+    v(3)[i] = rng() % 5 ? 2 : rng() % 256;
+    v(4)[i] = rng() % 9 ? 0 : rng() % 16;
+    v(5)[i] = rng() % 50 ? (i / 333) % 4 : rng() % 4;
+    v(6)[i] = (i / 1000) % 2;
+    v(7)[i] = rng() % 100 == 0;
+    v(8)[i] = rng() % 20 ? 7 : rng() % 256;
+    v(9)[i] = std::round((-90.0 + 180.0 * u(rng)) / 0.006) * 0.006;
+    v(10)[i] = static_cast<double>(i / 2000) + (rng() % 200 == 0 ? 40000 : 0);
+    if (rng() % 3) t += 1e-5 * static_cast<double>(1 + rng() % 4);
+    if (i % 7001 == 7000) t += 1.0e6;
+    if (i % 5003 == 5002) t -= 3.0;
+    v(11)[i] = t;
+    const double grey = std::floor(65536 * u(rng));
+    const bool colour = rng() % 3 != 0;
+    v(12)[i] = grey;
+    v(13)[i] = colour ? std::floor(65536 * u(rng)) : grey;
+    v(14)[i] = colour ? std::fmod(grey + 300, 65536) : grey;
+  }
+  return c;
+}
+
+LasWriteOptions Options() {
+  LasWriteOptions o;
+  o.wkt = "LOCAL_CS[\"test\",UNIT[\"metre\",1]]";
+  o.time_type = LasTimeType::kAdjustedStandardGpsTime;
+  o.offset = Eigen::Vector3d(512000, 5123000, 200);  // else the first Write() chooses it
+  return o;
+}
+
+void ExpectSameClouds(const LasData& a, const LasData& b) {
+  ASSERT_EQ(a.cloud.size(), b.cloud.size());
+  ASSERT_EQ(a.cloud.fields.size(), b.cloud.fields.size());
+  for (size_t i = 0; i < a.cloud.size(); ++i) ASSERT_EQ(a.cloud.xyz[i], b.cloud.xyz[i]) << i;
+  for (size_t f = 0; f < a.cloud.fields.size(); ++f) {
+    ASSERT_EQ(a.cloud.fields[f].name, b.cloud.fields[f].name);
+    for (size_t i = 0; i < a.cloud.size(); ++i) {
+      ASSERT_EQ(a.cloud.fields[f].values[i], b.cloud.fields[f].values[i])
+          << a.cloud.fields[f].name << " of point " << i;
+    }
+  }
+}
+
+TEST(LazCoder, RoundTripsBitsSymbolsRawBitsAndIntegers) {
+  std::mt19937 rng(3);
+  laz::Encoder enc;
+  laz::BitModel bit;
+  laz::SymbolModel small(5), big(300);
+  laz::IntegerCoder i32(32, 3), i16(16, 2);
+  struct Op {
+    int kind;
+    uint32_t value, extra;
+  };
+  std::vector<Op> ops;
+  const int32_t extremes[] = {INT32_MIN, INT32_MAX, 0, -1, 1, 255, 256, -256, 1 << 20};
+  for (int i = 0; i < 50000; ++i) {
+    Op op{static_cast<int>(rng() % 6), static_cast<uint32_t>(rng()), static_cast<uint32_t>(rng())};
+    if (op.kind == 0) op.value = rng() % 10 == 0;  // a skewed bit
+    if (op.kind == 1) op.value = rng() % 4 ? 2 : rng() % 5;
+    if (op.kind == 2) op.value = rng() % 300;
+    if (op.kind == 3) op.extra = 1 + rng() % 32;
+    if (op.kind == 4 && rng() % 4 == 0) op.value = static_cast<uint32_t>(extremes[rng() % 9]);
+    ops.push_back(op);
+    switch (op.kind) {
+      case 0:
+        enc.EncodeBit(bit, op.value);
+        break;
+      case 1:
+        enc.EncodeSymbol(small, op.value);
+        break;
+      case 2:
+        enc.EncodeSymbol(big, op.value);
+        break;
+      case 3:
+        if (op.extra < 32) op.value &= (1u << op.extra) - 1;
+        ops.back() = op;
+        enc.WriteBits(op.extra, op.value);
+        break;
+      case 4:
+        i32.Compress(enc, int32_t(op.extra), int32_t(op.value), op.extra % 3);
+        break;
+      default:
+        i16.Compress(enc, int32_t(op.extra % 65536), int32_t(op.value % 65536), op.extra % 2);
+    }
+  }
+  enc.Done();
+  const auto* p = reinterpret_cast<const uint8_t*>(enc.bytes().data());
+  laz::Decoder dec(p, p + enc.bytes().size());
+  bit.Reset();
+  small.Reset();
+  big.Reset();
+  i32.Reset();
+  i16.Reset();
+  for (size_t i = 0; i < ops.size(); ++i) {
+    const Op& op = ops[i];
+    switch (op.kind) {
+      case 0:
+        ASSERT_EQ(dec.DecodeBit(bit), op.value) << i;
+        break;
+      case 1:
+        ASSERT_EQ(dec.DecodeSymbol(small), op.value) << i;
+        break;
+      case 2:
+        ASSERT_EQ(dec.DecodeSymbol(big), op.value) << i;
+        break;
+      case 3:
+        ASSERT_EQ(dec.ReadBits(op.extra), op.value) << i;
+        break;
+      case 4:
+        ASSERT_EQ(i32.Decompress(dec, int32_t(op.extra), op.extra % 3), int32_t(op.value)) << i;
+        break;
+      default:
+        ASSERT_EQ(i16.Decompress(dec, int32_t(op.extra % 65536), op.extra % 2),
+                  int32_t(op.value % 65536))
+            << i;
+    }
+  }
+  // The decoder consumed exactly what the encoder wrote; one more byte is past the end.
+  EXPECT_THROW(dec.ReadBits(32), laz::CorruptData);
+}
+
+TEST_F(LazTest, ReadsBackExactlyWhatLasHolds) {
+  const PointCloud in = MakeCloud(123457, 5);
+  LasSummary s_las = WriteLas(Path("a.las"), in, Options());
+  LasSummary s_laz = WriteLaz(Path("a.laz"), in, Options(), 10000);
+  EXPECT_EQ(s_laz.point_count, in.size());
+  EXPECT_EQ(s_laz.min, s_las.min);
+  EXPECT_EQ(s_laz.max, s_las.max);
+  const LasData las = ReadLas(Path("a.las"));
+  const LasData laz = ReadLaz(Path("a.laz"));
+  EXPECT_TRUE(laz.header.laz);
+  EXPECT_FALSE(las.header.laz);
+  EXPECT_EQ(laz.header.laz_chunk_points, 10000u);
+  EXPECT_EQ(laz.header.point_format, 7);
+  EXPECT_EQ(laz.header.record_length, 36);
+  EXPECT_EQ(laz.header.point_count, in.size());
+  EXPECT_EQ(laz.header.points_by_return, las.header.points_by_return);
+  EXPECT_EQ(laz.header.wkt, las.header.wkt);
+  EXPECT_EQ(laz.header.global_encoding, las.header.global_encoding);
+  ExpectSameClouds(las, laz);
+  // Compression pays even on this noisy cloud with random colour.
+  EXPECT_LT(fs::file_size(Path("a.laz")), fs::file_size(Path("a.las")) * 0.7);
+  EXPECT_THROW(ReadLaz(Path("a.las")), FormatError);
+}
+
+TEST_F(LazTest, StreamedWritesGiveTheSameFileAsOneCall) {
+  const PointCloud in = MakeCloud(30011, 9);
+  WriteLaz(Path("one.laz"), in, Options(), 4000);
+  LasWriteOptions o = Options();
+  o.laz_chunk_points = 4000;
+  LasWriter w(Path("parts.laz"), o);
+  // Uneven parts, none aligned with the chunks.
+  size_t begin = 0;
+  for (size_t part : {1u, 2999u, 4001u, 17u, 12000u, 10993u}) {
+    PointCloud c;
+    c.position_type = in.position_type;
+    c.xyz.assign(in.xyz.begin() + long(begin), in.xyz.begin() + long(begin + part));
+    for (const ScalarField& f : in.fields) {
+      ScalarField& g = c.AddField(f.name, f.type);
+      g.values.assign(f.values.begin() + long(begin), f.values.begin() + long(begin + part));
+    }
+    w.Write(c);
+    begin += part;
+  }
+  ASSERT_EQ(begin, in.size());
+  w.Close();
+  EXPECT_TRUE(ReadFile(Path("one.laz")) == ReadFile(Path("parts.laz")));
+}
+
+TEST_F(LazTest, TinyAndEmptyClouds) {
+  for (size_t n : {0u, 1u, 2u, 3u, 7u}) {
+    for (uint32_t chunk : {1u, 2u, 50000u}) {
+      const PointCloud in = MakeCloud(n, unsigned(n + chunk));
+      const std::string name = "t" + std::to_string(n) + "_" + std::to_string(chunk);
+      WriteLas(Path(name + ".las"), in, Options());
+      WriteLaz(Path(name + ".laz"), in, Options(), chunk);
+      ExpectSameClouds(ReadLas(Path(name + ".las")), ReadLas(Path(name + ".laz")));
+    }
+  }
+  EXPECT_THROW(WriteLaz(Path("zero.laz"), MakeCloud(3, 1), Options(), 0), FormatError);
+}
+
+// Where the LASzip VLR payload and the chunk table start in a file written with Options().
+struct Layout {
+  size_t vlr_payload, points, table;
+};
+Layout Locate(const std::string& raw) {
+  Layout l{};
+  uint32_t offset_to_points;
+  std::memcpy(&offset_to_points, raw.data() + 96, 4);
+  l.points = offset_to_points;
+  l.vlr_payload = raw.find("laszip encoded") - 2 + 54;
+  int64_t table;
+  std::memcpy(&table, raw.data() + l.points, 8);
+  l.table = static_cast<size_t>(table);
+  return l;
+}
+
+void ExpectError(const std::string& path, const std::string& what) {
+  try {
+    ReadLas(path);
+    ADD_FAILURE() << path << ": no error, expected '" << what << "'";
+  } catch (const FormatError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(LazTest, BrokenFilesFailNamingTheFileAndTheReason) {
+  WriteLaz(Path("good.laz"), MakeCloud(25000, 2), Options(), 10000);
+  const std::string raw = ReadFile(Path("good.laz"));
+  const Layout l = Locate(raw);
+  ASSERT_EQ(raw.substr(l.vlr_payload - 54 + 2, 14), "laszip encoded");
+  auto variant = [&](const std::string& name, size_t at, const std::string& bytes) {
+    std::string b = raw;
+    b.replace(at, bytes.size(), bytes);
+    WriteFileAtomic(Path(name), b);
+    return Path(name);
+  };
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<char*>(&v), 4); };
+  auto u16 = [](uint16_t v) { return std::string(reinterpret_cast<char*>(&v), 2); };
+  ExpectError(variant("compressor.laz", l.vlr_payload, u16(2)), "unsupported compressor version 2");
+  ExpectError(variant("item.laz", l.vlr_payload + 34 + 4, u16(2)), "items");
+  ExpectError(variant("version.laz", l.table, u32(1)), "wrong chunk table: version 1");
+  ExpectError(variant("count.laz", l.table + 4, u32(2)), "wrong chunk table: 2 chunks");
+  ExpectError(variant("offset.laz", l.points, std::string(8, '\x7f')), "wrong chunk table");
+  // The second chunk's POINT14 XY layer says it is far longer than the chunk.
+  const size_t chunk0 = l.points + 8;
+  ExpectError(variant("layer.laz", chunk0 + 36 + 4, u32(1u << 30)), "chunk 0 (points 0..9999)");
+  // Cut inside the chunks: the chunk table is gone with the tail.
+  WriteFileAtomic(Path("cut.laz"), raw.substr(0, l.table - 100));
+  ExpectError(Path("cut.laz"), "wrong chunk table");
+  // Cut inside the last chunk but keep the offset valid: the table then overruns.
+  std::string shifted = raw.substr(0, l.table - 40) + raw.substr(l.table);
+  const int64_t new_table = int64_t(l.table - 40);
+  shifted.replace(l.points, 8, std::string(reinterpret_cast<const char*>(&new_table), 8));
+  WriteFileAtomic(Path("short.laz"), shifted);
+  ExpectError(Path("short.laz"), "wrong chunk table: chunk 2 ends");
+  // Random damage never crashes or hangs the reader: it either reads or throws FormatError.
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 60; ++trial) {
+    std::string b = raw;
+    for (int k = 0; k < 1 + trial % 5; ++k)
+      b[l.points + rng() % (b.size() - l.points)] ^= char(1 + rng() % 255);
+    WriteFileAtomic(Path("fuzz.laz"), b);
+    try {
+      ReadLas(Path("fuzz.laz"));
+    } catch (const FormatError&) {
+    }
+  }
+}
+
+// laz-perf, the reference decoder. Node and tests/support/node_modules (npm ci) are required:
+// CI installs them, so their absence is a failure, not a skip.
+TEST_F(LazTest, LazPerfDecodesEveryPointAsTheLasFileHoldsIt) {
+  const std::string support = std::string(HM_SOURCE_DIR) + "/tests/support";
+  ASSERT_EQ(std::system("node --version > /dev/null 2>&1"), 0)
+      << "node is not installed (Debian package nodejs, >= 20); it is required by this test";
+  ASSERT_TRUE(fs::exists(support + "/node_modules/laz-perf"))
+      << "laz-perf is missing: run `npm ci` in " << support << " (make deps does)";
+  // Three chunks, the last one partial; and a file of one-point chunks.
+  const PointCloud in = MakeCloud(110003, 21);
+  WriteLas(Path("map.las"), in, Options());
+  WriteLaz(Path("map.laz"), in, Options(), 50000);
+  const PointCloud few = MakeCloud(5, 4);
+  WriteLas(Path("few.las"), few, Options());
+  WriteLaz(Path("few.laz"), few, Options(), 1);
+  for (const std::string& name : {std::string("map"), std::string("few")}) {
+    const std::string cmd = "node " + support + "/laz_check.mjs " + Path(name + ".laz") + " " +
+                            Path(name + ".las") + " > " + Path("check.json") + " 2> " +
+                            Path("check.err");
+    const int rc = std::system(cmd.c_str());
+    ASSERT_EQ(rc, 0) << "laz_check.mjs: " << ReadFile(Path("check.err"))
+                     << ReadFile(Path("check.json"));
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(Path("check.json")));
+    EXPECT_EQ(j["point_format"], 7);
+    EXPECT_EQ(j["count"].get<uint64_t>(), name == "map" ? in.size() : few.size());
+    EXPECT_EQ(j["compared"], j["count"]);
+    EXPECT_TRUE(j["identical"].get<bool>()) << j["first_mismatch"].dump();
+  }
+}
+
+}  // namespace
+}  // namespace hm::formats
