@@ -3,8 +3,8 @@
 add_library(hm_formats STATIC
   atomic_file.cpp calibration.cpp csv.cpp image_header.cpp manifest.cpp pcd.cpp ply.cpp
   png.cpp point_cloud.cpp session.cpp session_index.cpp sha256.cpp tum.cpp yaml_util.cpp
-  las.cpp las_reader.cpp laz.cpp laz_chunk.cpp laz_chunk_decode.cpp laz_coder.cpp draco_io.cpp
-  ptx.cpp)
+  las.cpp las_reader.cpp laz.cpp laz_chunk.cpp laz_chunk_decode.cpp laz_coder.cpp laz_items.cpp
+  draco_io.cpp ptx.cpp)
 target_include_directories(hm_formats PUBLIC ${HM_ROOT})
 target_link_libraries(hm_formats
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
