@@ -4,6 +4,7 @@ target_include_directories(ingest_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(ingest_bench PRIVATE hm_formats ${PCL_LIBRARIES} hm_warnings)
 add_executable(las_bench las_bench.cpp)
 target_link_libraries(las_bench PRIVATE hm_formats hm_warnings)
+target_compile_definitions(las_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")
 
 # GICP core vs PCL's GeneralizedIterativeClosestPoint on the real pair and a synthetic pair.
 add_executable(gicp_bench gicp_bench.cpp)

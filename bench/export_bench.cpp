@@ -135,12 +135,13 @@ int main(int argc, char** argv) {
       exporter::WriteDeliverables(out, ec, crs, d, nlohmann::json::object(), &tm);
   const double t_out = Since(t0);
   std::printf(
-      "  LAS %.2f s (%.2f Mpoints/s), PLY %.2f s, Draco %.2f s (%.2f Mpoints/s), "
+      "  LAZ %.2f s (%.2f Mpoints/s), LAS %.2f s, PLY %.2f s, Draco %.2f s (%.2f Mpoints/s), "
       "SHA-256 %.2f s\n",
-      tm.las_s, pts.size() / tm.las_s / 1e6, tm.ply_s, tm.draco_s, pts.size() / tm.draco_s / 1e6,
-      tm.sums_s);
-  std::printf("deliverables (LAS + PLY + Draco + JSON + SHA256SUMS): %.2f s, %.2f Mpoints/s\n",
-              t_out, pts.size() / t_out / 1e6);
+      tm.laz_s, pts.size() / tm.laz_s / 1e6, tm.las_s, tm.ply_s, tm.draco_s,
+      pts.size() / tm.draco_s / 1e6, tm.sums_s);
+  std::printf(
+      "deliverables (LAZ [+ LAS] + PLY + Draco + JSON + SHA256SUMS): %.2f s, %.2f Mpoints/s\n",
+      t_out, pts.size() / t_out / 1e6);
   std::printf("draco: %d bits, bound %.4f mm, %.1f bits/point, %zu bytes\n",
               j["files"]["map.drc"]["position_bits"].get<int>(),
               1000 * j["files"]["map.drc"]["position_error_bound_m"].get<double>(),

@@ -1,9 +1,11 @@
 // Benchmark of the export formats on a synthetic building map (walls, floor and ceiling
-// sampled with 5 mm noise, colour and intensity per surface, a frame id per 20 000 points).
-//   las_bench [points=2000000] [work_dir=/tmp/hm_las_bench]
-// Prints one Markdown table: LAS writer and reader throughput beside binary PLY (our writer)
-// as the baseline, and Draco at a 1 mm bound beside the Debian draco_encoder CLI at the same
-// quantization and compression level. Run by hand; results go to docs/BENCHMARKS.md.
+// sampled with 5 mm noise, colour and intensity per surface, a frame id per 20 000 points), or
+// on a real cloud given as a LAS/LAZ file (e.g. a demo's W/export/map.laz).
+//   las_bench [points=2000000 | FILE.las | FILE.laz] [work_dir=/tmp/hm_las_bench]
+// Prints one Markdown table: LAS and LAZ writer and reader throughput beside binary PLY (our
+// writer) as the baseline, and Draco at a 1 mm bound beside the Debian draco_encoder CLI at
+// the same quantization and compression level; then whether laz-perf (node, tests/support)
+// decodes map.laz to map.las's records. Run by hand; results go to docs/BENCHMARKS.md.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 
 #include "formats/draco_io.h"
 #include "formats/las.h"
+#include "formats/laz.h"
 #include "formats/ply.h"
 
 namespace {
@@ -78,14 +81,26 @@ PointCloud PlyForCli(const PointCloud& c, const Eigen::Vector3d& offset) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const size_t n = argc > 1 ? std::stoul(argv[1]) : 2000000;
+  const std::string what = argc > 1 ? argv[1] : "2000000";
   const std::string dir = argc > 2 ? argv[2] : "/tmp/hm_las_bench";
   std::filesystem::create_directories(dir);
-  std::printf("synthetic building: %zu points\n\n", n);
-  PointCloud cloud = MakeBuilding(n);
+  const bool file = what.find_first_not_of("0123456789") != std::string::npos;
+  hm::formats::LasWriteOptions las_opt;
+  PointCloud cloud;
+  if (file) {
+    hm::formats::LasData in = hm::formats::ReadLas(what);
+    cloud = std::move(in.cloud);
+    las_opt.offset = in.header.offset;
+    las_opt.scale = in.header.scale.x();
+    las_opt.wkt = in.header.wkt;
+    std::printf("%s: %zu points\n\n", what.c_str(), cloud.size());
+  } else {
+    cloud = MakeBuilding(std::stoul(what));
+    std::printf("synthetic building: %zu points\n\n", cloud.size());
+  }
+  const size_t n = cloud.size();
 
   auto t = Clock::now();
-  hm::formats::LasWriteOptions las_opt;
   {
     hm::formats::LasWriter w(dir + "/map.las", las_opt);
     w.Write(cloud);
@@ -95,6 +110,13 @@ int main(int argc, char** argv) {
   t = Clock::now();
   hm::formats::LasData back = hm::formats::ReadLas(dir + "/map.las");
   const double las_read = Seconds(t);
+  t = Clock::now();
+  hm::formats::WriteLaz(dir + "/map.laz", cloud, las_opt, 50000);
+  const double laz_write = Seconds(t);
+  t = Clock::now();
+  hm::formats::LasData back_laz = hm::formats::ReadLaz(dir + "/map.laz");
+  const double laz_read = Seconds(t);
+  back_laz = hm::formats::LasData();
   t = Clock::now();
   hm::formats::WritePly(dir + "/map.ply", cloud);
   const double ply_write = Seconds(t);
@@ -139,6 +161,8 @@ int main(int argc, char** argv) {
   };
   row("LAS 1.4 PDRF 7 write (LasWriter)", las_write, "map.las");
   row("LAS 1.4 read (ReadLas)", las_read, "map.las");
+  row("LAZ (LASzip 3) PDRF 7 write, chunks of 50 000 (LasWriter)", laz_write, "map.laz");
+  row("LAZ read (ReadLaz)", laz_read, "map.laz");
   row("baseline: binary PLY write (WritePly, same fields)", ply_write, "map.ply");
   row("Draco write, xyz+rgb+intensity+time+source, 1 mm", drc_full, "map.drc");
   row("Draco write, xyz+rgb+intensity, 1 mm", drc_rgbi, "rgbi.drc");
@@ -150,5 +174,13 @@ int main(int argc, char** argv) {
       std::filesystem::file_size(dir + "/cli.drc") / 1e6, cli_bits);
   std::printf("\nDraco position bits %d, guaranteed error bound %.6f m; LAS points read %zu\n",
               d_full.position_bits, d_full.position_error_bound, back.cloud.size());
-  return 0;
+  std::printf("LAZ size %.1f %% of LAS\n", 100.0 * std::filesystem::file_size(dir + "/map.laz") /
+                                               std::filesystem::file_size(dir + "/map.las"));
+  // The reference decoder, when tests/support's node modules are installed.
+  const std::string check = std::string(HM_SOURCE_DIR) + "/tests/support/laz_check.mjs";
+  const std::string node = "node " + check + " " + dir + "/map.laz " + dir + "/map.las";
+  std::printf("laz-perf (%s):\n", node.c_str());
+  std::fflush(stdout);
+  const int rc = std::system((node + " | cut -c1-300").c_str());
+  return rc == 0 ? 0 : 1;
 }

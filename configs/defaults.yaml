@@ -539,6 +539,11 @@ export:
   las_scale_m: 0.001
   # LAS intensity = map intensity (Mid-360 reflectivity 0..255) x this, clamped to 0..65535 [-].
   las_intensity_scale: 257
+  # Also write map.las (uncompressed LAS 1.4, ~7x the size) beside map.laz [true|false].
+  write_las: false
+  # Points per LAZ chunk in map.laz: each chunk is compressed on its own, in parallel, and is
+  # the unit a reader seeks to; 50000 is LASzip's default [points].
+  laz_chunk_points: 50000
   # Draco position error bound over the map's extent, used when draco_position_bits is 0 [m].
   draco_max_error_m: 0.001
   # Draco position quantization [bits]; 0 = the fewest bits within draco_max_error_m.

@@ -47,12 +47,15 @@ formats::PointCloud Fields(const ExportCloud& c) {
   return pc;
 }
 
+// Writes map.laz (laz_chunk_points > 0) or map.las: the same records either way.
 formats::LasSummary WriteLasFile(const std::string& path, const ExportCloud& c, const CrsInfo& crs,
-                                 const Eigen::Vector3d& offset, const DeliverableOptions& o) {
+                                 const Eigen::Vector3d& offset, const DeliverableOptions& o,
+                                 int laz_chunk_points) {
   formats::LasWriteOptions lo;
   lo.scale = o.las_scale_m;
   lo.offset = offset;
   lo.wkt = crs.wkt;
+  lo.laz_chunk_points = static_cast<uint32_t>(laz_chunk_points);
   formats::LasWriter w(path, lo);
   const size_t chunk = 1 << 16;
   std::vector<formats::LasPoint> buf;
@@ -105,7 +108,14 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   const Eigen::Vector3d offset = lo.array().floor().matrix();
 
   lap();
-  const formats::LasSummary las = WriteLasFile(dir + "/map.las", c, crs, offset, o);
+  const formats::LasSummary las =
+      WriteLasFile(dir + "/map.laz", c, crs, offset, o, o.laz_chunk_points);
+  tm.laz_s = lap();
+  if (o.write_las) {
+    WriteLasFile(dir + "/map.las", c, crs, offset, o, 0);
+  } else {
+    std::filesystem::remove(dir + "/map.las");  // a stale one from an earlier configuration
+  }
   tm.las_s = lap();
 
   formats::PointCloud pc = Fields(c);
@@ -163,13 +173,22 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   j["colour_coverage"] = double(colored) / double(c.size());
   j["bbox"] = {{"min", Vec(lo)}, {"max", Vec(hi)}};
   j["offset"] = Vec(offset);
-  j["files"]["map.las"] = {{"point_format", 7},
-                           {"scale_m", las.scale},
-                           {"offset", Vec(las.offset)},
-                           {"points", las.point_count},
-                           {"min", Vec(las.min)},
-                           {"max", Vec(las.max)},
-                           {"user_data_bit0", "1 = colour from the images"}};
+  const nlohmann::json las_info = {{"point_format", 7},
+                                   {"scale_m", las.scale},
+                                   {"offset", Vec(las.offset)},
+                                   {"points", las.point_count},
+                                   {"min", Vec(las.min)},
+                                   {"max", Vec(las.max)},
+                                   {"user_data_bit0", "1 = colour from the images"}};
+  j["files"]["map.laz"] = las_info;
+  j["files"]["map.laz"]["compression"] =
+      "LASzip layered chunked (compressor 3): POINT14 v3, RGB14 v3";
+  j["files"]["map.laz"]["chunk_points"] = o.laz_chunk_points;
+  j["files"]["map.laz"]["bytes"] = std::filesystem::file_size(dir + "/map.laz");
+  if (o.write_las) {
+    j["files"]["map.las"] = las_info;
+    j["files"]["map.las"]["bytes"] = std::filesystem::file_size(dir + "/map.las");
+  }
   j["files"]["map.ply"] = {
       {"position_type", o.ply_double ? "float64 absolute" : "float32 minus offset"},
       {"offset", o.ply_double ? Vec(Eigen::Vector3d::Zero()) : Vec(offset)},
@@ -183,7 +202,8 @@ nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& c, c
   formats::WriteFileAtomic(dir + "/deliverables.json", j.dump(2) + "\n");
 
   std::string sums;
-  for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json"}) {
+  for (const char* f : {"map.laz", "map.las", "map.ply", "map.drc", "deliverables.json"}) {
+    if (std::string(f) == "map.las" && !o.write_las) continue;
     sums += formats::Sha256File(dir + "/" + f) + "  " + f + "\n";
   }
   formats::WriteFileAtomic(dir + "/SHA256SUMS", sums);

@@ -1,6 +1,6 @@
 // Writing the export stage's deliverables from a finished (coloured, georeferenced) cloud:
-// map.las (LAS 1.4 PDRF 7), map.ply (binary), map.drc (Draco), deliverables.json and
-// SHA256SUMS. Formats and field meanings: docs/export.md.
+// map.laz (LAZ: LASzip-compressed LAS 1.4 PDRF 7; map.las too on request), map.ply (binary),
+// map.drc (Draco), deliverables.json and SHA256SUMS. Formats and field meanings: docs/export.md.
 #pragma once
 
 #include <Eigen/Core>
@@ -35,16 +35,19 @@ struct DeliverableOptions {
   double draco_max_error_m;     // Draco position error bound when bits are automatic [m]
   int draco_position_bits;      // Draco quantization bits, 0 = from draco_max_error_m [-]
   int draco_compression_level;  // Draco 0 (fast) .. 10 (small) [-]
+  bool write_las;               // also write map.las (uncompressed) beside map.laz [-]
+  int laz_chunk_points;         // points per LAZ chunk, each compressed on its own [points]
 };
 
 // Wall time of each file [s] (for metrics and the benchmark; not written into the files).
 struct DeliverableTimes {
-  double las_s = 0, ply_s = 0, draco_s = 0, sums_s = 0;
+  double laz_s = 0, las_s = 0, ply_s = 0, draco_s = 0, sums_s = 0;
 };
 
-// Writes the five files into `dir`, each atomically: the three maps, deliverables.json, then
-// SHA256SUMS over the other four. `extra` is merged into deliverables.json (origin, colour figures,
-// inputs). Returns deliverables.json's content. Throws on any write error.
+// Writes the files into `dir`, each atomically: the maps (map.las only with write_las; a stale
+// one is removed otherwise), deliverables.json, then SHA256SUMS over the others. `extra` is merged
+// into deliverables.json (origin, colour figures, inputs). Returns deliverables.json's content.
+// Throws on any write error.
 nlohmann::json WriteDeliverables(const std::string& dir, const ExportCloud& cloud,
                                  const CrsInfo& crs, const DeliverableOptions& o,
                                  const nlohmann::json& extra, DeliverableTimes* times = nullptr);

@@ -61,6 +61,9 @@ void ExportOptions::Bind(OptionBinder& b) {
   b.Double("las_scale_m", &out.las_scale_m, "m", "LAS coordinate step", 1e-6, 1);
   b.Double("las_intensity_scale", &out.las_intensity_scale, "",
            "LAS intensity = map intensity x this, clamped to 0..65535", 0, 65535);
+  b.Bool("write_las", &out.write_las, "Also write map.las (uncompressed) beside map.laz");
+  b.Int("laz_chunk_points", &out.laz_chunk_points, "points",
+        "Points per LAZ chunk, each compressed on its own (in parallel)", 2, 10000000);
   b.Double("draco_max_error_m", &out.draco_max_error_m, "m",
            "Draco position error bound (used when draco_position_bits is 0)", 1e-6, 10);
   b.Int("draco_position_bits", &out.draco_position_bits, "bits",
@@ -182,9 +185,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   dopt.ply_double = o.ply_position == "double";
   DeliverableTimes times;
   const nlohmann::json d = WriteDeliverables(ctx.stage_dir(), cloud, crs, dopt, extra, &times);
-  for (const char* f : {"map.las", "map.ply", "map.drc", "deliverables.json", "SHA256SUMS"}) {
+  for (const char* f : {"map.laz", "map.ply", "map.drc", "deliverables.json", "SHA256SUMS"}) {
     ctx.AddOutput(ctx.StagePath(f));
   }
+  if (dopt.write_las) ctx.AddOutput(ctx.StagePath("map.las"));
   auto& m = ctx.metrics();
   m["points"] = d["points"];
   m["colored_points"] = d["colored_points"];
@@ -194,7 +198,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   m["crs"] = crs.georeferenced ? crs.crs : "local";
   m["draco_bits_per_point"] = d["files"]["map.drc"]["bits_per_point"];
   m["draco_position_error_bound_m"] = d["files"]["map.drc"]["position_error_bound_m"];
-  m["write_s"] = {{"las", times.las_s},
+  m["laz_bytes"] = d["files"]["map.laz"]["bytes"];
+  m["write_s"] = {{"laz", times.laz_s},
+                  {"las", times.las_s},
                   {"ply", times.ply_s},
                   {"draco", times.draco_s},
                   {"sha256", times.sums_s}};
@@ -210,12 +216,13 @@ const StageDef& ExportStage() {
   static const StageDef def = [] {
     StageDef d;
     d.info.name = "export";
-    d.info.summary = "Colorized, georeferenced deliverables: LAS 1.4, binary PLY, Draco";
+    d.info.summary = "Colorized, georeferenced deliverables: LAZ (LAS 1.4), binary PLY, Draco";
     d.info.doc =
         "Colours the map (the fine map when W/fine/ has one, else the coarse map) from the "
         "ring images through the calibration with a z-buffer depth test, georeferences it to "
         "UTM when session.yaml has a georeference (else keeps the local map frame), and "
-        "writes W/export/: map.las (LAS 1.4 PDRF 7, WKT CRS), map.ply (binary), map.drc "
+        "writes W/export/: map.laz (LASzip-compressed LAS 1.4 PDRF 7, WKT CRS; map.las too "
+        "with write_las), map.ply (binary), map.drc "
         "(Draco), deliverables.json (CRS, offsets, counts, bbox, colour coverage), SHA256SUMS "
         "and manifest.json. Reads W/ingest/, W/calibrate/calibration.yaml, "
         "W/coarse/trajectory.tum and map.ply, and W/fine/stations.yaml, map.ply when present. "

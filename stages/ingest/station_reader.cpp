@@ -166,7 +166,7 @@ void ReadTls(const Ctx& c, SessionReadResult* r) {
       throw formats::FormatError(where, formats::YamlLine(n),
                                  "scans: need a list of {file, format}");
     }
-    static const std::set<std::string> kFormats = {"ptx", "e57", "ply", "las", "pcd"};
+    static const std::set<std::string> kFormats = {"ptx", "e57", "ply", "las", "laz", "pcd"};
     for (size_t i = 0; i < scans.size(); ++i) {
       const std::string key = "scans[" + std::to_string(i) + "]";
       const std::string file = formats::YamlString(scans[i]["file"], where, key + ".file");

@@ -46,8 +46,8 @@ void MetricsOptions::Bind(OptionBinder& b) {
   b.Double("error_histogram_bin_m", &error_histogram_bin_m, "m",
            "Bin of the |error| histogram (error_histogram_<map>.csv)", 1e-5, 1);
   b.Int("accuracy_max_points", &accuracy_max_points, "",
-        "Accuracy: measure at most this many points of each map, at a regular stride (0 = all)",
-        0, 2000000000);
+        "Accuracy: measure at most this many points of each map, at a regular stride (0 = all)", 0,
+        2000000000);
   b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
 }
 
@@ -66,8 +66,8 @@ Points ReadPoints(const std::string& path) {
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".ply") return formats::ReadPly(path).cloud.xyz;
   if (ext == ".pcd") return formats::ReadPcd(path).xyz;
-  if (ext == ".las") return formats::ReadLas(path).cloud.xyz;
-  throw DataError(path + ": unsupported map format (ply, pcd, las)");
+  if (ext == ".las" || ext == ".laz") return formats::ReadLas(path).cloud.xyz;
+  throw DataError(path + ": unsupported map format (ply, pcd, las, laz)");
 }
 
 std::string Resolve(const std::string& opt, const std::string& dflt, RunContext& ctx) {

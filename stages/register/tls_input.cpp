@@ -5,6 +5,7 @@
 
 #include "formats/error.h"
 #include "formats/las.h"
+#include "formats/laz.h"
 #include "formats/pcd.h"
 #include "formats/ply.h"
 #include "formats/ptx.h"
@@ -19,10 +20,11 @@ std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
   if (format == "ply") return formats::ReadPly(path).cloud.xyz;
   if (format == "pcd") return formats::ReadPcd(path).xyz;
   if (format == "las") return formats::ReadLas(path).cloud.xyz;
+  if (format == "laz") return formats::ReadLaz(path).cloud.xyz;
   if (format == "e57") {
     throw DataError(path +
                     ": E57 reference scans are not supported yet; export the scan as "
-                    "PTX, PLY, PCD or LAS");
+                    "PTX, PLY, PCD, LAS or LAZ");
   }
   throw DataError(path + ": unknown point-cloud format '" + format + "'");
 }

@@ -22,7 +22,7 @@ struct TlsReference {
 // format, or no points.
 TlsReference ReadTlsReference(const formats::IndexedTls& tls);
 
-// Reads the point positions of any cloud file we read (ply, pcd, las, ptx by extension).
+// Reads the point positions of any cloud file we read (ply, pcd, las, laz, ptx by extension).
 std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path, const std::string& format);
 
 // A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.

@@ -150,8 +150,10 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
   const std::vector<Eigen::Vector3d> utm = geo.ApplyAll(points_);
   const std::string wkt = exporter::CrsWkt("EPSG:32651", false);
 
-  // Our reader: header rules, per-point fields in input order.
-  const formats::LasData las = formats::ReadLas(out + "/map.las");
+  // Our reader: header rules, per-point fields in input order. map.las is off by default.
+  EXPECT_FALSE(fs::exists(out + "/map.las"));
+  const formats::LasData las = formats::ReadLaz(out + "/map.laz");
+  EXPECT_TRUE(las.header.laz);
   ASSERT_EQ(las.header.point_count, points_.size());
   EXPECT_EQ(las.header.point_format, 7);
   EXPECT_EQ(las.header.legacy_point_count, 0u);
@@ -174,7 +176,7 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
   ASSERT_TRUE(fs::exists(support + "/node_modules/@loaders.gl/las"))
       << "@loaders.gl/las is missing: run `npm ci` in " << support << " (make deps does)";
   const test::CommandResult node =
-      test::RunCommand("node " + support + "/las_check.mjs " + out + "/map.las " +
+      test::RunCommand("node " + support + "/las_check.mjs " + out + "/map.laz " +
                        std::to_string(points_.size()) + " 2>" + dir_ / "node.err");
   ASSERT_EQ(node.exit_code, 0) << test::ReadText(dir_ / "node.err");
   const nlohmann::json j = nlohmann::json::parse(node.output);
@@ -259,11 +261,38 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
   EXPECT_EQ(sums.exit_code, 0) << sums.output;
 }
 
+// With write_las, map.las holds the same records, and laz-perf (the reference LASzip decoder)
+// decodes every point of map.laz to exactly them; both files are in SHA256SUMS.
+TEST_F(ExportStageTest, LazDecodesToTheLasRecordsInLazPerf) {
+  const test::CommandResult r = test::RunHybridmap(
+      "export --work " + dir_ / "W" + " --set max_time_offset_s=3 --set write_las=true");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string out = dir_ / "W/export";
+  const std::string support = test::SourceDir() + "/tests/support";
+  ASSERT_TRUE(fs::exists(support + "/node_modules/laz-perf"))
+      << "laz-perf is missing: run `npm ci` in " << support << " (make deps does)";
+  const test::CommandResult node =
+      test::RunCommand("node " + support + "/laz_check.mjs " + out + "/map.laz " + out +
+                       "/map.las 2>" + dir_ / "node.err");
+  ASSERT_EQ(node.exit_code, 0) << node.output << test::ReadText(dir_ / "node.err");
+  const nlohmann::json j = nlohmann::json::parse(node.output);
+  EXPECT_EQ(j["count"].get<size_t>(), points_.size());
+  EXPECT_EQ(j["compared"].get<size_t>(), points_.size());
+  EXPECT_TRUE(j["identical"].get<bool>()) << j["first_mismatch"].dump();
+  const std::string sums = test::ReadText(out + "/SHA256SUMS");
+  EXPECT_NE(sums.find("  map.laz\n"), std::string::npos) << sums;
+  EXPECT_NE(sums.find("  map.las\n"), std::string::npos) << sums;
+  const nlohmann::json d = nlohmann::json::parse(test::ReadText(out + "/deliverables.json"));
+  EXPECT_EQ(d["files"]["map.laz"]["chunk_points"], 50000);
+  EXPECT_LT(d["files"]["map.laz"]["bytes"].get<double>(),
+            d["files"]["map.las"]["bytes"].get<double>());
+}
+
 TEST_F(ExportStageTest, LocalFrameHasNoCrsRecord) {
   WriteSession(false);
   const test::CommandResult r = Export();
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const formats::LasHeader h = formats::ReadLasHeader(dir_ / "W/export/map.las");
+  const formats::LasHeader h = formats::ReadLasHeader(dir_ / "W/export/map.laz");
   EXPECT_EQ(h.wkt_record_count, 0);
   const nlohmann::json d =
       nlohmann::json::parse(test::ReadText(dir_ / "W/export/deliverables.json"));
@@ -278,6 +307,7 @@ TEST_F(ExportStageTest, MissingCalibrationFailsNamingTheFile) {
   EXPECT_NE(r.output.find("calibrate/calibration.yaml"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "W/export/manifest.json"));
   EXPECT_FALSE(fs::exists(dir_ / "W/export/map.las"));
+  EXPECT_FALSE(fs::exists(dir_ / "W/export/map.laz"));
 }
 
 TEST_F(ExportStageTest, BadCoarseMapFrameIsAnError) {
