@@ -81,21 +81,21 @@ PointCloud PlyForCli(const PointCloud& c, const Eigen::Vector3d& offset) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string what = argc > 1 ? argv[1] : "2000000";
+  const std::string input = argc > 1 ? argv[1] : "2000000";
   const std::string dir = argc > 2 ? argv[2] : "/tmp/hm_las_bench";
   std::filesystem::create_directories(dir);
-  const bool file = what.find_first_not_of("0123456789") != std::string::npos;
+  const bool from_file = input.find_first_not_of("0123456789") != std::string::npos;
   hm::formats::LasWriteOptions las_opt;
   PointCloud cloud;
-  if (file) {
-    hm::formats::LasData in = hm::formats::ReadLas(what);
+  if (from_file) {
+    hm::formats::LasData in = hm::formats::ReadLas(input);
     cloud = std::move(in.cloud);
     las_opt.offset = in.header.offset;
     las_opt.scale = in.header.scale.x();
     las_opt.wkt = in.header.wkt;
-    std::printf("%s: %zu points\n\n", what.c_str(), cloud.size());
+    std::printf("%s: %zu points\n\n", input.c_str(), cloud.size());
   } else {
-    cloud = MakeBuilding(std::stoul(what));
+    cloud = MakeBuilding(std::stoul(input));
     std::printf("synthetic building: %zu points\n\n", cloud.size());
   }
   const size_t n = cloud.size();
