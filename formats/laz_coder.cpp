@@ -9,11 +9,8 @@
 namespace hm::formats::laz {
 namespace {
 
-constexpr uint32_t kMinLength = 0x01000000u;  // renormalise below 2^24
-constexpr uint32_t kMaxLength = 0xFFFFFFFFu;
-constexpr uint32_t kBitShift = 13;  // bit model probability resolution
+using namespace coder;  // NOLINT: the format's constants, declared in the header
 constexpr uint32_t kBitMaxCount = 1u << kBitShift;
-constexpr uint32_t kSymShift = 15;  // symbol model distribution resolution
 constexpr uint32_t kSymMaxCount = 1u << kSymShift;
 
 }  // namespace
@@ -93,58 +90,6 @@ void Encoder::Reset() {
   length_ = kMaxLength;
 }
 
-void Encoder::PropagateCarry() {
-  // base_ wrapped past 2^32: add one to the bytes already written (0xFF digits roll over).
-  for (size_t i = out_.size(); i-- > 0;) {
-    auto& b = reinterpret_cast<unsigned char&>(out_[i]);
-    if (b != 0xFF) {
-      ++b;
-      return;
-    }
-    b = 0;
-  }
-}
-
-void Encoder::Renormalize() {
-  do {
-    out_.push_back(static_cast<char>(base_ >> 24));
-    base_ <<= 8;
-  } while ((length_ <<= 8) < kMinLength);
-}
-
-void Encoder::EncodeBit(BitModel& m, uint32_t bit) {
-  const uint32_t x = m.bit_0_prob * (length_ >> kBitShift);
-  if (bit == 0) {
-    length_ = x;
-    ++m.bit_0_count;
-  } else {
-    const uint32_t init = base_;
-    base_ += x;
-    length_ -= x;
-    if (init > base_) PropagateCarry();
-  }
-  if (length_ < kMinLength) Renormalize();
-  if (--m.bits_until_update == 0) m.Update();
-}
-
-void Encoder::EncodeSymbol(SymbolModel& m, uint32_t sym) {
-  const uint32_t init = base_;
-  if (sym == m.last_symbol) {
-    const uint32_t x = m.distribution[sym] * (length_ >> kSymShift);
-    base_ += x;
-    length_ -= x;  // the last symbol takes the rounding remainder
-  } else {
-    length_ >>= kSymShift;
-    const uint32_t x = m.distribution[sym] * length_;
-    base_ += x;
-    length_ = m.distribution[sym + 1] * length_ - x;
-  }
-  if (init > base_) PropagateCarry();
-  if (length_ < kMinLength) Renormalize();
-  ++m.counts[sym];
-  if (--m.symbols_until_update == 0) m.Update();
-}
-
 void Encoder::WriteBits(uint32_t bits, uint32_t value) {
   if (bits > 19) {
     WriteShort(value & 0xFFFF);
@@ -190,67 +135,6 @@ void Encoder::Done() {
 Decoder::Decoder(const uint8_t* begin, const uint8_t* end) : p_(begin), end_(end) {
   length_ = kMaxLength;
   for (int i = 0; i < 4; ++i) value_ = (value_ << 8) | NextByte();
-}
-
-void Decoder::Renormalize() {
-  do {
-    value_ = (value_ << 8) | NextByte();
-  } while ((length_ <<= 8) < kMinLength);
-}
-
-uint32_t Decoder::DecodeBit(BitModel& m) {
-  const uint32_t x = m.bit_0_prob * (length_ >> kBitShift);
-  const uint32_t bit = value_ >= x ? 1 : 0;
-  if (bit == 0) {
-    length_ = x;
-    ++m.bit_0_count;
-  } else {
-    value_ -= x;
-    length_ -= x;
-  }
-  if (length_ < kMinLength) Renormalize();
-  if (--m.bits_until_update == 0) m.Update();
-  return bit;
-}
-
-uint32_t Decoder::DecodeSymbol(SymbolModel& m) {
-  uint32_t sym, x, y = length_;
-  length_ >>= kSymShift;
-  if (!m.table.empty()) {
-    // The largest symbol whose cumulative count is <= value / length, found between the
-    // table's bounds for that quotient.
-    const uint32_t dv = value_ / length_;
-    const uint32_t t = std::min<uint32_t>(dv >> m.table_shift, m.table.size() - 2);
-    sym = m.table[t];
-    uint32_t hi = std::min(m.table[t + 1] + 1, m.symbols());
-    while (hi > sym + 1) {
-      const uint32_t mid = (sym + hi) >> 1;
-      if (m.distribution[mid] > dv) {
-        hi = mid;
-      } else {
-        sym = mid;
-      }
-    }
-  } else {
-    sym = 0;
-    uint32_t hi = m.symbols();
-    while (hi > sym + 1) {
-      const uint32_t mid = (sym + hi) >> 1;
-      if (m.distribution[mid] * length_ > value_) {
-        hi = mid;
-      } else {
-        sym = mid;
-      }
-    }
-  }
-  x = m.distribution[sym] * length_;
-  if (sym != m.last_symbol) y = m.distribution[sym + 1] * length_;
-  value_ -= x;
-  length_ = y - x;
-  if (length_ < kMinLength) Renormalize();
-  ++m.counts[sym];
-  if (--m.symbols_until_update == 0) m.Update();
-  return sym;
 }
 
 uint32_t Decoder::ReadBits(uint32_t bits) {

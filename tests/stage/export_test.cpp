@@ -16,6 +16,7 @@
 #include "formats/calibration.h"
 #include "formats/draco_io.h"
 #include "formats/las.h"
+#include "formats/laz.h"
 #include "formats/ply.h"
 #include "formats/session.h"
 #include "formats/session_index.h"
