@@ -6,6 +6,7 @@ add_executable(las_bench las_bench.cpp)
 target_link_libraries(las_bench PRIVATE hm_formats hm_warnings)
 add_executable(e57_bench e57_bench.cpp)
 target_link_libraries(e57_bench PRIVATE hm_formats hm_warnings)
+target_compile_definitions(las_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")
 
 # GICP core vs PCL's GeneralizedIterativeClosestPoint on the real pair and a synthetic pair.
 add_executable(gicp_bench gicp_bench.cpp)

@@ -189,7 +189,7 @@ void ReadTls(const Ctx& c, SessionReadResult* r) {
       throw formats::FormatError(where, formats::YamlLine(n),
                                  "scans: need a list of {file, format}");
     }
-    static const std::set<std::string> kFormats = {"ptx", "e57", "ply", "las", "pcd"};
+    static const std::set<std::string> kFormats = {"ptx", "e57", "ply", "las", "laz", "pcd"};
     uint64_t points = 0;
     for (size_t i = 0; i < scans.size(); ++i) {
       const std::string key = "scans[" + std::to_string(i) + "]";

@@ -6,6 +6,7 @@
 #include "formats/e57.h"
 #include "formats/error.h"
 #include "formats/las.h"
+#include "formats/laz.h"
 #include "formats/pcd.h"
 #include "formats/ply.h"
 #include "formats/ptx.h"
@@ -20,6 +21,7 @@ std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
   if (format == "ply") return formats::ReadPly(path).cloud.xyz;
   if (format == "pcd") return formats::ReadPcd(path).xyz;
   if (format == "las") return formats::ReadLas(path).cloud.xyz;
+  if (format == "laz") return formats::ReadLaz(path).cloud.xyz;
   if (format == "e57") return formats::ReadE57(path).cloud.xyz;  // every scan, poses applied
   throw DataError(path + ": unknown point-cloud format '" + format + "'");
 }

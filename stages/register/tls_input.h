@@ -23,7 +23,7 @@ struct TlsReference {
 // unknown format or no points.
 TlsReference ReadTlsReference(const formats::IndexedTls& tls);
 
-// Reads the point positions of any cloud file we read (ply, pcd, las, ptx, e57).
+// Reads the point positions of any cloud file we read (ply, pcd, las, laz, ptx, e57).
 std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path, const std::string& format);
 
 // A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.
