@@ -579,3 +579,5 @@ convert:
   draco_max_error_m: 0.001
   # Draco effort, 0 fastest .. 10 smallest [-].
   draco_compression_level: 7
+  # Points per LAZ chunk, each compressed on its own (as export.laz_chunk_points) [points].
+  laz_chunk_points: 50000

@@ -75,7 +75,9 @@ void WriteE57Cloud(const std::string& path, const PointCloud& c, const ConvertOp
   writer.Close();
 }
 
-void WriteLasCloud(const std::string& path, const PointCloud& c, const ConvertOptions& o) {
+// LAS, or LAZ when `laz` (the same records, LASzip-compressed in chunks).
+void WriteLasOrLaz(const std::string& path, const PointCloud& c, const ConvertOptions& o,
+                   bool laz) {
   PointCloud out;
   out.xyz = c.xyz;
   if (const auto* f = c.Find("intensity")) {
@@ -89,6 +91,7 @@ void WriteLasCloud(const std::string& path, const PointCloud& c, const ConvertOp
   formats::LasWriteOptions w;
   w.scale = o.las_scale_m;
   w.generating_software = "hybridmap convert";
+  if (laz) w.laz_chunk_points = static_cast<uint32_t>(o.laz_chunk_points);
   formats::WriteLas(path, out, w);
 }
 
@@ -146,6 +149,7 @@ void ConvertOptions::Bind(OptionBinder& b) {
   b.Double("draco_max_error_m", &draco_max_error_m, "m", "Draco position error bound", 1e-9, 1.0);
   b.Int("draco_compression_level", &draco_compression_level, "",
         "Draco 0 (fastest) .. 10 (smallest)", 0, 10);
+  b.Int("laz_chunk_points", &laz_chunk_points, "points", "points per LAZ chunk", 1, 10000000);
 }
 
 const std::vector<CloudFormat>& CloudFormats() {
@@ -160,7 +164,16 @@ const std::vector<CloudFormat>& CloudFormats() {
        [](const std::string& p, std::vector<std::string>*) {
          return CommonCloud(formats::ReadLas(p).cloud);
        },
-       WriteLasCloud},
+       [](const std::string& p, const PointCloud& c, const ConvertOptions& o) {
+         WriteLasOrLaz(p, c, o, false);
+       }},
+      {".laz", "LAZ: LASzip-compressed LAS 1.4 (PDRF 7 written)",
+       [](const std::string& p, std::vector<std::string>*) {
+         return CommonCloud(formats::ReadLas(p).cloud);
+       },
+       [](const std::string& p, const PointCloud& c, const ConvertOptions& o) {
+         WriteLasOrLaz(p, c, o, true);
+       }},
       {".ply", "binary PLY (float64 positions)",
        [](const std::string& p, std::vector<std::string>*) {
          return CommonCloud(formats::ReadPly(p).cloud);

@@ -17,6 +17,7 @@ struct ConvertOptions : StageOptions {
   double e57_resolution_m;      // E57 ScaledInteger coordinate step [m]
   double draco_max_error_m;     // Draco position error bound [m]
   int draco_compression_level;  // Draco 0 (fastest) .. 10 (smallest) [-]
+  int laz_chunk_points;         // points per LAZ chunk [points]
 
   void Bind(OptionBinder& b) override;
 };

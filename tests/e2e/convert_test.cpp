@@ -34,6 +34,29 @@ TEST(Convert, E57ToLasKeepsEveryPointWithinTheScale) {
   }
 }
 
+// LAZ is the same records as LAS, compressed: E57 -> LAZ and E57 -> LAS read back identically,
+// and LAZ -> LAS gives the same points again.
+TEST(Convert, E57ToLazEqualsE57ToLasPointForPoint) {
+  test::TempDir d("convert-laz");
+  ASSERT_EQ(test::RunHybridmap("convert " + Data("bunnyInt32.e57") + " " + (d / "b.las")).exit_code,
+            0);
+  const auto r = test::RunHybridmap("convert " + Data("bunnyInt32.e57") + " " + (d / "b.laz"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("30571 points"), std::string::npos) << r.output;
+  ASSERT_EQ(test::RunHybridmap("convert " + (d / "b.laz") + " " + (d / "c.las")).exit_code, 0);
+  const formats::LasData las = formats::ReadLas(d / "b.las");
+  const formats::LasData laz = formats::ReadLas(d / "b.laz");
+  const formats::LasData back = formats::ReadLas(d / "c.las");
+  EXPECT_GT(laz.header.laz_chunk_points, 0u);
+  ASSERT_EQ(laz.cloud.size(), las.cloud.size());
+  ASSERT_EQ(back.cloud.size(), las.cloud.size());
+  for (size_t i = 0; i < las.cloud.size(); ++i) {
+    ASSERT_EQ(laz.cloud.xyz[i], las.cloud.xyz[i]) << i;
+    ASSERT_EQ(back.cloud.xyz[i], las.cloud.xyz[i]) << i;
+  }
+  EXPECT_LT(std::filesystem::file_size(d / "b.laz"), std::filesystem::file_size(d / "b.las"));
+}
+
 TEST(Convert, ColourSurvivesE57ToPlyDracoAndBack) {
   test::TempDir d("convert-colour");
   const formats::E57Data e = formats::ReadE57(Data("ColouredCubeFloat.e57"));
