@@ -7,6 +7,8 @@
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="stage.key=value ..."]               (see pipeline/session.mk)
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
+#   make nightly ... SCHEDULER=slurm [PARTITION=p] [ACCOUNT=a]; make slurm-local, slurm-stop
+#                                           (a one-node Slurm here; pipeline/slurm.mk)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -25,13 +27,15 @@ BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 # The tests' independent checkers: draco_decoder, Chromium for the report's browser test,
 # CloudCompare for C2C distances (153 MB more to fetch, 446 MB installed; make demo skips them).
 TEST_PACKAGES := draco chromium cloudcompare
+# The nightly batch's Slurm test runs a one-node cluster (make slurm-local).
+TEST_PACKAGES += slurm-wlm munge
 APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 
 .PHONY: all build bin deps deps-build test demo clean help
 all: build
 
 help:
-	@sed -n '2,9p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,11p' Makefile | sed 's/^# \{0,1\}//'
 
 # apt-get install of whichever of $(1) is missing (as root or via sudo).
 define apt_install
@@ -109,3 +113,4 @@ clean:
 SHELL := /bin/bash
 include pipeline/session.mk
 include pipeline/nightly.mk
+include pipeline/slurm.mk

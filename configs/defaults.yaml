@@ -561,3 +561,20 @@ report:
   # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
   # many pixels on their longest side, to keep the page small [px].
   thumbnail_px: 900
+
+slurm:
+  # What each job of `make nightly SCHEDULER=slurm` asks for (pipeline/slurm/, docs/batch.md);
+  # not a stage: nothing of a session's chain reads it.
+  # CPUs of one session's job (--cpus-per-task): the chain runs this many stages at a time
+  # (make -j) and each stage's OpenMP this many threads; make demo measured with 2 [cores].
+  cpus_per_task: 2
+  # Memory of one session's job (--mem). On the demo preset (docs/BENCHMARKS.md, make demo
+  # with 13 stations) export peaks at 5.5 GiB and runs beside register (2.2 GiB) under -j2:
+  # 7.7 GiB, plus 30 % for larger sessions [MiB].
+  mem_mb: 10240
+  # Wall-time limit of one session's job (--time); the demo chain takes 10 min on 2 cores [min].
+  time_limit_min: 120
+  # Memory of the final summary job (--mem); `hybridmap report --batch` needs ~10 MiB [MiB].
+  summary_mem_mb: 256
+  # Wall-time limit of the summary job (--time) [min].
+  summary_time_limit_min: 10

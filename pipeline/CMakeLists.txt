@@ -1,5 +1,5 @@
 # pipeline/: the top — the binary and its command table. Imports stages/, sim/, reports/.
-add_library(hm_pipeline STATIC commands.cpp)
+add_library(hm_pipeline STATIC commands.cpp slurm_options.cpp)
 target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_stage_calibrate hm_stage_coarse
                       hm_stage_plan hm_stage_fine hm_stage_register hm_stage_metrics
                       hm_stage_export hm_reports hm_common PRIVATE hm_warnings)

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "formats/atomic_file.h"
+#include "pipeline/slurm_options.h"
 #include "reports/batch.h"
 #include "reports/report.h"
 #include "stages/calibrate/calibrate.h"
@@ -36,7 +37,8 @@ int RunConfig(int argc, char** argv) {
                "hybridmap config");
   std::string stage, out;
   StageInvocation inv;
-  app.add_option("stage", stage, "Stage name")->required();
+  app.add_option("stage", stage, "Stage name, or slurm (the nightly batch's job resources)")
+      ->required();
   app.add_option("--config", inv.config_files, "YAML config file(s) with stage sections")
       ->check(CLI::ExistingFile);
   app.add_option("--set", inv.sets, "Override one key: key=value or stage.key=value");
@@ -52,6 +54,7 @@ int RunConfig(int argc, char** argv) {
     return 2;
   }
   const StageDef* def = FindStage(stage);
+  if (!def && stage == SlurmSection().info.name) def = &SlurmSection();  // not a stage
   if (!def) {
     std::cerr << "config: unknown stage '" << stage << "'\n";
     return 2;

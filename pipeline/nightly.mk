@@ -9,6 +9,12 @@
 # OUT/<session>/.chain.log. Then `hybridmap report --batch` writes OUT/status.json and the
 # summary page OUT/index.html, and exits non-zero when any session failed. Each session's
 # chain only redoes what changed, so a rerun over an unchanged inbox runs no stage.
+#
+#   make nightly INBOX=... OUT=... SCHEDULER=slurm [PARTITION=...] [ACCOUNT=...]
+#                [SBATCH_ARGS="..."] [WAIT=1] [STAGES=...] [CONFIG=...] [SET=...]
+#
+# submits the same chains to Slurm instead: a job array, one task per session that has work
+# to do, then a summary job (pipeline/slurm/submit.sh, docs/batch.md).
 
 NIGHTLY_MK_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
 
@@ -17,13 +23,23 @@ NIGHTLY_SESSIONS := $(sort $(notdir $(patsubst %/,%,$(wildcard $(INBOX)/*/))))
 NIGHTLY_OUT := $(abspath $(OUT))
 
 .PHONY: nightly
+ifeq ($(SCHEDULER),slurm)
+nightly: | $(HM)
+	@HM='$(abspath $(HM))' INBOX='$(INBOX)' OUT='$(OUT)' STAGES='$(STAGES)' \
+	  CONFIG='$(CONFIG)' SET='$(SET)' PARTITION='$(PARTITION)' ACCOUNT='$(ACCOUNT)' \
+	  SBATCH_ARGS='$(SBATCH_ARGS)' WAIT='$(WAIT)' \
+	  SESSION_MK='$(abspath $(NIGHTLY_MK_DIR)session.mk)' bash $(NIGHTLY_MK_DIR)slurm/submit.sh
+else ifneq ($(SCHEDULER),)
+nightly:
+	@echo "make nightly: SCHEDULER=$(SCHEDULER) is not supported (slurm, or none for this machine)"; exit 2
+else
 nightly: $(addprefix nightly-session/,$(NIGHTLY_SESSIONS)) | $(HM)
 	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }
 	$(HM) report --batch --out $(NIGHTLY_OUT) --stages "$(STAGES)" \
 	  $(addprefix $(NIGHTLY_OUT)/,$(NIGHTLY_SESSIONS))
 
 nightly-session/%: FORCE | $(HM)
-	@mkdir -p $(NIGHTLY_OUT)/$*
+	@mkdir -p $(NIGHTLY_OUT)/$* && rm -f $(NIGHTLY_OUT)/$*/.job.json
 	+@$(MAKE) --no-print-directory -f $(NIGHTLY_MK_DIR)session.mk run HM=$(HM) \
 	  SESSION=$(abspath $(INBOX))/$* WORK=$(NIGHTLY_OUT)/$* STAGES="$(STAGES)" \
 	  $(if $(CONFIG),CONFIG=$(abspath $(CONFIG))) $(if $(SET),SET="$(SET)") \
@@ -31,6 +47,7 @@ nightly-session/%: FORCE | $(HM)
 	rc=$$?; echo $$rc > $(NIGHTLY_OUT)/$*/.chain.rc; \
 	if [ $$rc -ne 0 ]; then echo "nightly: session $* FAILED (see $(NIGHTLY_OUT)/$*/.chain.log)"; \
 	else echo "nightly: session $* ok"; fi
+endif
 else
 .PHONY: nightly
 nightly:

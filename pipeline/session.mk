@@ -10,6 +10,8 @@
 # changes: W/.config/<stage>.yaml is rewritten by `hybridmap config` on every make run but only
 # when its content differs, so its timestamp moves only on a real change. The binary is an
 # order-only prerequisite: rebuilding hybridmap does not rerun finished stages.
+# `make configs` refreshes W/.config/ alone; after it, `make -q run HM_CONFIG_REFRESH=` asks
+# whether any stage would run (exit 0: the session is done; the Slurm submitter's check).
 # Paths with spaces are not supported (Make's limitation).
 
 HM ?= $(HYBRIDMAP)
@@ -22,13 +24,15 @@ STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
 .DELETE_ON_ERROR:
-.PHONY: run FORCE
+.PHONY: run configs FORCE
 FORCE:
+HM_CONFIG_REFRESH ?= FORCE
 
 ifneq ($(WORK),)
 run: $(foreach s,$(STAGES),$(WORK)/$(s)/manifest.json)
+configs: $(foreach s,$(STAGES),$(WORK)/.config/$(s).yaml)
 
-$(WORK)/.config/%.yaml: FORCE | $(HM)
+$(WORK)/.config/%.yaml: $(HM_CONFIG_REFRESH) | $(HM)
 	@mkdir -p $(dir $@)
 	@$(HM) config $* $(HM_CONFIG_ARGS) --out $@
 
