@@ -7,11 +7,11 @@
 namespace hm::pipeline {
 
 struct SlurmOptions : StageOptions {
-  int cpus_per_task;             // --cpus-per-task of a session's job; also its make -j [cores]
-  int mem_mb;                    // --mem of a session's job [MiB]
-  int time_limit_min;            // --time of a session's job [min]
-  int summary_mem_mb;            // --mem of the final summary job [MiB]
-  int summary_time_limit_min;    // --time of the final summary job [min]
+  int cpus_per_task;           // --cpus-per-task of a session's job; also its make -j [cores]
+  int mem_mb;                  // --mem of a session's job [MiB]
+  int time_limit_min;          // --time of a session's job [min]
+  int summary_mem_mb;          // --mem of the final summary job [MiB]
+  int summary_time_limit_min;  // --time of the final summary job [min]
 
   void Bind(OptionBinder& b) override;
 };

@@ -61,6 +61,9 @@ void ReadJob(SessionStatus* s) {
   }
 }
 
+// A figure, or null when unknown (< 0).
+nlohmann::json OrNull(double v) { return v < 0 ? nlohmann::json() : nlohmann::json(v); }
+
 std::string WallText(double s) {
   if (s < 0) return "-";
   char buf[48];
@@ -144,8 +147,8 @@ nlohmann::json BatchStatusJson(const std::vector<SessionStatus>& sessions) {
                              {"job_state", s.job_state},
                              {"node", s.node},
                              {"job_source", s.job_source},
-                             {"wall_s", s.wall_s < 0 ? nlohmann::json() : s.wall_s},
-                             {"peak_rss_mb", s.peak_rss_mb < 0 ? nlohmann::json() : s.peak_rss_mb},
+                             {"wall_s", OrNull(s.wall_s)},
+                             {"peak_rss_mb", OrNull(s.peak_rss_mb)},
                              {"rss_source", s.rss_source}});
   }
   j["total"] = sessions.size();

@@ -20,9 +20,9 @@ struct SessionStatus {
   int chain_exit_code = 0;   // from W/.chain.rc when present (written by pipeline/nightly.mk)
   std::string report_path;   // W/report/index.html when it exists (relative to OUT)
   // The session's job when a scheduler ran it (W/.job.json, pipeline/slurm/summary.sh).
-  std::string job_id;     // "<array job id>_<task id>" ("" = not run by a scheduler)
-  std::string job_state;  // the scheduler's state: COMPLETED, FAILED, CANCELLED, TIMEOUT, ...
-  std::string node;       // where it ran
+  std::string job_id;      // "<array job id>_<task id>" ("" = not run by a scheduler)
+  std::string job_state;   // the scheduler's state: COMPLETED, FAILED, CANCELLED, TIMEOUT, ...
+  std::string node;        // where it ran
   std::string job_source;  // where the job's figures come from: sacct, scontrol or the job
   // The job's elapsed time, else the sum of the stages' wall times from their manifests [s];
   // < 0 when neither is known.

@@ -27,12 +27,12 @@ port=${3:-6817}
 
 # Sends TERM to the daemon whose pid file is $1 and waits for it to exit.
 stop_daemon() {
-  local pidfile=$1 name=$2 pid i
+  local pidfile=$1 name=$2 pid
   [ -f "$pidfile" ] || return 0
   pid=$(cat "$pidfile")
   if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
     kill -TERM "$pid" 2>/dev/null || true
-    for i in $(seq 1 50); do
+    for _ in $(seq 1 50); do
       kill -0 "$pid" 2>/dev/null || break
       sleep 0.2
     done
@@ -53,9 +53,9 @@ stop_all() {
 
 # Waits until "$@" succeeds (up to 30 s); on a timeout prints the log $1 names and fails.
 wait_for() {
-  local what=$1 log=$2 i
+  local what=$1 log=$2
   shift 2
-  for i in $(seq 1 150); do
+  for _ in $(seq 1 150); do
     if "$@" >/dev/null 2>&1; then return 0; fi
     sleep 0.2
   done

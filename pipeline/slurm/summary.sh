@@ -31,7 +31,8 @@ to_seconds() {
     if (v ~ /^[0-9:]+$/) printf "%d", d * 86400 + s }'
 }
 # Keeps a value only when it is a plain token (ids, states, node lists): the JSON is printf'd.
-token() { [[ "$1" =~ ^[A-Za-z0-9_.,:+\[\]-]+$ ]] && printf '%s' "$1"; }
+token_re='^[][A-Za-z0-9_.,:+-]+$'
+token() { if [[ "$1" =~ $token_re ]]; then printf '%s' "$1"; fi; }
 field() { sed -n "s/^$1=//p" "$2" 2>/dev/null | head -n 1; }
 
 # sacct works where accounting storage is on; elsewhere it says it is disabled.

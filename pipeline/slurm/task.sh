@@ -61,9 +61,10 @@ delete_temp_files  # left by an earlier job killed with SIGKILL
 record RUNNING ""
 
 cancelled=0
+# shellcheck disable=SC2317  # invoked by the trap
 on_term() {
   cancelled=1
-  [ -n "${make_pid:-}" ] && kill -TERM "$make_pid" 2>/dev/null
+  if [ -n "${make_pid:-}" ]; then kill -TERM "$make_pid" 2>/dev/null; fi
 }
 trap on_term TERM INT
 

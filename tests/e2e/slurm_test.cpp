@@ -27,7 +27,8 @@ bool InCi() {
 std::string MissingSlurmTools() {
   std::string missing;
   for (const char* t : {"munged", "mungekey", "slurmctld", "slurmd", "sbatch", "scancel"}) {
-    if (test::RunCommand(std::string("command -v ") + t).exit_code != 0) missing += " " + t;
+    if (test::RunCommand(std::string("command -v ") + t).exit_code != 0)
+      missing += std::string(" ") + t;
   }
   return missing;
 }
@@ -58,8 +59,8 @@ class LocalSlurm {
   bool started_ = false;
 };
 
-std::string NightlyCommand(const std::string& inbox, const std::string& out,
-                           const std::string& hm, const std::string& extra) {
+std::string NightlyCommand(const std::string& inbox, const std::string& out, const std::string& hm,
+                           const std::string& extra) {
   // One CPU and 1 GiB per session: the three tasks share the node's cores.
   return "make --no-print-directory -C '" + test::SourceDir() + "' nightly SCHEDULER=slurm HM='" +
          hm + "' INBOX='" + inbox + "' OUT='" + out +
@@ -175,8 +176,8 @@ TEST(SlurmNightly, CancelLeavesNothingDone) {
   test::WriteValidSession(inbox + "/site_a");
   test::WriteText(slow, "#!/bin/sh\n'" + test::HybridmapPath() +
                             "' \"$@\"\nrc=$?\n"
-                            "if [ \"$1\" = coarse ]; then touch '" + (d / "coarse-ran") +
-                            "'; sleep 600; fi\nexit $rc\n");
+                            "if [ \"$1\" = coarse ]; then touch '" +
+                            (d / "coarse-ran") + "'; sleep 600; fi\nexit $rc\n");
   fs::permissions(slow, fs::perms::owner_all);
   r = slurm.Run(NightlyCommand(inbox, out, slow, ""));
   ASSERT_EQ(r.exit_code, 0) << r.output;
