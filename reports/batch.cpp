@@ -55,7 +55,10 @@ void ReadJob(SessionStatus* s) {
   s->node = text("node");
   s->job_source = text("source");
   if (j.contains("wall_s") && j["wall_s"].is_number()) s->wall_s = j["wall_s"].get<double>();
-  if (j.contains("peak_rss_mb") && j["peak_rss_mb"].is_number()) {
+  // The scheduler samples the job's memory (every few seconds) and can miss a short peak that
+  // a stage measured exactly (getrusage): the larger of the two is the job's peak.
+  if (j.contains("peak_rss_mb") && j["peak_rss_mb"].is_number() &&
+      j["peak_rss_mb"].get<double>() >= s->peak_rss_mb) {
     s->peak_rss_mb = j["peak_rss_mb"].get<double>();
     s->rss_source = text("rss_source");
   }

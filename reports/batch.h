@@ -27,8 +27,8 @@ struct SessionStatus {
   // The job's elapsed time, else the sum of the stages' wall times from their manifests [s];
   // < 0 when neither is known.
   double wall_s = -1;
-  // The job's MaxRSS (sacct, or sstat at the job's end), else the largest peak RSS among the
-  // stages' manifests [MiB]; < 0 when neither is known.
+  // The larger of the job's MaxRSS (sacct, or sstat at the job's end; sampled) and the largest
+  // peak RSS among the stages' manifests (exact, per process) [MiB]; < 0 when neither is known.
   double peak_rss_mb = -1;
   std::string rss_source;  // sacct, sstat or manifests
 };

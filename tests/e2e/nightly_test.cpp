@@ -6,7 +6,9 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
+#include "formats/manifest.h"
 #include "tests/support/test_support.h"
 
 namespace hm {
@@ -38,6 +40,11 @@ TEST(Nightly, TwoGoodOneBrokenThenNothingToDo) {
       EXPECT_NE(s["error"].get<std::string>().find("problem"), std::string::npos) << s.dump();
     } else {
       EXPECT_EQ(s["status"], "pass") << s.dump();
+      // No scheduler: no job; wall time and peak RSS from the stages' manifests.
+      EXPECT_EQ(s["job_id"], "") << s.dump();
+      ASSERT_TRUE(s["wall_s"].is_number()) << s.dump();
+      EXPECT_GT(s["peak_rss_mb"].get<double>(), 1.0) << s.dump();
+      EXPECT_EQ(s["rss_source"], "manifests") << s.dump();
     }
   }
   const std::string page = test::ReadText(out + "/index.html");
@@ -50,12 +57,56 @@ TEST(Nightly, TwoGoodOneBrokenThenNothingToDo) {
   EXPECT_EQ(test::ReadText(out + "/site_a/.chain.log").find("ingest --session"), std::string::npos);
 }
 
+// W/.job.json (the Slurm summary job's) gives the job's id, state, node and wall time; the
+// peak RSS is the larger of the job's sampled MaxRSS and the manifests' exact peaks.
+TEST(BatchReport, JobRecordAndManifestPeaks) {
+  test::TempDir d("batch-job");
+  const std::string w = d / "site_a";
+  for (auto [stage, wall, rss] : {std::tuple{"ingest", 2.0, 100.0}, {"coarse", 5.0, 300.0}}) {
+    formats::Manifest m;
+    m.stage = stage;
+    m.wall_time_s = wall;
+    m.peak_rss_mb = rss;
+    formats::WriteManifest(w + "/" + stage + "/manifest.json", m);
+  }
+  const std::string batch =
+      "report --batch --out '" + (d / "out") + "' --stages 'ingest coarse' '" + w + "'";
+  auto status = [&] {
+    auto r = test::RunHybridmap(batch);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(test::ReadText(d / "out/status.json"))["sessions"][0];
+  };
+  nlohmann::json s = status();  // no job record
+  EXPECT_EQ(s["wall_s"], 7.0);
+  EXPECT_EQ(s["peak_rss_mb"], 300.0);
+  EXPECT_EQ(s["rss_source"], "manifests");
+  test::WriteText(w + "/.job.json",
+                  R"({"job_id": "12_0", "state": "COMPLETED", "node": "n1", "source": "scontrol",)"
+                  R"( "wall_s": 9, "peak_rss_mb": 250.5, "rss_source": "sstat"})");
+  s = status();
+  EXPECT_EQ(s["job_id"], "12_0");
+  EXPECT_EQ(s["job_state"], "COMPLETED");
+  EXPECT_EQ(s["node"], "n1");
+  EXPECT_EQ(s["wall_s"], 9.0);
+  EXPECT_EQ(s["peak_rss_mb"], 300.0);  // sampled below a stage's exact peak
+  EXPECT_EQ(s["rss_source"], "manifests");
+  test::ReplaceInFile(w + "/.job.json", "250.5", "420.5");
+  s = status();
+  EXPECT_EQ(s["peak_rss_mb"], 420.5);
+  EXPECT_EQ(s["rss_source"], "sstat");
+  const std::string page = test::ReadText(d / "out/index.html");
+  EXPECT_NE(page.find("<td>12_0</td><td>COMPLETED</td><td>n1</td><td>9.0 s</td>"),
+            std::string::npos)
+      << page;
+}
+
 TEST(BatchReport, EscapesSessionStrings) {
   test::TempDir d("batch-escape");
   const std::string w = d / "<img src=x onerror=alert(1)>";
   fs::create_directories(w + "/ingest");
   test::WriteText(w + "/ingest/status.json", "{\"error\": \"bad <b>thing</b> & more\"}");
-  auto r = test::RunHybridmap("report --batch --out '" + (d / "out") + "' --stages ingest '" + w + "'");
+  auto r =
+      test::RunHybridmap("report --batch --out '" + (d / "out") + "' --stages ingest '" + w + "'");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   const std::string page = test::ReadText(d / "out/index.html");
   EXPECT_EQ(page.find("<img"), std::string::npos);

@@ -113,8 +113,12 @@ TEST(SlurmNightly, TwoGoodOneBrokenThenNothingToDo) {
     ASSERT_TRUE(s["wall_s"].is_number()) << s.dump();
     ASSERT_TRUE(s["peak_rss_mb"].is_number()) << s.dump();
     EXPECT_GT(s["peak_rss_mb"].get<double>(), 1.0) << s.dump();
-    // Accounting storage is off on the local cluster: the job's MaxRSS comes from sstat.
-    EXPECT_EQ(s["rss_source"], "sstat") << s.dump();
+    // Accounting storage is off on the local cluster: the job's MaxRSS comes from sstat (the
+    // summary shows it, or a stage's exact peak when the sampling missed a higher one).
+    nlohmann::json job = nlohmann::json::parse(test::ReadText(out + "/" + name + "/.job.json"));
+    EXPECT_EQ(job["rss_source"], "sstat") << job.dump();
+    EXPECT_GT(job["peak_rss_mb"].get<double>(), 1.0) << job.dump();
+    EXPECT_GE(s["peak_rss_mb"].get<double>(), job["peak_rss_mb"].get<double>()) << s.dump();
     EXPECT_TRUE(fs::exists(out + "/" + name + "/report/manifest.json"));
   }
   nlohmann::json b = Session(j, "site_b");
