@@ -35,7 +35,8 @@ config=""
 
 cfg_args=()
 [ -n "$config" ] && cfg_args+=(--config "$config")
-for kv in ${SET:-}; do cfg_args+=(--set "$kv"); done
+read -r -a set_words <<<"${SET:-}"  # split on blanks, no globbing (as Make's $(foreach))
+for kv in "${set_words[@]}"; do cfg_args+=(--set "$kv"); done
 resources=$("$HM" config slurm "${cfg_args[@]}") || die "cannot resolve the slurm: config section"
 key() {
   local v
@@ -82,8 +83,8 @@ printf '%s\n' "${todo[@]}" >"$list.tmp" && mv "$list.tmp" "$list"
 common=()
 [ -n "${PARTITION:-}" ] && common+=(--partition="$PARTITION")
 [ -n "${ACCOUNT:-}" ] && common+=(--account="$ACCOUNT")
-# shellcheck disable=SC2206  # SBATCH_ARGS is a list of options, split on blanks by design
-[ -n "${SBATCH_ARGS:-}" ] && common+=($SBATCH_ARGS)
+read -r -a extra <<<"${SBATCH_ARGS:-}"  # a list of options, split on blanks
+common+=("${extra[@]}")
 
 array=$(sbatch --parsable --job-name=hm-nightly --array=0-$((${#todo[@]} - 1)) \
   --cpus-per-task="$cpus" --mem="${mem}M" --time="$minutes" \
