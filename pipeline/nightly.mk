@@ -31,7 +31,8 @@ nightly: | $(HM)
 	  SESSION_MK='$(abspath $(NIGHTLY_MK_DIR)session.mk)' bash $(NIGHTLY_MK_DIR)slurm/submit.sh
 else ifneq ($(SCHEDULER),)
 nightly:
-	@echo "make nightly: SCHEDULER=$(SCHEDULER) is not supported (slurm, or none for this machine)"; exit 2
+	@echo "make nightly: SCHEDULER=$(SCHEDULER) is not supported (slurm, or none: this machine)"
+	@exit 2
 else
 nightly: $(addprefix nightly-session/,$(NIGHTLY_SESSIONS)) | $(HM)
 	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }

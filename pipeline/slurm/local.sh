@@ -91,7 +91,8 @@ chmod 0600 "$dir/munge/munge.key"
 node=$(hostname -s)
 # slurmd -C prints "NodeName=<host> CPUs=... RealMemory=..." for this machine (and UpTime on a
 # second line); the node definition takes its hardware fields.
-hw=$(slurmd -C | head -n 1 | tr ' ' '\n' | grep -E '^(CPUs|Boards|SocketsPerBoard|CoresPerSocket|ThreadsPerCore|RealMemory)=' | tr '\n' ' ')
+hw_keys='^(CPUs|Boards|SocketsPerBoard|CoresPerSocket|ThreadsPerCore|RealMemory)='
+hw=$(slurmd -C | head -n 1 | tr ' ' '\n' | grep -E "$hw_keys" | tr '\n' ' ')
 [ -n "$hw" ] || { echo "slurm-local: 'slurmd -C' printed no hardware description" >&2; exit 1; }
 
 cat >"$dir/slurm.conf.tmp" <<EOF
@@ -137,11 +138,13 @@ export SLURM_CONF=$dir/slurm.conf
 munged --force --key-file="$dir/munge/munge.key" --socket="$dir/munge/munge.socket" \
   --pid-file="$dir/run/munged.pid" --log-file="$dir/log/munged.log" \
   --seed-file="$dir/munge/munged.seed"
-wait_for munged "$dir/log/munged.log" sh -c "munge -n -S '$dir/munge/munge.socket' | unmunge -S '$dir/munge/munge.socket'"
+socket=$dir/munge/munge.socket
+wait_for munged "$dir/log/munged.log" sh -c "munge -n -S '$socket' | unmunge -S '$socket'"
 # -i: a fresh state (no jobs of an earlier cluster in this folder are recovered).
 slurmctld -i
 wait_for slurmctld "$dir/log/slurmctld.log" scontrol ping
 slurmd -N "$node"
-wait_for slurmd "$dir/log/slurmd.log" sh -c "sinfo -h -N -o '%T' | grep -qE '^(idle|mixed|allocated)'"
+wait_for slurmd "$dir/log/slurmd.log" \
+  sh -c "sinfo -h -N -o '%T' | grep -qE '^(idle|mixed|allocated)'"
 echo "slurm-local: cluster up in $dir: node $node ($hw), partition 'local'"
 echo "slurm-local: use it with  export SLURM_CONF=$dir/slurm.conf"

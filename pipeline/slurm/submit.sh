@@ -16,6 +16,9 @@
 # OUT/.slurm/logs/<array job>_<task>.out and summary_<job>.out; the chain's log of a session to
 # OUT/<session>/.chain.log. Paths must be on a filesystem the compute nodes share.
 set -euo pipefail
+# Not a sub-make: the jobs must not inherit make nightly's flags (its jobserver's descriptors
+# do not exist on a compute node; sbatch passes the environment on).
+unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES
 here=$(cd "$(dirname "$0")" && pwd)
 die() {
   echo "make nightly SCHEDULER=slurm: $*" >&2

@@ -20,7 +20,8 @@ to_mib() {
   awk -v v="$1" 'BEGIN {
     if (v !~ /^[0-9.]+[KMGT]?$/) exit;
     u = substr(v, length(v)); n = v + 0;
-    f = (u == "K") ? 1 / 1024 : (u == "G") ? 1024 : (u == "T") ? 1048576 : (u == "M") ? 1 : 1 / 1048576;
+    f = (u == "K") ? 1 / 1024 : (u == "G") ? 1024 : (u == "T") ? 1048576 : \
+        (u == "M") ? 1 : 1 / 1048576;
     printf "%.1f", n * f }'
 }
 # "[D-]HH:MM:SS" or "MM:SS" -> seconds.
@@ -37,7 +38,8 @@ field() { sed -n "s/^$1=//p" "$2" 2>/dev/null | head -n 1; }
 
 # sacct works where accounting storage is on; elsewhere it says it is disabled.
 sacct_rows=""
-if sacct_rows=$(sacct -n -P -j "$array" --format=JobID,State,NodeList,ElapsedRaw,MaxRSS 2>/dev/null) &&
+fmt=JobID,State,NodeList,ElapsedRaw,MaxRSS
+if sacct_rows=$(sacct -n -P -j "$array" --format=$fmt 2>/dev/null) &&
   [ -n "$sacct_rows" ]; then
   echo "summary: job figures from sacct"
 else
@@ -63,13 +65,15 @@ while IFS= read -r session; do
     rss=$(to_mib "$(field maxrss "$rec")")
     [ -n "$rss" ] && rss_source=sstat
   fi
-  line=$(printf '%s\n' "$scontrol_rows" | grep -E "ArrayJobId=$array ArrayTaskId=$i( |$)" | head -n 1)
+  line=$(printf '%s\n' "$scontrol_rows" | grep -E "ArrayJobId=$array ArrayTaskId=$i( |$)" |
+    head -n 1)
   if [ -n "$line" ]; then
     source=scontrol
     state=$(printf '%s\n' "$line" | sed -n 's/.*JobState=\([^ ]*\).*/\1/p')
     n=$(printf '%s\n' "$line" | sed -n 's/.* NodeList=\([^ ]*\).*/\1/p')
     [ -n "$n" ] && [ "$n" != "(null)" ] && node=$n
-    [ -z "$wall" ] && wall=$(to_seconds "$(printf '%s\n' "$line" | sed -n 's/.*RunTime=\([^ ]*\).*/\1/p')")
+    run_time=$(printf '%s\n' "$line" | sed -n 's/.*RunTime=\([^ ]*\).*/\1/p')
+    [ -z "$wall" ] && wall=$(to_seconds "$run_time")
   fi
   if [ -n "$sacct_rows" ]; then
     row=$(printf '%s\n' "$sacct_rows" | grep -E "^${id}\|" | head -n 1)
@@ -83,7 +87,8 @@ while IFS= read -r session; do
       while IFS='|' read -r sid _ _ _ r; do
         case "$sid" in "$id".*) ;; *) continue ;; esac
         m=$(to_mib "$r")
-        [ -n "$m" ] && { [ -z "$best" ] || awk -v a="$m" -v b="$best" 'BEGIN{exit !(a>b)}'; } && best=$m
+        [ -n "$m" ] || continue
+        if [ -z "$best" ] || awk -v a="$m" -v b="$best" 'BEGIN { exit !(a > b) }'; then best=$m; fi
       done <<<"$sacct_rows"
       [ -n "$best" ] && rss=$best && rss_source=sacct
     fi
@@ -96,7 +101,8 @@ while IFS= read -r session; do
     [ -n "$rss" ] && printf ', "peak_rss_mb": %s, "rss_source": "%s"' "$rss" "$rss_source"
     printf '}\n'
   } >"$work/.job.json.tmp" && mv "$work/.job.json.tmp" "$work/.job.json"
-  echo "summary: $session: job $id $state on ${node:--} (${wall:--} s, ${rss:--} MiB; from ${source:-nothing})"
+  echo "summary: $session: job $id $state on ${node:--} (${wall:--} s, ${rss:--} MiB;" \
+    "from ${source:-nothing})"
   i=$((i + 1))
 done <"$list"
 

@@ -71,6 +71,7 @@ trap on_term TERM INT
 # One thread per CPU the job was given: without a cpuset (task/none) OpenMP would use all of
 # the node's cores.
 export OMP_NUM_THREADS=${SLURM_CPUS_PER_TASK:-1}
+unset MAKEFLAGS MFLAGS MAKELEVEL MAKEOVERRIDES  # the chain's make is a top-level one
 vars=(HM="$hm" SESSION="$inbox/$session" WORK="$work" SET="$set_args")
 [ -n "$stages" ] && vars+=(STAGES="$stages")
 [ -n "$config" ] && vars+=(CONFIG="$config")

@@ -37,7 +37,7 @@ std::string MissingSlurmTools() {
 class LocalSlurm {
  public:
   explicit LocalSlurm(const std::string& dir)
-      : dir_(dir), port_(std::to_string(20000 + 2 * (getpid() % 10000))) {}
+      : dir_(dir), port_(std::to_string(20000 + 2 * (getpid() % 6000))) {}
   ~LocalSlurm() {
     if (started_) test::RunCommand(Make("slurm-stop"));
   }
