@@ -25,6 +25,10 @@ BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 # The tests' independent checkers: draco_decoder, Chromium for the report's browser test,
 # CloudCompare for C2C distances (153 MB more to fetch, 446 MB installed; make demo skips them).
 TEST_PACKAGES := draco chromium cloudcompare
+# hybridmap import: ROS 1 bags through librosbag_storage (its ROS headers: libroscpp-core-dev);
+# the tests write bags with the ROS reference implementation and genpy from Debian's .msg files.
+BUILD_PACKAGES += librosbag-storage-dev libroscpp-core-dev
+TEST_PACKAGES += python3-rosbag python3-genpy ros-sensor-msgs ros-std-msgs
 APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 
 .PHONY: all build bin deps deps-build test demo clean help

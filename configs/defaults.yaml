@@ -561,3 +561,36 @@ report:
   # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
   # many pixels on their longest side, to keep the page small [px].
   thumbnail_px: 900
+
+import:
+  # `hybridmap import`: ROS 1 bags → a raw session folder (docs/import.md). Topic names are
+  # the livox_ros_driver2 defaults; "" switches an optional topic off.
+  # LiDAR topic: livox_ros_driver2/CustomMsg or sensor_msgs/PointCloud2 (Livox layout) [-].
+  lidar_topic: /livox/lidar
+  # IMU topic of the mobile run, sensor_msgs/Imu (unit of the accelerations: rig.imu.acc_unit) [-].
+  imu_topic: /livox/imu
+  # Camera topic, sensor_msgs/CompressedImage (kept as is) or sensor_msgs/Image (rgb8, bgr8,
+  # mono8 → PNG); "" = the recording has no camera [-].
+  camera_topic: /camera/image/compressed
+  # Exposure topic, std_msgs/Float64 or Float32; each image takes the latest value at or before
+  # its stamp; "" = every image gets exposure_us [-].
+  exposure_topic: ""
+  # exposure_topic's value times this is the exposure [µs per unit of the topic].
+  exposure_scale_us: 1.0
+  # Exposure of every image when exposure_topic is "" [µs].
+  exposure_us: 10000
+  # Gimbal encoders of a station bag, sensor_msgs/JointState [-].
+  joint_topic: /gimbal/joint_states
+  # JointState name of the yaw axis; its position is the yaw angle [rad] [-].
+  yaw_joint: yaw
+  # JointState name of the pitch axis; its position is the pitch angle [rad] [-].
+  pitch_joint: pitch
+  # A gimbal state: both angles stay within this of the state's first sample [deg].
+  gimbal_tolerance_deg: 0.05
+  # A gimbal state lasts at least this long; shorter still runs are motion and dropped [s].
+  gimbal_min_state_s: 1.0
+  # Drop points whose Livox tag (bits 0-1 position, 2-3 intensity) marks noise with at least
+  # this confidence: none | high | moderate | low [-].
+  drop_noise: none
+  # PCD DATA encoding of the frames and scans written: binary | binary_compressed [-].
+  pcd_encoding: binary

@@ -12,6 +12,7 @@
 #include "stages/coarse/coarse.h"
 #include "stages/export/export.h"
 #include "stages/fine/fine.h"
+#include "stages/import/import.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
 #include "stages/plan/plan.h"
@@ -161,6 +162,8 @@ const std::vector<Command>& Commands() {
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
 #endif
+    v.push_back({"import", "Turn ROS bags (mobile run, one per station) into a session folder",
+                 importer::RunImport});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

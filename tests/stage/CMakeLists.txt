@@ -35,3 +35,11 @@ if(TARGET hm_sim)
   add_dependencies(calibrate_stage_test hybridmap)
   gtest_discover_tests(calibrate_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 endif()
+
+# import on ROS 1 bags written at test time by python3-rosbag (tests/support/make_bags.py).
+add_executable(import_stage_test import_test.cpp)
+target_link_libraries(import_stage_test PRIVATE hm_formats hm_test_support ${OpenCV_LIBS}
+                      GTest::gtest_main hm_warnings)
+target_include_directories(import_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(import_stage_test hybridmap)
+gtest_discover_tests(import_stage_test DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,3 @@
+add_executable(import_unit_test import_unit_test.cpp)
+target_link_libraries(import_unit_test PRIVATE hm_stage_import GTest::gtest_main hm_warnings)
+gtest_discover_tests(import_unit_test DISCOVERY_TIMEOUT 60)
