@@ -71,13 +71,14 @@ ImuUnitVerdict CheckImuUnit(const std::vector<Eigen::Vector3d>& acc, const std::
   return v;
 }
 
-CloudStats ComputeCloudStats(const formats::PointCloud& cloud, std::vector<std::string>* missing) {
+CloudStats ComputeCloudStats(const formats::PointCloud& cloud, std::vector<std::string>* missing,
+                             bool require_time) {
   CloudStats s;
   s.points = cloud.size();
   const formats::ScalarField* in = cloud.Find("intensity");
   const formats::ScalarField* t = cloud.Find("t");
   if (!in) missing->push_back("intensity");
-  if (!t) missing->push_back("t");
+  if (!t && require_time) missing->push_back("t");
   bool first = true;
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d& p = cloud.xyz[i];
@@ -101,11 +102,16 @@ CloudStats ComputeCloudStats(const formats::PointCloud& cloud, std::vector<std::
 }
 
 std::vector<std::string> CheckCloud(const formats::PointCloud& cloud, size_t min_points,
-                                    double t_max_allowed, double t_min_allowed, CloudStats* stats) {
+                                    double t_max_allowed, double t_min_allowed, CloudStats* stats,
+                                    bool require_time) {
   std::vector<std::string> out;
   std::vector<std::string> missing;
-  *stats = ComputeCloudStats(cloud, &missing);
-  for (const auto& f : missing) out.push_back("missing field '" + f + "' (need x y z intensity t)");
+  *stats = ComputeCloudStats(cloud, &missing, require_time);
+  for (const auto& f : missing) {
+    out.push_back("missing field '" + f + "' (need x y z intensity" +
+                  (require_time ? " t" : "; t optional in a station scan") +
+                  "; other tools' names: docs/session-format.md)");
+  }
   if (cloud.size() == 0) {
     out.push_back("empty frame: no points");
   } else if (cloud.size() < min_points) {

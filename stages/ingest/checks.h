@@ -40,12 +40,15 @@ struct CloudStats {
   double intensity_min = 0, intensity_max = 0;
   double range_max = 0;  // [m]
 };
-// Requires fields intensity and t (the session contract); `missing` lists absent fields.
-CloudStats ComputeCloudStats(const formats::PointCloud& cloud, std::vector<std::string>* missing);
+// Requires fields intensity and t (the session contract; t only when require_time: station
+// scans may lack it, docs/session-format.md); `missing` lists absent fields.
+CloudStats ComputeCloudStats(const formats::PointCloud& cloud, std::vector<std::string>* missing,
+                             bool require_time = true);
 
 // Problems of a LiDAR cloud against the contract: fields, finiteness, point count, t range.
 std::vector<std::string> CheckCloud(const formats::PointCloud& cloud, size_t min_points,
-                                    double t_max_allowed, double t_min_allowed, CloudStats* stats);
+                                    double t_max_allowed, double t_min_allowed, CloudStats* stats,
+                                    bool require_time = true);
 
 // Median of consecutive differences (e.g. sensor period) [s]; 0 for fewer than 2 stamps.
 double MedianPeriod(const std::vector<double>& stamps);

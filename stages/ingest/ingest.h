@@ -33,12 +33,24 @@ struct SessionReadResult {
   std::vector<formats::ImuSample> imu;  // as recorded (unit of meta.imu.acc_unit)
   std::vector<std::string> files;       // every raw file read, for the manifest
   nlohmann::json summary;               // counts, ranges, rates, gaps, clock offsets
+  // Clouds in another tool's field layout (formats/cloud_fields.h): the adapter writes their
+  // mapped copies under W/ingest/mapped/ and points the index at them.
+  struct MappedCloud {
+    std::string path;  // absolute, raw
+    double stamp = 0;  // frame stamp or scan stamp_start [s]
+    std::string rule;  // what was mapped
+  };
+  std::vector<MappedCloud> mapped;
 };
 
 // Reads and validates the whole session at `root`; every problem goes into diag (file paths
 // in messages are relative to root). Never writes anything.
 SessionReadResult ReadSession(const std::string& root, const IngestOptions& opt,
                               formats::Diagnostics* diag, spdlog::logger* log);
+
+// Clouds in another tool's field layout (r->mapped) get mapped copies under W/ingest/mapped/
+// (same relative path), which r->index names instead; the raw files stay as they are.
+void WriteMappedClouds(const std::string& session, SessionReadResult* r, RunContext& ctx);
 
 // The stage definition for the command table.
 const StageDef& IngestStage();

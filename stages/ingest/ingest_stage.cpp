@@ -67,11 +67,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
     // The first problem goes into the message too: it is what status.json and the nightly
     // summary show an operator.
     const auto& first = diag.problems().front();
-    throw DataError("ingest: " + std::to_string(diag.size()) + " problem(s) in session " +
-                    session + "; first: " +
-                    formats::FormatError::Compose(session + "/" + first.file, first.line,
-                                                  first.message));
+    throw DataError(
+        "ingest: " + std::to_string(diag.size()) + " problem(s) in session " + session +
+        "; first: " +
+        formats::FormatError::Compose(session + "/" + first.file, first.line, first.message));
   }
+  WriteMappedClouds(session, &r, ctx);
   // The canonical copy: session.yaml with every key explicit, the IMU in SI units, the index.
   r.index.session_yaml = fs::absolute(ctx.StagePath("session.yaml")).string();
   r.index.imu_csv = fs::absolute(ctx.StagePath("imu.csv")).string();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "formats/atomic_file.h"
+#include "formats/cloud_fields.h"
 #include "formats/csv.h"
 #include "formats/error.h"
 #include "formats/image_header.h"
@@ -108,11 +109,14 @@ void ReportRowProblems(const Ctx& c, const formats::CsvTable& t, const std::stri
 
 // Parses and checks one cloud; returns its stats (points = 0 on failure).
 CloudStats CheckPcd(const Ctx& c, const std::string& abs, double t_min, double t_max,
-                    std::vector<std::string>* problems) {
+                    std::vector<std::string>* problems, double stamp_s, bool require_time,
+                    std::string* mapped) {
   CloudStats st;
   try {
     formats::PointCloud cloud = formats::ReadPcd(abs);
-    *problems = CheckCloud(cloud, size_t(c.opt->min_points_per_cloud), t_max, t_min, &st);
+    *mapped = formats::MapForeignFields(&cloud, stamp_s);
+    *problems =
+        CheckCloud(cloud, size_t(c.opt->min_points_per_cloud), t_max, t_min, &st, require_time);
   } catch (const formats::FormatError& e) {
     problems->push_back(e.message());
   }

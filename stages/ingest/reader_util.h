@@ -58,8 +58,11 @@ void ReportRowProblems(const Ctx& c, const formats::CsvTable& t, const std::stri
 // ingest.check_images is false).
 void CheckImage(const Ctx& c, const std::string& abs, const formats::ImageGeometry& g,
                 const std::string& where, int line);
-// Parses and checks one cloud (per-point t must lie in [t_min, t_max]).
+// Parses and checks one cloud (per-point t must lie in [t_min, t_max]). Fields written by other
+// tools are mapped first (formats/cloud_fields.h; absolute times relative to stamp_s); *mapped
+// says what was mapped ("" = nothing). Station scans pass require_time = false.
 CloudStats CheckPcd(const Ctx& c, const std::string& abs, double t_min, double t_max,
-                    std::vector<std::string>* problems);
+                    std::vector<std::string>* problems, double stamp_s, bool require_time,
+                    std::string* mapped);
 
 }  // namespace hm::ingest::internal

@@ -22,21 +22,24 @@ struct CloudJob {
   std::string abs, where;
   int line = 0;
   double t_min = 0, t_max = 0;
+  double stamp = 0;  // the frame's stamp [s] (for absolute per-point times)
   CloudStats stats;
   std::vector<std::string> problems;
+  std::string mapped;  // fields mapped from another tool's layout
 };
 
 void RunCloudJobs(const Ctx& c, std::vector<CloudJob>* jobs, spdlog::logger* log,
-                  const std::string& what) {
+                  const std::string& what, SessionReadResult* r) {
   Progress progress(log, what, jobs->size());
 #pragma omp parallel for schedule(dynamic, 4)
   for (long i = 0; i < long(jobs->size()); ++i) {
     CloudJob& j = (*jobs)[i];
-    j.stats = CheckPcd(c, j.abs, j.t_min, j.t_max, &j.problems);
+    j.stats = CheckPcd(c, j.abs, j.t_min, j.t_max, &j.problems, j.stamp, true, &j.mapped);
   }
   progress.Tick(jobs->size());
   for (const CloudJob& j : *jobs) {
     for (const auto& p : j.problems) c.rep->Add(j.where, 0, p);
+    if (!j.mapped.empty()) r->mapped.push_back({j.abs, j.stamp, j.mapped});
   }
 }
 
@@ -70,12 +73,14 @@ void ReadFrames(const Ctx& c, SessionReadResult* r, spdlog::logger* log) {
                     t.lines[i],
                     -c.opt->point_time_slack_s,
                     c.opt->max_point_time_s,
+                    stamp,
+                    {},
                     {},
                     {}});
   }
   ReportRowProblems(c, t, where, rows, CheckStamps(stamps));
   ReportRowProblems(c, t, where, rows, CheckGaps(stamps, c.opt->max_frame_gap_s));
-  RunCloudJobs(c, &jobs, log, "frames");
+  RunCloudJobs(c, &jobs, log, "frames", r);
   double pts = 0;
   for (size_t i = 0; i < jobs.size(); ++i) {
     auto& f = r->index.frames[i];

@@ -35,7 +35,7 @@ void ReadStationPose(const Ctx& c, const std::string& sid, formats::IndexedStati
 }
 
 void ReadScans(const Ctx& c, const std::string& sid, formats::IndexedStation* st,
-               std::set<int>* states, spdlog::logger* log) {
+               std::set<int>* states, spdlog::logger* log, SessionReadResult* r) {
   const std::string where = "stations/" + sid + "/scans.csv";
   formats::CsvTable t;
   if (!LoadCsv(c, where, true, &t) ||
@@ -47,9 +47,10 @@ void ReadScans(const Ctx& c, const std::string& sid, formats::IndexedStation* st
   struct Job {
     std::string abs;
     int line;
-    double span;
+    double span, stamp;
     CloudStats stats;
     std::vector<std::string> problems;
+    std::string mapped;
   };
   std::vector<Job> jobs;
   for (size_t i = 0; i < t.rows.size(); ++i) {
@@ -74,20 +75,23 @@ void ReadScans(const Ctx& c, const std::string& sid, formats::IndexedStation* st
     sc.path = SafePath(c, "stations/" + sid + "/scans", t.rows[i][5], where, t.lines[i]);
     if (!ok || sc.path.empty()) continue;
     st->scans.push_back(sc);
-    jobs.push_back({sc.path, t.lines[i], sc.stamp_end - sc.stamp_start, {}, {}});
+    jobs.push_back(
+        {sc.path, t.lines[i], sc.stamp_end - sc.stamp_start, sc.stamp_start, {}, {}, {}});
   }
   Progress progress(log, "station " + sid + " scans", jobs.size());
 #pragma omp parallel for schedule(dynamic)
   for (long i = 0; i < long(jobs.size()); ++i) {
     Job& j = jobs[i];
+    // Per-point time is optional in a station scan: it matters for moving frames only.
     j.stats = CheckPcd(c, j.abs, -c.opt->point_time_slack_s, j.span + c.opt->point_time_slack_s,
-                       &j.problems);
+                       &j.problems, j.stamp, false, &j.mapped);
   }
   progress.Tick(jobs.size());
   for (size_t i = 0; i < jobs.size(); ++i) {
     st->scans[i].points = (long long)jobs[i].stats.points;
     const std::string rel = fs::relative(jobs[i].abs, c.root).string();
     for (const auto& p : jobs[i].problems) c.rep->Add(rel, 0, p);
+    if (!jobs[i].mapped.empty()) r->mapped.push_back({jobs[i].abs, jobs[i].stamp, jobs[i].mapped});
   }
 }
 
@@ -131,7 +135,7 @@ void ReadStations(const Ctx& c, SessionReadResult* r, spdlog::logger* log) {
     st.id = sid;
     ReadStationPose(c, sid, &st);
     std::set<int> states;  // every state listed in scans.csv, valid or not
-    ReadScans(c, sid, &st, &states, log);
+    ReadScans(c, sid, &st, &states, log, r);
     ReadStationImages(c, sid, r->meta, states, &st);
     listed[sid] = states;
     for (const auto& sc : st.scans) points += sc.points;

@@ -43,3 +43,10 @@ target_link_libraries(import_stage_test PRIVATE hm_formats hm_test_support ${Ope
 target_include_directories(import_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(import_stage_test hybridmap)
 gtest_discover_tests(import_stage_test DISCOVERY_TIMEOUT 60)
+
+# ingest on clouds in other tools' field layouts (PCL ASCII, Livox, FAST-LIO).
+add_executable(foreign_clouds_test foreign_clouds_test.cpp)
+target_link_libraries(foreign_clouds_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(foreign_clouds_test hybridmap)
+gtest_discover_tests(foreign_clouds_test DISCOVERY_TIMEOUT 60)
