@@ -374,6 +374,9 @@ std::string EncodePcd(const PointCloud& cloud, PcdEncoding encoding) {
   } else if (encoding == PcdEncoding::kBinary) {
     hdr << "binary\n";
     out = hdr.str();
+    size_t stride = 0;
+    for (auto t : types) stride += size_t(ScalarSize(t));
+    out.reserve(out.size() + n * stride);
     for (size_t pt = 0; pt < n; ++pt) {
       for (size_t f = 0; f < names.size(); ++f) internal::StoreScalar(&out, value(pt, f), types[f]);
     }

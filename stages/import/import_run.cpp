@@ -139,6 +139,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
                const formats::PcdEncoding enc, spdlog::logger* log, ImportResult* res) {
   BagWalk walk(path, opt, false, log);
   fs::create_directories(root / "lidar/frames");
+  if (!opt.camera_topic.empty()) fs::create_directories(root / "camera");
   std::vector<formats::FrameRow> frames;
   std::vector<formats::ImuSample> imu;
   std::vector<PendingImage> images;
@@ -155,7 +156,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       formats::PointCloud c = EmptyCloud(true);
       AppendPoints(f, f.stamp_ns, INT64_MIN, INT64_MAX, &c);
       const std::string file = Numbered("%06zu.pcd", frames.size());
-      formats::WritePcd((root / "lidar/frames" / file).string(), c, enc);
+      WritePayload((root / "lidar/frames" / file).string(), formats::EncodePcd(c, enc));
       frames.push_back({static_cast<long long>(frames.size()), double(f.stamp_ns) * 1e-9, file, 0});
       res->points += c.size();
     } else if (*m.topic == opt.imu_topic) {
@@ -174,7 +175,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       p.file = Numbered("%06zu.", images.size()) + ext;
       p.where = MessageWhere(m);
       p.bag_ns = int64_t(m.bag_time_s * 1e9);
-      formats::WriteFileAtomic((root / "camera" / p.file).string(), bytes);
+      WritePayload((root / "camera" / p.file).string(), bytes);
       images.push_back(p);
     }
   });
@@ -249,6 +250,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
   }
   const fs::path dir = root / "stations" / sid;
   fs::create_directories(dir / "scans");
+  if (!opt.camera_topic.empty()) fs::create_directories(dir / "images");
   std::vector<formats::ScanRow> scans;
   std::vector<formats::StationImageRow> simages;
   for (size_t k = 0; k < states.size(); ++k) {
@@ -265,14 +267,14 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
                             " .. " + formats::FormatFixed(s.stamp_end, 3) + " s)");
     }
     const std::string file = Numbered("%03zu.pcd", k);
-    formats::WritePcd((dir / "scans" / file).string(), c, enc);
+    WritePayload((dir / "scans" / file).string(), formats::EncodePcd(c, enc));
     scans.push_back({int(k), s.pitch_deg, s.yaw_deg, s.stamp_start, s.stamp_end, file, 0});
     res->points += c.size();
     size_t n = 0;
     for (const auto& im : images) {
       if (im.stamp_ns < t0 || im.stamp_ns > t1) continue;
       const std::string name = Numbered("%03zu_", k) + Numbered("%02zu.", n++) + im.ext;
-      formats::WriteFileAtomic((dir / "images" / name).string(), im.bytes);
+      WritePayload((dir / "images" / name).string(), im.bytes);
       simages.push_back({int(k), name, walk.Exposure(im.bag_ns, im.where), 0});
     }
   }
@@ -311,6 +313,7 @@ ImportResult ImportSession(const ImportRequest& req, const ImportOptions& opt,
     ImportRun(req.run_bag, tmp, opt, enc, log, &res);
     for (const auto& [sid, bag] : req.stations) ImportStation(sid, bag, tmp, opt, enc, log, &res);
     formats::WriteSessionYaml((tmp / "session.yaml").string(), meta);
+    SyncFolder(tmp.string());
     if (fs::exists(dest)) fs::remove(dest);  // an empty folder
     fs::rename(tmp, dest);
   } catch (...) {

@@ -1,6 +1,11 @@
 #include "stages/import/session_writer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <ctime>
+#include <fstream>
 
 #include "formats/csv.h"
 #include "formats/error.h"
@@ -70,6 +75,20 @@ std::string CheckTopic(const formats::Ros1BagReader& bag, const std::string& top
   return t->datatype;
 }
 
+void WritePayload(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), std::streamsize(bytes.size()));
+  out.close();
+  if (!out) throw formats::FormatError(path, 0, "cannot write (disk full or no permission?)");
+}
+
+void SyncFolder(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  const bool ok = fd >= 0 && ::syncfs(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw formats::FormatError(dir, 0, "cannot sync the written files to disk");
+}
+
 std::string MessageWhere(const formats::RosBagMessage& m) {
   return "topic " + *m.topic + " message " + std::to_string(m.index) + " (" + *m.datatype + ")";
 }
@@ -97,6 +116,13 @@ void AppendPoints(const LidarFrame& f, int64_t t0_ns, int64_t t_min_ns, int64_t 
                   formats::PointCloud* cloud) {
   const bool with_time = cloud->fields.size() > 1;
   auto& in = cloud->fields[0].values;
+  // Geometric growth: a station scan gathers a few hundred frames.
+  const size_t need = cloud->xyz.size() + f.xyz.size();
+  if (cloud->xyz.capacity() < need) {
+    const size_t cap = std::max(need, 2 * cloud->xyz.capacity());
+    cloud->xyz.reserve(cap);
+    for (auto& field : cloud->fields) field.values.reserve(cap);
+  }
   for (size_t i = 0; i < f.xyz.size(); ++i) {
     const int64_t abs_ns = f.stamp_ns + (f.t_ns.empty() ? 0 : f.t_ns[i]);
     if (abs_ns < t_min_ns || abs_ns > t_max_ns) continue;

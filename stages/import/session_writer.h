@@ -25,6 +25,12 @@ formats::SessionMeta ReadRig(const std::string& path, double bag_start_s);
 std::string CheckTopic(const formats::Ros1BagReader& bag, const std::string& topic,
                        const std::vector<std::string>& types, const std::string& option);
 
+// A payload file (cloud, image) inside the hidden output folder: a plain write, no fsync per
+// file; the folder's rename is what makes the import atomic, and SyncFolder() puts every file
+// on disk before it. Throws formats::FormatError naming the file.
+void WritePayload(const std::string& path, const std::string& bytes);
+void SyncFolder(const std::string& dir);
+
 // "topic T message N (type)": where a message problem is, for error texts.
 std::string MessageWhere(const formats::RosBagMessage& m);
 

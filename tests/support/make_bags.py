@@ -13,6 +13,7 @@ DIR/broken_*.bag     one defect each (see BROKEN below); DIR/truth.json: what wa
 """
 import argparse
 import calendar
+import io
 import json
 import math
 import os
@@ -285,15 +286,46 @@ def write_station(path, C, rows, cols, moving=False):
             bag.write(topic, m, genpy.Time(t // 10**9, t % 10**9))
 
 
+def write_bench(path, C, seconds, rows, cols):
+    """A Mid-360-rate run for bench/import_bench.sh: 10 Hz frames of 20 000 points (200 000
+    points/s), IMU at 200 Hz, one image per second; uncompressed chunks, as `rosbag record`
+    writes by default. The frame's points are serialized once (genpy) and reused."""
+    rng = random.Random(3)
+    proto = custom_msg(C, ns(T0), frame_points(rng, 20000, 100_000_000))
+    buf = io.BytesIO()
+    proto.serialize(buf)
+    body = buf.getvalue()[4 + 8 + 4 + len(proto.header.frame_id):]  # after the header
+    jpeg = gray_jpeg(rows, cols, 100)
+    with rosbag.Bag(path, "w") as bag:
+        for i in range(int(seconds * 200)):
+            t = ns(T0 + 0.005 * i)
+            tt = genpy.Time(t // 10**9, t % 10**9)
+            if i % 20 == 0:
+                h = io.BytesIO()
+                header(C, t).serialize(h)
+                data = h.getvalue() + struct.pack("<Q", t) + body[8:]
+                bag.write("/livox/lidar", ("livox_ros_driver2/CustomMsg", data,
+                                           proto._md5sum, C["livox_ros_driver2/CustomMsg"]),
+                          tt, raw=True)
+            bag.write("/livox/imu", imu_msg(C, t, rng), tt)
+            if i % 200 == 100:
+                bag.write("/camera/image/compressed", compressed_image(C, t, jpeg), tt)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", required=True)
     ap.add_argument("--rows", type=int, default=48)
     ap.add_argument("--cols", type=int, default=64)
+    ap.add_argument("--bench-seconds", type=float, default=0,
+                    help="write only DIR/bench_run.bag, this long a Mid-360-rate run")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     C = message_classes(a.out)
     d = lambda n: os.path.join(a.out, n)  # noqa: E731
+    if a.bench_seconds > 0:
+        write_bench(d("bench_run.bag"), C, a.bench_seconds, a.rows, a.cols)
+        return
     write_run(d("run_custom.bag"), C, a.rows, a.cols)
     write_run(d("run_pc2.bag"), C, a.rows, a.cols, lidar="pc2", compression="lz4", camera="raw")
     write_station(d("station.bag"), C, a.rows, a.cols)
