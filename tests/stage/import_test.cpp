@@ -9,6 +9,7 @@
 
 #include "formats/csv.h"
 #include "formats/pcd.h"
+#include "formats/ros1_msgs.h"
 #include "tests/support/test_support.h"
 
 namespace hm {
@@ -45,9 +46,12 @@ nlohmann::json ImportBag::truth_;
 TEST_F(ImportBag, TheBagsCarryTheMd5sOurDecodersCheck) {
   // genpy's md5 of each definition (what python3-rosbag writes) equals our constants, which
   // the import below checks connection by connection.
-  EXPECT_EQ(truth_["md5"]["livox_ros_driver2/CustomMsg"], "e4d6829bdfe657cb6c21a746c86b21a6");
-  EXPECT_EQ(truth_["md5"]["sensor_msgs/PointCloud2"], "1158d486dd51d683ce2f1be655c3c181");
-  EXPECT_EQ(truth_["md5"]["sensor_msgs/Imu"], "6a62c6daae103f4ff57a132d6f95cec2");
+  ASSERT_EQ(truth_["md5"].size(), 7u);
+  for (const auto& [type, md5] : truth_["md5"].items()) {
+    EXPECT_EQ(md5.get<std::string>(), formats::RosKnownMd5(type)) << type;
+  }
+  EXPECT_EQ(formats::RosKnownMd5("livox_ros_driver2/CustomMsg"),
+            "e4d6829bdfe657cb6c21a746c86b21a6");  // the value livox_ros_driver2 publishes
 }
 
 TEST_F(ImportBag, CustomMsgRunWithStationPassesIngest) {
@@ -148,6 +152,22 @@ TEST_F(ImportBag, PointCloud2RunWithRawImagesPassesIngest) {
   cv::Mat img = cv::imread(out + "/camera/000001.png", cv::IMREAD_UNCHANGED);
   ASSERT_EQ(img.type(), CV_8UC3);
   EXPECT_EQ(img.at<cv::Vec3b>(5, 7), cv::Vec3b(155, 105, 100));
+  auto ing = Ingest(d, out);
+  EXPECT_EQ(ing.exit_code, 0) << ing.output;
+}
+
+TEST_F(ImportBag, StationCloudsWithoutPerPointTimeBecomeScansWithoutT) {
+  // x y z intensity only (pcl::PointXYZI as many tools publish): the scans lack t, which
+  // ingest accepts for a station (docs/session-format.md); the mobile run keeps its t.
+  test::TempDir d("imp-not");
+  const std::string out = d / "S";
+  auto r =
+      Import("--bag " + Bag("run_custom.bag") + " --station S01=" + Bag("station_xyzi.bag"), out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("per-point time from no field"), std::string::npos) << r.output;
+  formats::PointCloud sc = formats::ReadPcd(out + "/stations/S01/scans/001.pcd");
+  EXPECT_EQ(sc.Find("t"), nullptr);
+  EXPECT_NEAR(double(sc.size()), 500 * 16, 500);  // frames stamped within the state
   auto ing = Ingest(d, out);
   EXPECT_EQ(ing.exit_code, 0) << ing.output;
 }

@@ -258,15 +258,29 @@ def gimbal_at(t, moving=False):
     return STATES[-1][0], STATES[-1][1]
 
 
-def write_station(path, C, rows, cols, moving=False):
+def xyzi_pointcloud2(C, t_ns, pts):
+    """PointCloud2 with x y z intensity only (pcl::PointXYZI's layout, padded to 16 bytes)."""
+    m = C["sensor_msgs/PointCloud2"]()
+    m.header = header(C, t_ns)
+    F = C["sensor_msgs/PointField"]
+    m.fields = [F("x", 0, 7, 1), F("y", 4, 7, 1), F("z", 8, 7, 1), F("intensity", 12, 7, 1)]
+    m.height, m.width, m.point_step = 1, len(pts), 16
+    m.row_step = 16 * len(pts)
+    m.is_bigendian, m.is_dense = False, True
+    m.data = b"".join(struct.pack("<ffff", x, y, z, float(r)) for (_, x, y, z, r, _, _) in pts)
+    return m
+
+
+def write_station(path, C, rows, cols, moving=False, lidar="custom"):
     rng = random.Random(11)
     ts0 = T0 + 100.0
     with rosbag.Bag(path, "w", compression="lz4") as bag:
         msgs = []
         for i in range(56):  # 5.6 s of 10 Hz frames
             t = ns(ts0 + 0.1 * i)
-            msgs.append(("/livox/lidar", custom_msg(C, t, frame_points(rng, 500, 100_000_000)),
-                         t + 100_000_000))
+            pts = frame_points(rng, 500, 100_000_000)
+            m = custom_msg(C, t, pts) if lidar == "custom" else xyzi_pointcloud2(C, t, pts)
+            msgs.append(("/livox/lidar", m, t + 100_000_000))
         for i in range(276):  # 50 Hz encoders over 5.5 s; joint order differs from the config's
             t_s = 0.02 * i
             yaw, pitch = gimbal_at(t_s, moving)
@@ -329,6 +343,7 @@ def main():
     write_run(d("run_custom.bag"), C, a.rows, a.cols)
     write_run(d("run_pc2.bag"), C, a.rows, a.cols, lidar="pc2", compression="lz4", camera="raw")
     write_station(d("station.bag"), C, a.rows, a.cols)
+    write_station(d("station_xyzi.bag"), C, a.rows, a.cols, lidar="xyzi")
     # BROKEN: one defect per bag.
     with open(d("broken_not_a_bag.bag"), "w") as f:
         f.write("this is a text file, not a ROS bag\n")
