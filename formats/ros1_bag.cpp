@@ -84,7 +84,9 @@ void Ros1BagReader::ForEach(const std::vector<std::string>& topics,
   size_t last_index = 0;
   std::vector<uint8_t> buf;
   auto after = [&] {
-    return "after topic " + last_topic + " message " + std::to_string(last_index);
+    return last_topic.empty()
+               ? std::string("at the first message")
+               : "after topic " + last_topic + " message " + std::to_string(last_index);
   };
   rosbag::View view(impl_->bag, rosbag::TopicQuery(topics));
   rosbag::View::iterator it;
@@ -100,7 +102,13 @@ void Ros1BagReader::ForEach(const std::vector<std::string>& topics,
     } catch (const std::exception& e) {
       throw FormatError(path_, 0, after() + ": corrupt or truncated chunk: " + e.what());
     }
-    const rosbag::MessageInstance& m = *it;
+    const rosbag::MessageInstance* mp = nullptr;
+    try {
+      mp = &*it;
+    } catch (const std::exception& e) {
+      throw FormatError(path_, 0, after() + ": corrupt index entry: " + e.what());
+    }
+    const rosbag::MessageInstance& m = *mp;
     last_topic = m.getTopic();
     last_index = counts[last_topic];
     try {

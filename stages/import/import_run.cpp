@@ -298,7 +298,8 @@ ImportResult ImportSession(const ImportRequest& req, const ImportOptions& opt,
   if (fs::exists(dest, ec) && !(fs::is_directory(dest) && fs::is_empty(dest))) {
     throw DataError("import: --out " + req.out + " exists and is not an empty folder");
   }
-  // The rig file is checked before any bag is read: a missing key fails in a second.
+  // The rig file is checked right after the run bag's index is read, before any message: a
+  // missing key fails in a second.
   const double start = formats::Ros1BagReader(req.run_bag).start_time_s();
   formats::SessionMeta meta = ReadRig(req.rig_yaml, start);
   const fs::path tmp = dest.parent_path() /
