@@ -14,6 +14,7 @@
 #include "stages/coarse/coarse.h"
 #include "stages/export/export.h"
 #include "stages/fine/fine.h"
+#include "stages/import/import.h"
 #include "stages/ingest/ingest.h"
 #include "stages/metrics/metrics.h"
 #include "stages/plan/plan.h"
@@ -167,6 +168,8 @@ const std::vector<Command>& Commands() {
 #endif
     v.push_back({"convert", "Convert a point cloud by extension (E57, PTX, LAS, PLY, PCD, Draco)",
                  RunConvert});
+    v.push_back({"import", "Turn ROS bags (mobile run, one per station) into a session folder",
+                 importer::RunImport});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;
