@@ -561,3 +561,14 @@ report:
   # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
   # many pixels on their longest side, to keep the page small [px].
   thumbnail_px: 900
+  # Write the interactive 3D view W/report/viewer.html (docs/report.md, "3D view") [-].
+  viewer: true
+  # The view's map (export's colourized map, else fine, else coarse): one point per voxel, the
+  # voxel grown from viewer_voxel_m until at most this many points remain [count].
+  viewer_max_points: 2000000
+  # The coarse map, shown on demand, at most this many points [count].
+  viewer_coarse_max_points: 500000
+  # Smallest voxel edge of the view's even subset [m].
+  viewer_voxel_m: 0.01
+  # Draco position error bound of the view's maps (picked coordinates are this exact) [m].
+  viewer_max_error_m: 0.001

@@ -103,3 +103,10 @@ simulate:
     trans_m: 0.03                  # same for the translation [m]
     centre_px: 5                   # same for u0 and v0 [px of the simulated image]
     affine: 0.002                  # c − 1, d and e of the truth: uniform in ± this [-]
+  georeference:                    # session.yaml `georeference` (docs/session-format.md)
+    enabled: false                 # write it; the demo preset turns it on [-]
+    lat_deg: 22.3364               # map origin: HKUST, Clear Water Bay, Hong Kong, WGS 84 [deg]
+    lon_deg: 114.2635              # [deg]
+    h_m: 25.0                      # map origin ellipsoidal height, WGS 84 [m]
+    heading_deg: 30.0              # azimuth of the map x axis, clockwise from north [deg]
+    crs: "EPSG:32650"              # WGS 84 / UTM zone 50N, the origin's zone (checked) [-]

@@ -12,6 +12,8 @@
 #include "formats/yaml_util.h"
 #include "reports/html.h"
 #include "reports/sections.h"
+#include "reports/verdict.h"
+#include "reports/viewer.h"
 
 namespace hm::reports {
 namespace fs = std::filesystem;
@@ -31,6 +33,15 @@ void ReportOptions::Bind(OptionBinder& b) {
            "Export passes when at least this share of points has a colour", 0, 1);
   b.Int("thumbnail_px", &thumbnail_px, "px",
         "Longest side of the JPEG thumbnails of inlined raster pictures", 64, 8192);
+  b.Bool("viewer", &viewer.enabled, "Write the 3D view W/report/viewer.html");
+  b.Int("viewer_max_points", &viewer.max_points, "count",
+        "Points of the map in the 3D view, at most (one per voxel: even density)", 1000, 50000000);
+  b.Int("viewer_coarse_max_points", &viewer.coarse_max_points, "count",
+        "Points of the coarse map in the 3D view, at most", 1000, 50000000);
+  b.Double("viewer_voxel_m", &viewer.voxel_m, "m",
+           "Smallest voxel of the 3D view's subset (grown until the budget holds)", 0.001, 10);
+  b.Double("viewer_max_error_m", &viewer.max_error_m, "m",
+           "Draco position error bound of the 3D view's maps", 1e-5, 0.1);
 }
 
 const std::vector<std::string>& ChainStages() {
@@ -48,10 +59,11 @@ bool Metric(const nlohmann::json& m, const std::string& stage, const std::string
   return true;
 }
 
-Check MakeCheck(const std::string& name, bool have, double value, double threshold,
-                bool lower_is_better, const std::string& unit, int decimals) {
+Check MakeCheck(const std::string& name, const std::string& section, bool have, double value,
+                double threshold, bool lower_is_better, const std::string& unit, int decimals) {
   Check c;
   c.name = name;
+  c.section = section;
   c.threshold = (lower_is_better ? "<= " : ">= ") + Fixed(threshold, decimals) + " " + unit;
   if (!have) {
     c.verdict = "n/a";
@@ -63,30 +75,42 @@ Check MakeCheck(const std::string& name, bool have, double value, double thresho
   return c;
 }
 
+formats::SessionMeta SessionMetaOf(const std::string& work_dir) {
+  formats::SessionMeta meta;
+  const std::string syaml = work_dir + "/ingest/session.yaml";
+  if (fs::exists(syaml)) {
+    formats::Diagnostics d;
+    meta = formats::SessionMetaFromYaml(formats::LoadYamlFile(syaml), syaml, &d);
+  }
+  return meta;
+}
+
 }  // namespace
 
 std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& m) {
   double v = 0;
   std::vector<Check> out;
   bool have = Metric(m, "calibrate", "projection_error_px", &v);
-  out.push_back(
-      MakeCheck("Projection error (eq. 10)", have, v, o.max_projection_error_px, true, "px", 2));
+  out.push_back(MakeCheck("Projection error (eq. 10)", "calibration", have, v,
+                          o.max_projection_error_px, true, "px", 2));
   have = Metric(m, "coarse", "ate_m", &v);
-  out.push_back(MakeCheck("Coarse ATE vs truth", have, v, o.max_ate_m, true, "m", 3));
+  out.push_back(MakeCheck("Coarse ATE vs truth", "coarse", have, v, o.max_ate_m, true, "m", 3));
   have = Metric(m, "metrics", "fine_precision_median_mm", &v);
-  out.push_back(
-      MakeCheck("Fine precision (median 4√λ3)", have, v, o.max_fine_precision_mm, true, "mm", 1));
+  out.push_back(MakeCheck("Fine precision (median 4√λ3)", "precision", have, v,
+                          o.max_fine_precision_mm, true, "mm", 1));
   // The surface figure (plane offsets, docs/metrics.md): per-point distances include the range
   // noise (mean |d| ≈ 0.8σ) and say nothing of where the map puts the surface.
   have = Metric(m, "metrics", "fine_surface_accuracy_mean_abs_mm", &v);
-  out.push_back(MakeCheck("Fine accuracy vs TLS (surface offset, mean |d|)", have, v,
+  out.push_back(MakeCheck("Fine accuracy vs TLS (surface offset, mean |d|)", "accuracy", have, v,
                           o.max_accuracy_mm, true, "mm", 1));
   have = Metric(m, "export", "colour_coverage", &v);
-  out.push_back(MakeCheck("Colour coverage", have, v, o.min_colour_coverage, false, "", 3));
+  out.push_back(
+      MakeCheck("Colour coverage", "deliverables", have, v, o.min_colour_coverage, false, "", 3));
   return out;
 }
 
-std::string RenderReport(const ReportOptions& o, const std::string& work_dir, spdlog::logger* log) {
+std::string RenderReport(const ReportOptions& o, const std::string& work_dir, spdlog::logger* log,
+                         const nlohmann::json& viewer) {
   nlohmann::json metrics = nlohmann::json::object();
   std::vector<std::vector<std::string>> run_rows;
   std::vector<std::pair<std::string, double>> times;
@@ -101,25 +125,24 @@ std::string RenderReport(const ReportOptions& o, const std::string& work_dir, sp
     times.emplace_back(st, man.wall_time_s);
     manifests.push_back(man);
   }
-  formats::SessionMeta meta;
-  const std::string syaml = work_dir + "/ingest/session.yaml";
-  if (fs::exists(syaml)) {
-    formats::Diagnostics d;
-    meta = formats::SessionMetaFromYaml(formats::LoadYamlFile(syaml), syaml, &d);
-  }
+  const formats::SessionMeta meta = SessionMetaOf(work_dir);
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
     << "<title>hybridmap QA report — " << HtmlEscape(meta.session_id) << "</title><style>"
     << "body{font-family:sans-serif;margin:2em;max-width:1100px;color:#222}"
     << "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
     << "text-align:left}.pass{color:#0a0;font-weight:bold}.fail{color:#c00;font-weight:bold}"
-    << ".na{color:#888}.fig{max-width:100%}section{margin-bottom:2em}</style></head><body>\n";
+    << ".na{color:#888}.fig{max-width:100%}section{margin-bottom:2em}"
+    << ".verdict{border:2px solid #888;padding:0.2em 1em;margin:1em 0}.fail-box{border-color:#c00}"
+    << ".pass-box{border-color:#0a0}.headline{font-size:1.3em}</style></head><body>\n";
   h << "<h1>QA report: " << HtmlEscape(meta.session_id) << "</h1>\n";
+  const std::vector<Check> checks = EvaluateChecks(o, metrics);
+  h << VerdictHtml(checks, metrics, work_dir, ChainStages(), viewer);
   h << "<section id=\"summary\"><h2>Summary</h2><p>Site: " << HtmlEscape(meta.site)
     << " · recorded " << HtmlEscape(meta.recorded_at) << " · " << manifests.size()
     << " stage(s) ran</p>\n<table><tr><th>check</th><th>value</th><th>threshold</th>"
     << "<th>result</th></tr>\n";
-  for (const Check& c : EvaluateChecks(o, metrics)) {
+  for (const Check& c : checks) {
     const std::string cls = c.verdict == "n/a" ? "na" : c.verdict;
     h << "<tr><td>" << HtmlEscape(c.name) << "</td><td>"
       << HtmlEscape(c.value.empty() ? "not available" : c.value) << "</td><td>"
@@ -168,8 +191,25 @@ void Run(const StageOptions& base, RunContext& ctx) {
     const std::string p = ctx.WorkPath(st + "/manifest.json");
     if (fs::exists(p)) ctx.AddInput(p);
   }
+  // The 3D view first: the index page links it (or says why there is none).
+  nlohmann::json viewer;
+  try {
+    viewer =
+        WriteViewer(o.viewer, ctx.work_dir(), SessionMetaOf(ctx.work_dir()).session_id, &ctx.log());
+  } catch (const std::exception& e) {
+    ctx.log().warn("report: 3D view: {}", e.what());
+    viewer = {{"written", false}, {"reason", std::string("could not be drawn: ") + e.what()}};
+  }
+  ctx.metrics()["viewer_written"] = viewer.value("written", false);
+  if (viewer.value("written", false)) {
+    ctx.metrics()["viewer_points"] = viewer["map"]["points"];
+    ctx.metrics()["viewer_bytes"] = viewer["bytes"];
+    for (const char* f : {"viewer.html", "viewer_map.drc", "viewer_coarse.drc"}) {
+      if (fs::exists(ctx.StagePath(f))) ctx.AddOutput(ctx.StagePath(f));
+    }
+  }
   const std::string out = ctx.StagePath("index.html");
-  formats::WriteFileAtomic(out, RenderReport(o, ctx.work_dir(), &ctx.log()));
+  formats::WriteFileAtomic(out, RenderReport(o, ctx.work_dir(), &ctx.log(), viewer));
   ctx.AddOutput(out);
   ctx.log().info("report: {}", fs::absolute(out).string());
 }

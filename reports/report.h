@@ -11,6 +11,7 @@ namespace spdlog {
 class logger;
 }
 
+#include "reports/viewer.h"
 #include "stages/common/stage.h"
 
 namespace hm::reports {
@@ -22,6 +23,7 @@ struct ReportOptions : StageOptions {
   double max_accuracy_mm;          // fine-map surface offset (mean |d|) vs TLS threshold [mm]
   double min_colour_coverage;      // share of exported points with a colour [0..1]
   int thumbnail_px;                // longest side of inlined raster pictures [px]
+  ViewerOptions viewer;            // the 3D view, report.viewer_* keys
 
   void Bind(OptionBinder& b) override;
 };
@@ -31,6 +33,7 @@ const std::vector<std::string>& ChainStages();
 
 struct Check {
   std::string name;
+  std::string section;    // id of the report section to look at
   std::string value;      // measured, formatted with unit; "" when not available
   std::string threshold;  // formatted with unit
   std::string verdict;    // "pass", "fail" or "n/a"
@@ -39,10 +42,11 @@ struct Check {
 // Evaluates the checks from the manifests' metrics (keyed by stage name).
 std::vector<Check> EvaluateChecks(const ReportOptions& o, const nlohmann::json& metrics_by_stage);
 
-// Renders the whole page; `work_dir` is where figures are read from.
+// Renders the whole page; `work_dir` is where figures are read from. `viewer` is what
+// WriteViewer returned (the page links the 3D view when it was written), or null.
 // A section that cannot be drawn is replaced by its error (and logged to `log` when given).
 std::string RenderReport(const ReportOptions& o, const std::string& work_dir,
-                         spdlog::logger* log = nullptr);
+                         spdlog::logger* log = nullptr, const nlohmann::json& viewer = nullptr);
 
 const StageDef& ReportStage();
 

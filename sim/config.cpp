@@ -1,6 +1,7 @@
 #include "sim/config.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 
@@ -10,8 +11,9 @@
 namespace hm::sim {
 namespace {
 
-const char* const kSubsections[] = {"session", "scene",  "robot",   "lidar", "imu",
-                                    "camera",  "gimbal", "station", "tls",   "perturb"};
+const char* const kSubsections[] = {"session", "scene",   "robot",       "lidar",
+                                    "imu",     "camera",  "gimbal",      "station",
+                                    "tls",     "perturb", "georeference"};
 
 YAML::Node Embedded(const std::string& name) {
   const auto& files = EmbeddedConfigs();
@@ -258,8 +260,29 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("centre_px", &p.centre_px, "px", "u0, v0 error", 0, 100);
     b.Double("affine", &p.affine, "", "c − 1, d, e of the truth, uniform ±", 0, 0.1);
   });
+  bind("georeference", [&](OptionBinder& b) {
+    auto& g = o.georeference;
+    b.Bool("enabled", &g.enabled, "write a georeference section into session.yaml");
+    b.Double("lat_deg", &g.lat_deg, "deg", "map origin latitude, WGS 84", -80, 84);
+    b.Double("lon_deg", &g.lon_deg, "deg", "map origin longitude, WGS 84", -180, 180);
+    b.Double("h_m", &g.h_m, "m", "map origin ellipsoidal height, WGS 84", -500, 9000);
+    b.Double("heading_deg", &g.heading_deg, "deg",
+             "azimuth of the map x axis, clockwise from north", -360, 360);
+    b.String("crs", &g.crs, "EPSG code of the WGS 84 / UTM zone of the origin");
+  });
   // Relations between keys.
   auto fail = [](const std::string& why) { throw ConfigError("simulate: " + why); };
+  if (o.georeference.enabled) {
+    // The UTM zone must be the origin's (6° zones from 180° W; 326zz north, 327zz south).
+    const auto& g = o.georeference;
+    const int zone = std::min(60, int(std::floor((g.lon_deg + 180) / 6)) + 1);
+    const std::string want = std::string("EPSG:") + (g.lat_deg >= 0 ? "326" : "327") +
+                             (zone < 10 ? "0" : "") + std::to_string(zone);
+    if (g.crs != want) {
+      fail("georeference.crs " + g.crs + " is not the UTM zone of lat " +
+           std::to_string(g.lat_deg) + ", lon " + std::to_string(g.lon_deg) + " (" + want + ")");
+    }
+  }
   if (o.lidar.fov_min_deg >= o.lidar.fov_max_deg)
     fail("lidar.fov_min_deg must be < lidar.fov_max_deg");
   if (o.lidar.range_max_80_m < o.lidar.range_max_10_m)

@@ -60,6 +60,14 @@ formats::SessionMeta MakeSessionMeta(const SimOptions& o, const Rig& rig,
   m.session_id = "sim-" + o.preset + "-" + std::to_string(o.seed);
   m.site = "simulated building (" + o.preset + ")";
   m.recorded_at = o.recorded_at;
+  if (o.georeference.enabled) {
+    m.georeference.present = true;
+    m.georeference.lat_deg = o.georeference.lat_deg;
+    m.georeference.lon_deg = o.georeference.lon_deg;
+    m.georeference.h_m = o.georeference.h_m;
+    m.georeference.heading_deg = o.georeference.heading_deg;
+    m.georeference.crs = o.georeference.crs;
+  }
   m.lidar.model = "livox-mid360";
   m.lidar.fov_horizontal_deg = 360;
   m.lidar.fov_vertical_min_deg = o.lidar.fov_min_deg;

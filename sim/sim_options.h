@@ -54,6 +54,16 @@ struct PerturbOptions {
   double affine = 0.002;  // c − 1, d, e of the truth: uniform in ± this [-]
 };
 
+// The session's georeference (session.yaml `georeference`, docs/session-format.md).
+struct GeoreferenceOptions {
+  bool enabled = false;    // write the section [-]
+  double lat_deg = 0;      // map origin latitude, WGS 84 [deg]
+  double lon_deg = 0;      // map origin longitude, WGS 84 [deg]
+  double h_m = 0;          // map origin ellipsoidal height [m]
+  double heading_deg = 0;  // azimuth of the map x axis, clockwise from north [deg]
+  std::string crs;         // "EPSG:326zz" / "EPSG:327zz" [-]
+};
+
 struct SimOptions {
   std::string preset;                 // tiny | demo | full (informative)
   uint64_t seed = 0;                  // master seed [-]
@@ -68,6 +78,7 @@ struct SimOptions {
   StationOptions station;
   TlsOptions tls;
   PerturbOptions perturb;
+  GeoreferenceOptions georeference;
 };
 
 // A viewpoint where the robot stands for a stationary scan (map frame).

@@ -17,3 +17,6 @@ simulate:
     state_s: 2.0
   tls:
     step_deg: 0.2
+  georeference:
+    # The deliverables carry a CRS (WGS 84 / UTM 50N) and the report and 3D view show it.
+    enabled: true
