@@ -51,6 +51,10 @@ deps:
 	@# Independent readers used by the tests (npm @loaders.gl/las), pinned by the lockfile.
 	@[ tests/support/node_modules/.package-lock.json -nt tests/support/package-lock.json ] || \
 	  (cd tests/support && npm ci --no-audit --no-fund --loglevel=error)
+	@# The 3D viewer's pinned npm sources (three, draco3d, esbuild): only for the test that checks
+	@# reports/viewer/vendor/ against them; the build embeds vendor/ and needs no npm.
+	@[ reports/viewer/node_modules/.package-lock.json -nt reports/viewer/package-lock.json ] || \
+	  (cd reports/viewer && npm ci --no-audit --no-fund --loglevel=error)
 
 # What make demo needs: the build's packages only.
 deps-build:

@@ -6,12 +6,15 @@
 // (tests/e2e/CMakeLists.txt); HM_E2E_DIR names their folder.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
+#include "formats/ply.h"
 #include "formats/yaml_util.h"
 #include "tests/support/test_support.h"
 
@@ -172,6 +175,52 @@ TEST_F(Chain, NightlyOverThreeTinySessionsOneBroken) {
   r = test::RunCommand(cmd);
   EXPECT_EQ(fs::last_write_time(out + "/site_a/report/manifest.json"), t);
   EXPECT_EQ(test::ReadText(out + "/site_c/.chain.log").find(" --work "), std::string::npos);
+}
+
+// Issue 25: the 3D view of the chain's report opens offline in headless Chromium (SwiftShader),
+// draws the map in the colours export gave it, and a click in the middle of the canvas picks a
+// point of the fine map (within the view's Draco bound of 1 mm, float32 aside).
+TEST_F(Chain, ViewerOpensOfflineAndPicksAPointOfTheFineMap) {
+  const std::string html = Work() + "/report/viewer.html";
+  ASSERT_TRUE(fs::exists(html));
+  const std::string support = test::SourceDir() + "/tests/support";
+  const std::string out_dir = fs::current_path().string() + "/chain-viewer-output";
+  fs::create_directories(out_dir);
+  auto r = test::RunCommand("node '" + support + "/viewer_check.mjs' '" + html + "' '" + out_dir +
+                            "/viewer.png'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
+  EXPECT_TRUE(j["console_errors"].empty()) << j["console_errors"].dump(2);
+  EXPECT_TRUE(j["requests"].empty()) << j["requests"].dump(2);
+  ASSERT_TRUE(j["ready"].get<bool>()) << j["error"].dump();
+  const auto& px = j["pixels"];
+  EXPECT_GT(1.0 - px["background"].get<double>() / px["total"].get<double>(), 0.05);
+  // Every drawn colour is one of the exported map's (6 bits per channel), or a station's
+  // (magenta) or the trajectory's (orange).
+  const formats::PointCloud ex = formats::ReadPly(Work() + "/export/map.ply").cloud;
+  std::set<int> colours = {(255 >> 2) << 12 | (255 >> 2), (255 >> 2) << 12 | (96 >> 2) << 6};
+  const auto *red = ex.Find("red"), *green = ex.Find("green"), *blue = ex.Find("blue");
+  ASSERT_TRUE(red && green && blue);
+  for (size_t i = 0; i < ex.size(); ++i) {
+    colours.insert(int(red->values[i]) >> 2 << 12 | int(green->values[i]) >> 2 << 6 |
+                   int(blue->values[i]) >> 2);
+  }
+  size_t known = 0;
+  for (const auto& s : px["samples"]) {
+    known += colours.count(s[0].get<int>() >> 2 << 12 | s[1].get<int>() >> 2 << 6 |
+                           s[2].get<int>() >> 2);
+  }
+  ASSERT_GT(px["samples"].size(), 1000u);
+  EXPECT_GT(double(known) / double(px["samples"].size()), 0.98);
+  ASSERT_EQ(j["picks"].size(), 1u);
+  const auto& p = j["picks"][0]["pick"];
+  ASSERT_TRUE(p.is_object()) << "nothing picked in the middle of the view";
+  const Eigen::Vector3d q(p["map"][0], p["map"][1], p["map"][2]);
+  double best = 1e9;
+  for (const auto& m : formats::ReadPly(Work() + "/fine/map.ply").cloud.xyz) {
+    best = std::min(best, (m - q).norm());
+  }
+  EXPECT_LT(best, 0.0015) << p.dump();
 }
 
 }  // namespace

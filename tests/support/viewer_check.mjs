@@ -70,6 +70,17 @@ try {
       }
       return { total, background, samples };
     }, [png.toString('base64'), panel]);
+    // The legend of every colour mode the map has (then back to the first).
+    result.legends = await page.evaluate(() => {
+      const out = {};
+      const modes = window.hmViewer.meta.map.attributes;
+      for (const m of modes) {
+        window.hmViewer.setColour(m);
+        out[m] = document.getElementById('hm-legend').textContent;
+      }
+      window.hmViewer.setColour(modes[0]);
+      return out;
+    });
     for (const arg of points.length ? points : [null]) {
       let s;
       if (arg) {
