@@ -55,8 +55,8 @@ std::vector<size_t> OnePerVoxel(const std::vector<Eigen::Vector3d>& xyz, double 
   return kept;
 }
 
-Eigen::Matrix<double, 10, 1> Monomials(const Eigen::Vector3d& d_m) {
-  const Eigen::Vector3d d = d_m / 100.0;  // hundreds of metres: a well-conditioned system
+Eigen::Matrix<double, 10, 1> Monomials(const Eigen::Vector3d& d_m, double scale_m) {
+  const Eigen::Vector3d d = d_m / scale_m;  // within [-1, 1]: a well-conditioned system
   Eigen::Matrix<double, 10, 1> m;
   m << 1, d.x(), d.y(), d.z(), d.x() * d.x(), d.x() * d.y(), d.x() * d.z(), d.y() * d.y(),
       d.y() * d.z(), d.z() * d.z();
@@ -80,7 +80,7 @@ std::vector<size_t> VoxelSubset(const std::vector<Eigen::Vector3d>& xyz, double 
 }
 
 Eigen::Vector3d CrsFit::Apply(const Eigen::Vector3d& p_map) const {
-  return offset + coeffs * Monomials(p_map - centre);
+  return offset + coeffs * Monomials(p_map - centre, scale_m);
 }
 
 CrsFit FitCrs(const std::vector<Eigen::Vector3d>& map, const std::vector<Eigen::Vector3d>& crs) {
@@ -89,11 +89,12 @@ CrsFit FitCrs(const std::vector<Eigen::Vector3d>& map, const std::vector<Eigen::
   Eigen::Vector3d lo = map[0], hi = map[0];
   for (const auto& p : map) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   f.centre = 0.5 * (lo + hi);
+  f.scale_m = std::max(1.0, 0.5 * (hi - lo).maxCoeff());
   f.offset = crs[0];
   Eigen::Matrix<double, 10, 10> ata = Eigen::Matrix<double, 10, 10>::Zero();
   Eigen::Matrix<double, 10, 3> atb = Eigen::Matrix<double, 10, 3>::Zero();
   for (size_t i = 0; i < map.size(); ++i) {
-    const auto m = Monomials(map[i] - f.centre);
+    const auto m = Monomials(map[i] - f.centre, f.scale_m);
     ata.noalias() += m * m.transpose();
     atb.noalias() += m * (crs[i] - f.offset).transpose();
   }

@@ -31,12 +31,13 @@ std::vector<size_t> VoxelSubset(const std::vector<Eigen::Vector3d>& xyz, double 
                                 size_t max_points, double* used_voxel_m);
 
 // CRS coordinates as a quadratic polynomial of map coordinates, fitted by least squares to
-// pairs of one map's points (exact transforms of export): crs = offset + C · m(p − centre),
-// m = (1, x, y, z, x², xy, xz, y², yz, z²) with x, y, z in hundreds of metres. Map → UTM bends
-// with the Earth (about 0.8 mm at 100 m): a plane fit would not do; what the quadratic misses
-// is measured on every pair (max_error_m).
+// pairs of one map's points (exact transforms of export): crs = offset + C · m((p − centre) / s),
+// m = (1, x, y, z, x², xy, xz, y², yz, z²), s = the larger half-extent of the map (≥ 1 m). Map →
+// UTM bends with the Earth (about 0.8 mm at 100 m): a plane fit would not do; what the quadratic
+// misses is measured on every pair (max_error_m).
 struct CrsFit {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // map frame [m]
+  double scale_m = 1;                                // s [m]
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // CRS [m]
   Eigen::Matrix<double, 3, 10> coeffs = Eigen::Matrix<double, 3, 10>::Zero();
   double max_error_m = 0;  // largest |fit − CRS| over the pairs [m]

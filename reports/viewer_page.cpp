@@ -120,6 +120,7 @@ nlohmann::json WriteViewer(const ViewerOptions& o, const std::string& w,
     }
     meta["crs"] = {{"code", map.crs_code},
                    {"centre", Vec(map.crs.centre)},
+                   {"scale_m", map.crs.scale_m},
                    {"offset", Vec(map.crs.offset)},
                    {"coeffs", c},
                    {"fit_max_error_m", map.crs.max_error_m},

@@ -134,7 +134,7 @@
 
   function toCrs(p) {  // map point (absolute) → CRS, reports/viewer.h CrsFit
     const c = meta.crs;
-    const d = [0, 1, 2].map((a) => (p[a] - c.centre[a]) / 100);
+    const d = [0, 1, 2].map((a) => (p[a] - c.centre[a]) / c.scale_m);
     const m = [1, d[0], d[1], d[2], d[0] * d[0], d[0] * d[1], d[0] * d[2], d[1] * d[1],
                d[1] * d[2], d[2] * d[2]];
     return [0, 1, 2].map((r) => c.offset[r] + m.reduce((s, v, k) => s + v * c.coeffs[10 * r + k], 0));

@@ -74,5 +74,21 @@ TEST(CrsFit, ReproducesAQuadraticTransformAndMeasuresWhatItMisses) {
   EXPECT_LT(g.max_error_m, 3e-3);
 }
 
+TEST(CrsFit, ExactOnASmallRoomToo) {
+  // A 6 × 4 m room: the terms must be scaled to the map, not to a fixed length, or the
+  // quadratic terms are nearly collinear and the fit misses by a fraction of a millimetre.
+  std::vector<Eigen::Vector3d> map, crs;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5236, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  auto add = [&](const Eigen::Vector3d& p) {
+    map.push_back(p);
+    crs.push_back(R * p + Eigen::Vector3d(812000.5, 2471000.25, 25));
+  };
+  for (int i = 0; i <= 300; ++i) {  // a floor and a wall, every 2 cm
+    for (int j = 0; j <= 200; ++j) add({0.02 * i, 0.02 * j, 0});
+    for (int k = 1; k <= 100; ++k) add({0.02 * i, 4, 0.02 * k});
+  }
+  EXPECT_LT(FitCrs(map, crs).max_error_m, 1e-7);
+}
+
 }  // namespace
 }  // namespace hm::reports
