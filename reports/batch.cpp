@@ -50,6 +50,7 @@ SessionStatus ReadSessionStatus(const std::string& work_dir,
                   : "stage '" + s.failed_stage + "' did not run (see " + work_dir + "/.chain.log)";
   }
   if (fs::exists(work_dir + "/report/index.html")) s.report_path = s.name + "/report/index.html";
+  if (fs::exists(work_dir + "/report/viewer.html")) s.viewer_path = s.name + "/report/viewer.html";
   return s;
 }
 
@@ -95,6 +96,9 @@ std::string BatchPageHtml(const std::vector<SessionStatus>& sessions, const std:
       << HtmlEscape(s.error) << "</td><td>";
     if (!s.report_path.empty()) {
       h << "<a href=\"" << HtmlEscape(s.report_path) << "\">report</a>";
+      if (!s.viewer_path.empty()) {
+        h << " · <a class=\"viewer\" href=\"" << HtmlEscape(s.viewer_path) << "\">3D view</a>";
+      }
     } else {
       h << "-";
     }

@@ -18,6 +18,7 @@ struct SessionStatus {
   std::string error;         // from W/<stage>/status.json, or the chain's exit
   int chain_exit_code = 0;   // from W/.chain.rc when present (written by pipeline/nightly.mk)
   std::string report_path;   // W/report/index.html when it exists (relative to OUT)
+  std::string viewer_path;   // W/report/viewer.html (the 3D view) when it exists (relative)
 };
 
 // Reads one work dir; `stages` is the chain in order (expected to be complete).

@@ -171,6 +171,9 @@ TEST_F(Chain, NightlyOverThreeTinySessionsOneBroken) {
     }
   }
   ASSERT_TRUE(fs::exists(out + "/index.html"));
+  // Each session's row links its report and its 3D view (issue 25).
+  EXPECT_NE(test::ReadText(out + "/index.html").find("href=\"site_a/report/viewer.html\""),
+            std::string::npos);
   const auto t = fs::last_write_time(out + "/site_a/report/manifest.json");
   r = test::RunCommand(cmd);
   EXPECT_EQ(fs::last_write_time(out + "/site_a/report/manifest.json"), t);
