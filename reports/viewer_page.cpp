@@ -3,6 +3,8 @@
 // and the viewer's script, all inline: the page opens from file:// with no request.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -32,8 +34,14 @@ formats::DracoSummary WriteLayer(const ViewerLayer& L, const std::string& path,
     add("blue", formats::ScalarType::kUInt8, L.rgb[2]);
   }
   add("colored", formats::ScalarType::kUInt8, L.colored);
-  add("intensity", formats::ScalarType::kFloat32, L.intensity);
-  add("tls_distance_mm", formats::ScalarType::kFloat32, L.tls_mm);
+  // Integers, not floats: Draco predicts and entropy-codes integer attributes but stores float
+  // ones raw (8 bytes a point for these two). Intensity is the Mid-360's 0..255 reflectivity;
+  // the TLS distance in 0.1 mm steps, 65535 where there is none.
+  std::vector<double> inten, tls;
+  for (double v : L.intensity) inten.push_back(std::clamp(std::round(v), 0.0, 255.0));
+  for (double v : L.tls_mm) tls.push_back(v < 0 ? 65535.0 : std::min(65534.0, std::round(10 * v)));
+  add("intensity", formats::ScalarType::kUInt8, inten);
+  add("tls_distance_dmm", formats::ScalarType::kUInt16, tls);
   formats::DracoWriteOptions d;
   d.max_position_error = o.max_error_m;
   d.offset = origin;  // one origin for every layer: the script adds it back for coordinates
@@ -78,16 +86,21 @@ nlohmann::json WriteViewer(const ViewerOptions& o, const std::string& w,
     return info;
   }
   std::vector<std::string> notes;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   ViewerLayer map = LoadMapLayer(w, o, &notes);
   if (map.xyz.empty()) {
     info["reason"] = "no map: neither " + w + "/fine/map.ply nor " + w + "/coarse/map.ply";
     return info;
   }
   if (log) {
-    log->info("viewer: {} of {} points of the {} map (voxel {:.3f} m)", map.xyz.size(),
-              map.source_points, map.source, map.voxel_m);
+    log->info("viewer: {} of {} points of the {} map (voxel {:.3f} m), {:.1f} s", map.xyz.size(),
+              map.source_points, map.source, map.voxel_m, since());
   }
   AddTlsDistances(w, &map, &notes);
+  if (log) log->info("viewer: distances to the TLS, {:.1f} s", since());
   ViewerLayer coarse;
   if (map.source != "coarse") coarse = LoadCoarseLayer(w, o);
   if (map.crs_code.empty()) notes.push_back("no georeference: coordinates are in the map frame");
@@ -144,6 +157,7 @@ nlohmann::json WriteViewer(const ViewerOptions& o, const std::string& w,
   h += "<script>" + ViewerAsset("vendor/draco_decoder.js") + "</script>\n";
   h += "<script>" + ViewerAsset("viewer.js") + "</script>\n</body></html>\n";
   formats::WriteFileAtomic(dir + "viewer.html", h);
+  if (log) log->info("viewer: {} ({} bytes), {:.1f} s", dir + "viewer.html", h.size(), since());
 
   info["written"] = true;
   info["path"] = "viewer.html";

@@ -11,6 +11,7 @@ export {
   Mesh,
   MeshBasicMaterial,
   PerspectiveCamera,
+  Plane,
   Points,
   PointsMaterial,
   Raycaster,

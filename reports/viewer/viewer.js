@@ -17,14 +17,14 @@
     if (text !== undefined) e.textContent = text;
     return e;
   };
-  const fmt = (v, d) => Number(v).toFixed(d === undefined ? 3 : d);
+  const fmt = (v, d = 3) => Number(v).toFixed(d);
   const panel = el('div', { id: 'hm-panel' });
   document.body.appendChild(panel);
   const status = el('div', { id: 'hm-status' }, 'Decoding the maps…');
   panel.append(el('h1', {}, '3D view: ' + meta.session), status);
 
   function fail(e) {
-    api.error = String(e && e.message ? e.message : e);
+    api.error = String((e && e.message) || e);
     status.textContent = 'The view could not be drawn: ' + api.error;
     status.className = 'fail';
     console.error('hybridmap viewer: ' + api.error);
@@ -33,8 +33,7 @@
   function bytesOf(id) {
     const s = document.getElementById(id).textContent.trim();
     if (!s) return null;
-    const bin = atob(s);
-    const out = new Uint8Array(bin.length);
+    const bin = atob(s), out = new Uint8Array(bin.length);
     for (let i = 0; i < bin.length; ++i) out[i] = bin.charCodeAt(i);
     return out;
   }
@@ -42,14 +41,12 @@
   // Draco → typed arrays: position (float32 ×3, relative to meta.origin), rgb (uint8 ×3) and
   // the named generic attributes written by reports/viewer_page.cpp.
   function decode(draco, bytes) {
-    const dec = new draco.Decoder();
-    const pc = new draco.PointCloud();
+    const dec = new draco.Decoder(), pc = new draco.PointCloud();
     const st = dec.DecodeArrayToPointCloud(bytes, bytes.length, pc);
     if (!st.ok()) throw new Error('Draco: ' + st.error_msg());
     const n = pc.num_points();
     const read = (id, type, comps, Arr, heap) => {
-      const nbytes = n * comps * Arr.BYTES_PER_ELEMENT;
-      const ptr = draco._malloc(nbytes);
+      const nbytes = n * comps * Arr.BYTES_PER_ELEMENT, ptr = draco._malloc(nbytes);
       dec.GetAttributeDataArrayForAllPoints(pc, dec.GetAttribute(pc, id), type, nbytes, ptr);
       const out = new Arr(draco[heap].buffer, ptr, n * comps).slice();
       draco._free(ptr);
@@ -61,14 +58,17 @@
     const cid = dec.GetAttributeId(pc, draco.COLOR);
     if (cid >= 0) out.rgb = read(cid, draco.DT_UINT8, 3, Uint8Array, 'HEAPU8');
     for (const [name, type, Arr, heap] of [
-      ['intensity', draco.DT_FLOAT32, Float32Array, 'HEAPF32'],
-      ['tls_distance_mm', draco.DT_FLOAT32, Float32Array, 'HEAPF32'],
+      ['intensity', draco.DT_UINT8, Uint8Array, 'HEAPU8'],
+      ['tls_distance_dmm', draco.DT_UINT16, Uint16Array, 'HEAPU16'],
       ['colored', draco.DT_UINT8, Uint8Array, 'HEAPU8']]) {
       const id = dec.GetAttributeIdByMetadataEntry(pc, 'name', name);
       if (id >= 0) out[name] = read(id, type, 1, Arr, heap);
     }
-    draco.destroy(pc);
-    draco.destroy(dec);
+    if (out.tls_distance_dmm) {  // 0.1 mm steps, 65535 = outside the overlap → −1
+      out.tls_distance_mm = Float32Array.from(out.tls_distance_dmm, (v) => (v === 65535 ? -1 : v / 10));
+      delete out.tls_distance_dmm;
+    }
+    draco.destroy(pc), draco.destroy(dec);
     return out;
   }
 
@@ -87,10 +87,8 @@
     return qs.map((q) => (s.length ? s[Math.min(s.length - 1, Math.floor(q * s.length))] : 0));
   }
 
-  const MODES = {
-    rgb: 'RGB (colourized)', intensity: 'intensity', height: 'height',
-    tls_distance: 'distance to TLS',
-  };
+  const MODES = { rgb: 'RGB (colourized)', intensity: 'intensity', height: 'height',
+                  tls_distance: 'distance to TLS' };
   // Fills `col` (float ×3) for one layer; returns the legend text.
   function colourize(d, mode, col) {
     const n = d.n;
@@ -155,13 +153,20 @@
     camera.up.set(0, 0, 1);  // map z is up; OrbitControls orbits about camera.up
     const controls = new T.OrbitControls(camera, renderer.domElement);
     controls.screenSpacePanning = true;
+    // Points above `clip` (map z) are hidden, so that a building is seen from inside: by
+    // default the ceiling goes (15 % of the height range below its top).
+    renderer.localClippingEnabled = true;
+    const zq = quantiles(Float32Array.from({ length: map.n }, (_, i) => map.position[3 * i + 2]),
+                         [0.01, 0.99], Number.isFinite);
+    const clipPlane = new T.Plane(new T.Vector3(0, 0, -1), zq[1] - 0.15 * (zq[1] - zq[0]));
     const layers = {};
     function addLayer(name, d) {
       const g = new T.BufferGeometry();
       g.setAttribute('position', new T.BufferAttribute(d.position, 3));
       g.setAttribute('color', new T.BufferAttribute(new Float32Array(3 * d.n), 3));
       g.computeBoundingSphere();
-      const mat = new T.PointsMaterial({ size: 2, sizeAttenuation: false, vertexColors: true });
+      const mat = new T.PointsMaterial({ size: 2, sizeAttenuation: false, vertexColors: true,
+                                         clippingPlanes: [clipPlane] });
       const pts = new T.Points(g, mat);
       scene.add(pts);
       layers[name] = { d, pts, g, mat };
@@ -204,10 +209,8 @@
     sel.value = attrs[0];
     const legend = el('div', { id: 'hm-legend' });
     const row = (id, text, checked) => {
-      const l = el('label', {});
-      const c = el('input', { type: 'checkbox', id });
-      c.checked = checked;
-      l.append(c, ' ' + text);
+      const l = el('label', {}), c = el('input', { type: 'checkbox', id });
+      c.checked = checked, l.append(c, ' ' + text);
       return [l, c];
     };
     const [coarseRow, coarseBox] = row('hm-show-coarse', meta.coarse
@@ -217,10 +220,17 @@
     const [stRow, stBox] = row('hm-show-stations', 'stations (' + meta.stations.length + ')', true);
     const [trRow, trBox] = row('hm-show-trajectory', 'trajectory', true);
     const size = el('input', { type: 'range', id: 'hm-size', min: 1, max: 8, value: 2 });
-    const sizeRow = el('label', {}, 'point size ');
-    sizeRow.appendChild(size);
-    const reset = el('button', { id: 'hm-reset' }, 'reset view');
-    const clear = el('button', { id: 'hm-clear' }, 'clear picks');
+    const sizeRow = el('label', {}, 'point size '); sizeRow.append(size);
+    const clipTop = zq[1] + 0.05 * (zq[1] - zq[0]) + 0.01;
+    const clip = el('input', { type: 'range', id: 'hm-clip', min: zq[0], max: clipTop,
+                               step: 0.01, value: clipPlane.constant });
+    const clipText = el('span', {});
+    const clipRow = el('label', {}, 'hide above '); clipRow.append(clip, clipText);
+    const showClip = () => { clipText.textContent = ' z ' + fmt(clipPlane.constant + meta.origin[2], 2) + ' m'; };
+    showClip();
+    clip.addEventListener('input', () => { clipPlane.constant = Number(clip.value); showClip(); redraw(); });
+    const reset = el('button', { id: 'hm-reset' }, 'reset view'),
+      clear = el('button', { id: 'hm-clear' }, 'clear picks');
     const pickBox = el('div', { id: 'hm-pick' },
                        'Click a point for its coordinates; a second click gives the distance.');
     const frame = el('div', { id: 'hm-frame' }, meta.crs
@@ -228,22 +238,19 @@
         fmt(1000 * meta.crs.fit_max_error_m, 3) + ' mm'
       : 'local map frame (the session has no georeference)');
     const notes = el('ul', { id: 'hm-notes' });
-    for (const n of meta.notes) notes.appendChild(el('li', {}, n));
+    for (const n of meta.notes) notes.append(el('li', {}, n));
     const m = meta.map;
     const facts = el('div', {}, m.points.toLocaleString('en') + ' of ' +
       m.source_points.toLocaleString('en') + ' points of the ' + m.source + ' map, one per ' +
       fmt(100 * m.voxel_m, 1) + ' cm voxel; Draco bound ' + fmt(1000 * m.position_error_bound_m, 2) +
       ' mm');
-    const colourRow = el('label', {}, 'colour ');
-    colourRow.appendChild(sel);
-    panel.append(facts, frame, colourRow, legend, coarseRow, stRow, trRow, sizeRow, reset, clear,
+    const colourRow = el('label', {}, 'colour '); colourRow.append(sel);
+    panel.append(facts, frame, colourRow, legend, coarseRow, stRow, trRow, sizeRow, clipRow, reset,
+                 clear,
                  pickBox, notes);
 
     let frameId = 0;
-    const render = () => {
-      frameId = 0;
-      renderer.render(scene, camera);
-    };
+    const render = () => { frameId = 0; renderer.render(scene, camera); };
     const redraw = () => { if (!frameId) frameId = requestAnimationFrame(render); };
     controls.addEventListener('change', redraw);
     function setColour(mode) {
@@ -272,9 +279,8 @@
     });
 
     function resize() {
-      const w = window.innerWidth, h = window.innerHeight;
-      renderer.setSize(w, h);
-      camera.aspect = w / h;
+      renderer.setSize(window.innerWidth, window.innerHeight);
+      camera.aspect = window.innerWidth / window.innerHeight;
       camera.updateProjectionMatrix();
       redraw();
     }
@@ -307,16 +313,18 @@
       const hits = ray.intersectObjects(objs, false);
       api.lastPick = null;
       if (!hits.length) return null;
-      const band = hits[0].distance + 3 * ray.params.Points.threshold;
-      let best = hits[0];
-      for (const h of hits) if (h.distance <= band && h.distanceToRay < best.distanceToRay) best = h;
+      const shown = hits.filter((h) =>  // the clipped ones are not on screen
+        h.object.geometry.attributes.position.getZ(h.index) <= clipPlane.constant);
+      if (!shown.length) return null;
+      const band = shown[0].distance + 3 * ray.params.Points.threshold;
+      let best = shown[0];
+      for (const h of shown) if (h.distance <= band && h.distanceToRay < best.distanceToRay) best = h;
       const pos = best.object.geometry.attributes.position;
       const local = [pos.getX(best.index), pos.getY(best.index), pos.getZ(best.index)];
       const p = local.map((v, a) => v + meta.origin[a]);
       const out = { map: p, crs: meta.crs ? toCrs(p) : null, local,
                     layer: best.object === layers.map.pts ? 'map' : 'coarse', index: best.index };
-      api.lastPick = out;
-      picks.push(out);
+      picks.push((api.lastPick = out));
       if (picks.length > 2) picks.shift();
       showPicks();
       return out;
@@ -365,6 +373,15 @@
         controls.update();
         render();
       },
+      // A point of the map as drawn (absolute map frame): the k-th, in steps of 9973, of
+      // those below the clipping height (on screen when looked at), for scripted picks.
+      pointOf: (k) => {
+        const P = layers.map.g.attributes.position;
+        for (let i = 0, seen = 0; i < P.count; i += 9973) {
+          if (P.getZ(i) < clipPlane.constant - 0.3 && seen++ === k) return [P.getX(i), P.getY(i), P.getZ(i)].map((v, a) => v + meta.origin[a]);
+        }
+        return null;
+      },
       render,
       resetView,
       layers: () => Object.keys(layers),
@@ -378,11 +395,6 @@
   }
 
   (async () => {
-    try {
-      const draco = await DracoDecoderModule({ wasmBinary: bytesOf('hm-draco-wasm') });
-      main(draco);
-    } catch (e) {
-      fail(e);
-    }
+    try { main(await DracoDecoderModule({ wasmBinary: bytesOf('hm-draco-wasm') })); } catch (e) { fail(e); }
   })();
 })();

@@ -181,8 +181,8 @@ TEST_F(Chain, NightlyOverThreeTinySessionsOneBroken) {
 }
 
 // Issue 25: the 3D view of the chain's report opens offline in headless Chromium (SwiftShader),
-// draws the map in the colours export gave it, and a click in the middle of the canvas picks a
-// point of the fine map (within the view's Draco bound of 1 mm, float32 aside).
+// draws the map in the colours export gave it, and a mouse click on one of its points picks
+// that point, which is a point of the fine map (within the view's Draco bound of 1 mm).
 TEST_F(Chain, ViewerOpensOfflineAndPicksAPointOfTheFineMap) {
   const std::string html = Work() + "/report/viewer.html";
   ASSERT_TRUE(fs::exists(html));
@@ -190,7 +190,7 @@ TEST_F(Chain, ViewerOpensOfflineAndPicksAPointOfTheFineMap) {
   const std::string out_dir = fs::current_path().string() + "/chain-viewer-output";
   fs::create_directories(out_dir);
   auto r = test::RunCommand("node '" + support + "/viewer_check.mjs' '" + html + "' '" + out_dir +
-                            "/viewer.png'");
+                            "/viewer.png' '#3'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
   EXPECT_TRUE(j["console_errors"].empty()) << j["console_errors"].dump(2);
@@ -216,9 +216,12 @@ TEST_F(Chain, ViewerOpensOfflineAndPicksAPointOfTheFineMap) {
   ASSERT_GT(px["samples"].size(), 1000u);
   EXPECT_GT(double(known) / double(px["samples"].size()), 0.98);
   ASSERT_EQ(j["picks"].size(), 1u);
+  // The click on one of the view's points picks that point, and it is a fine-map point.
   const auto& p = j["picks"][0]["pick"];
-  ASSERT_TRUE(p.is_object()) << "nothing picked in the middle of the view";
+  ASSERT_TRUE(p.is_object()) << "nothing picked: " << j["picks"].dump();
   const Eigen::Vector3d q(p["map"][0], p["map"][1], p["map"][2]);
+  const auto& t = j["picks"][0]["point"];
+  EXPECT_LT((q - Eigen::Vector3d(t[0], t[1], t[2])).norm(), 1e-4) << j["picks"].dump();
   double best = 1e9;
   for (const auto& m : formats::ReadPly(Work() + "/fine/map.ply").cloud.xyz) {
     best = std::min(best, (m - q).norm());

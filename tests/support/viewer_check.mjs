@@ -3,9 +3,9 @@
 // console errors, requests other than the page itself, whether the view came up, the pixels
 // of a screenshot (sampled colours of the drawn pixels, background share), and picks.
 //   node viewer_check.mjs <viewer.html> <screenshot.png> [x,y,z ...]
-// Each x,y,z (map frame) is looked at, then clicked with the mouse: its pick (map and CRS
-// coordinates, the panel's text) is reported; two or more give the panel's distance. Without
-// points, the middle of the canvas is clicked once.
+// Each x,y,z (map frame), or #k (the viewer's own k-th point, hmViewer.pointOf), is looked at,
+// then clicked with the mouse: its pick (map and CRS coordinates, the panel's text) is reported;
+// two or more give the panel's distance. Without points, the middle of the canvas is clicked.
 import { chromium } from 'playwright-core';
 import { pathToFileURL } from 'node:url';
 
@@ -84,7 +84,10 @@ try {
     for (const arg of points.length ? points : [null]) {
       let s;
       if (arg) {
-        const p = arg.split(',').map(Number);
+        // "#k": the viewer's own k-th point below the clipping height (hmViewer.pointOf).
+        const p = arg.startsWith('#')
+          ? await page.evaluate((k) => window.hmViewer.pointOf(k), Number(arg.slice(1)))
+          : arg.split(',').map(Number);
         await page.evaluate((q) => window.hmViewer.lookAt(q, 3), p);
         s = await page.evaluate((q) => window.hmViewer.screenOf(q), p);
       } else {
@@ -93,6 +96,8 @@ try {
       await page.mouse.click(s.x, s.y);
       const pick = await page.evaluate(() => window.hmViewer.lastPick);
       result.picks.push({ target: arg, screen: s, pick });
+      if (arg && arg.startsWith('#')) result.picks[result.picks.length - 1].point = await page.evaluate(
+        (k) => window.hmViewer.pointOf(k), Number(arg.slice(1)));
     }
     result.pick_text = await page.evaluate(() => document.getElementById('hm-pick').textContent);
   }
