@@ -118,7 +118,7 @@ std::string DeliverablesSection(const SectionInput& in) {
   if (j.contains("crs") && j["crs"].is_object()) {
     const auto& c = j["crs"];
     if (c.contains("frame") && c["frame"].is_string()) crs = c["frame"].get<std::string>();
-    if (c.contains("code") && !c["code"].is_null()) crs += " · " + c["code"].dump();
+    if (c.contains("code") && c["code"].is_string()) crs += " · " + c["code"].get<std::string>();
   }
   if (crs.find("local") != std::string::npos) crs += " (no georeference)";
   h += Table(
