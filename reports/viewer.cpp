@@ -153,7 +153,11 @@ ViewerLayer LoadMapLayer(const std::string& w, const ViewerOptions& o,
                              map_path + " has " + std::to_string(L.source_points) +
                              " (export keeps the map's points in order; rerun export)");
   }
-  for (const char* c : {"red", "green", "blue"}) L.rgb.push_back(TakeField(ex, c, idx));
+  if (ex.Find("red") && ex.Find("green") && ex.Find("blue")) {
+    for (const char* c : {"red", "green", "blue"}) L.rgb.push_back(TakeField(ex, c, idx));
+  } else {
+    notes->push_back(w + "/export/map.ply has no red/green/blue: no RGB colours");
+  }
   L.colored = TakeField(ex, "colored", idx);
   if (L.intensity.empty()) L.intensity = TakeField(ex, "intensity", idx);
   if (dj.contains("crs") && dj["crs"].value("frame", "") == "utm") {
