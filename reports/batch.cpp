@@ -128,6 +128,7 @@ SessionStatus ReadSessionStatus(const std::string& work_dir,
   }
   if (fs::exists(work_dir + "/report/index.html")) s.report_path = s.name + "/report/index.html";
   ReadJob(&s);
+  if (fs::exists(work_dir + "/report/viewer.html")) s.viewer_path = s.name + "/report/viewer.html";
   return s;
 }
 
@@ -184,6 +185,9 @@ std::string BatchPageHtml(const std::vector<SessionStatus>& sessions, const std:
       << "</td><td>" << HtmlEscape(RssText(s)) << "</td><td>";
     if (!s.report_path.empty()) {
       h << "<a href=\"" << HtmlEscape(s.report_path) << "\">report</a>";
+      if (!s.viewer_path.empty()) {
+        h << " · <a class=\"viewer\" href=\"" << HtmlEscape(s.viewer_path) << "\">3D view</a>";
+      }
     } else {
       h << "-";
     }

@@ -30,7 +30,8 @@ struct SessionStatus {
   // The larger of the job's MaxRSS (sacct, or sstat at the job's end; sampled) and the largest
   // peak RSS among the stages' manifests (exact, per process) [MiB]; < 0 when neither is known.
   double peak_rss_mb = -1;
-  std::string rss_source;  // sacct, sstat or manifests
+  std::string rss_source;   // sacct, sstat or manifests
+  std::string viewer_path;  // W/report/viewer.html (the 3D view) when it exists (relative)
 };
 
 // Reads one work dir; `stages` is the chain in order (expected to be complete).
