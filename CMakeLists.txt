@@ -41,7 +41,7 @@ find_package(ZLIB REQUIRED)  # PNG encoding (formats/png.cpp)
 # Heavy libraries are found once here and linked only where a .cpp needs them.
 find_package(CGAL REQUIRED)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs photo calib3d)
 find_package(PCL REQUIRED COMPONENTS common kdtree search registration features filters io)
 find_package(GeographicLib REQUIRED)
 find_package(draco REQUIRED)

@@ -561,3 +561,48 @@ report:
   # Raster pictures (calibration overlays) are inlined as JPEG thumbnails of at most this
   # many pixels on their longest side, to keep the page small [px].
   thumbnail_px: 900
+
+intrinsics:
+  # `hybridmap intrinsics`: target-based calibration from checkerboard images (OCamCalib
+  # baseline, docs/intrinsics.md). --- Corners ---
+  # OpenCV findChessboardCornersSB's exhaustive search: slower, finds boards the quick pass
+  # misses on strongly distorted views [true|false].
+  detect_exhaustive: true
+  # Corner refinement after the detector [none|cornersubpix|saddle]: saddle fits a quadratic to
+  # the blurred intensity and moves the corner to its saddle point.
+  subpixel: saddle
+  # Half-size of the refinement window [px].
+  subpixel_window_px: 4
+  # Gaussian sigma applied before the saddle fit [px]; 0 = none.
+  saddle_blur_px: 1.0
+  # A corner that the refinement moves farther than this keeps the detector's place [px].
+  max_refine_shift_px: 2.0
+  # --- Model and linear initialization ---
+  # Degree n of r(theta) = a0 + a1 theta + ... + an theta^n [-].
+  poly_degree: 4
+  # Hold a0 = 0: a central camera maps theta = 0 to the centre [true|false].
+  fix_a0: true
+  # Estimate the affine c, d, e; false holds them at 1, 0, 0 [true|false].
+  fit_affine: true
+  # Degree of the linear step's inverse polynomial f(rho) = b0 + b2 rho^2 + ... [-].
+  linear_degree: 4
+  # The linear step tries centres within +- this of the image centre (or --guess's) [px].
+  centre_search_px: 40
+  # Grid points per side of that search, odd (then two finer grids about the best) [-].
+  centre_search_steps: 5
+  # --- Refinement and rejection ---
+  # Robust loss on each corner's residual [huber|cauchy|none].
+  robust_loss: huber
+  # Scale of the robust loss [px].
+  robust_scale_px: 1.0
+  # Levenberg-Marquardt iterations per solve [-].
+  max_iterations: 200
+  # Fewer usable board views than this fail [-].
+  min_views: 3
+  # A view whose RMS exceeds this x the median view RMS (and outlier_floor_px) is dropped,
+  # the worst first, one per round [-].
+  outlier_factor: 3.0
+  # Views at or below this RMS are never outliers [px].
+  outlier_floor_px: 0.5
+  # A view above this RMS after a solve is dropped in any case [px].
+  max_view_rms_px: 5.0

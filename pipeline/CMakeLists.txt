@@ -2,7 +2,7 @@
 add_library(hm_pipeline STATIC commands.cpp)
 target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_stage_calibrate hm_stage_coarse
                       hm_stage_plan hm_stage_fine hm_stage_register hm_stage_metrics
-                      hm_stage_export hm_reports hm_common PRIVATE hm_warnings)
+                      hm_stage_export hm_stage_intrinsics hm_reports hm_common PRIVATE hm_warnings)
 if(TARGET hm_sim)
   target_link_libraries(hm_pipeline PUBLIC hm_sim)
   target_compile_definitions(hm_pipeline PRIVATE HM_HAVE_SIM=1)

@@ -13,6 +13,7 @@
 #include "stages/export/export.h"
 #include "stages/fine/fine.h"
 #include "stages/ingest/ingest.h"
+#include "stages/intrinsics/intrinsics.h"
 #include "stages/metrics/metrics.h"
 #include "stages/plan/plan.h"
 #include "stages/register/register.h"
@@ -161,6 +162,8 @@ const std::vector<Command>& Commands() {
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
 #endif
+    v.push_back({"intrinsics", "Calibrate the camera's intrinsics from checkerboard images",
+                 intrinsics::RunIntrinsicsCommand});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

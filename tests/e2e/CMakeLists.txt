@@ -50,3 +50,10 @@ add_dependencies(fine_robust_test hybridmap)
 gtest_discover_tests(fine_robust_test DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED e2e_fine_nominal
                                 ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 900)
+
+# `hybridmap intrinsics` on the real fisheye set (tests/data/fisheye2) and its failures.
+add_executable(intrinsics_cli_test intrinsics_test.cpp)
+target_link_libraries(intrinsics_cli_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(intrinsics_cli_test hybridmap)
+gtest_discover_tests(intrinsics_cli_test DISCOVERY_TIMEOUT 60)
