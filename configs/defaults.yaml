@@ -574,7 +574,7 @@ intrinsics:
   # Half-size of the refinement window [px].
   subpixel_window_px: 4
   # Gaussian sigma applied before the saddle fit [px]; 0 = none.
-  saddle_blur_px: 1.0
+  saddle_blur_px: 1.5
   # A corner that the refinement moves farther than this keeps the detector's place [px].
   max_refine_shift_px: 2.0
   # --- Model and linear initialization ---

@@ -69,7 +69,8 @@ CornerDetection DetectCorners(const GrayImage& image, const BoardSpec& board,
     out.reason = "empty image";
     return out;
   }
-  const cv::Mat gray(image.rows, image.cols, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  const cv::Mat gray(image.rows, image.cols, CV_8UC1,
+                     const_cast<std::uint8_t*>(image.pixels.data()));
   std::vector<cv::Point2f> corners;
   int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
   if (o.detect_exhaustive) flags |= cv::CALIB_CB_EXHAUSTIVE;

@@ -19,26 +19,26 @@ namespace hm::intrinsics {
 
 struct IntrinsicsOptions : StageOptions {
   // Corner detection.
-  bool detect_exhaustive;       // OpenCV SB detector's exhaustive search (slower, finds more) [-]
-  std::string subpixel;         // none | cornersubpix | saddle: refinement of the corners
-  int subpixel_window_px;       // half-size of the refinement window [px]
-  double saddle_blur_px;        // Gaussian σ applied before the saddle fit [px]
-  double max_refine_shift_px;   // a corner refined farther than this keeps its first place [px]
+  bool detect_exhaustive;      // OpenCV SB detector's exhaustive search (slower, finds more) [-]
+  std::string subpixel;        // none | cornersubpix | saddle: refinement of the corners
+  int subpixel_window_px;      // half-size of the refinement window [px]
+  double saddle_blur_px;       // Gaussian σ applied before the saddle fit [px]
+  double max_refine_shift_px;  // a corner refined farther than this keeps its first place [px]
   // Model and linear initialization.
-  int poly_degree;              // n of r(θ) = a0 + a1 θ + … + an θⁿ [-]
-  bool fix_a0;                  // hold a0 = 0 (a central camera maps θ = 0 to the centre) [-]
-  bool fit_affine;              // estimate c, d, e; false holds them at 1, 0, 0 [-]
-  int linear_degree;            // degree of the linear step's f(ρ) = b0 + b2 ρ² + … [-]
-  double centre_search_px;      // linear init tries centres within ± this of the start [px]
-  int centre_search_steps;      // grid points per side of that search (odd: includes the start)
+  int poly_degree;          // n of r(θ) = a0 + a1 θ + … + an θⁿ [-]
+  bool fix_a0;              // hold a0 = 0 (a central camera maps θ = 0 to the centre) [-]
+  bool fit_affine;          // estimate c, d, e; false holds them at 1, 0, 0 [-]
+  int linear_degree;        // degree of the linear step's f(ρ) = b0 + b2 ρ² + … [-]
+  double centre_search_px;  // linear init tries centres within ± this of the start [px]
+  int centre_search_steps;  // grid points per side of that search (odd: includes the start)
   // Refinement and rejection.
-  std::string robust_loss;      // huber | cauchy | none on each corner's residual
-  double robust_scale_px;       // scale of the robust loss [px]
-  int max_iterations;           // Levenberg–Marquardt iterations per solve [-]
-  int min_views;                // fewer usable views than this fail [-]
-  double outlier_factor;        // a view whose RMS exceeds this × the median RMS ... [-]
-  double outlier_floor_px;      // ... and this floor is dropped, one per round [px]
-  double max_view_rms_px;       // a view above this after the solve is dropped in any case [px]
+  std::string robust_loss;  // huber | cauchy | none on each corner's residual
+  double robust_scale_px;   // scale of the robust loss [px]
+  int max_iterations;       // Levenberg–Marquardt iterations per solve [-]
+  int min_views;            // fewer usable views than this fail [-]
+  double outlier_factor;    // a view whose RMS exceeds this × the median RMS ... [-]
+  double outlier_floor_px;  // ... and this floor is dropped, one per round [px]
+  double max_view_rms_px;   // a view above this after the solve is dropped in any case [px]
 
   void Bind(OptionBinder& b) override;
   bool Check(std::string* why) const override;
@@ -86,12 +86,12 @@ struct ViewResult {
 
 struct IntrinsicsResult {
   bool converged = false;
-  int iterations = 0;       // LM iterations, all solves [-]
-  std::string why;          // failure reason when !converged
+  int iterations = 0;  // LM iterations, all solves [-]
+  std::string why;     // failure reason when !converged
   formats::RingIntrinsics intrinsics;
-  double rms_px = 0;        // RMS over every corner of the used views (√ of mean squared) [px]
-  double mean_error_px = 0; // mean per-corner error |û − u| over the same corners [px]
-  double max_error_px = 0;  // largest per-corner error [px]
+  double rms_px = 0;         // RMS over every corner of the used views (√ of mean squared) [px]
+  double mean_error_px = 0;  // mean per-corner error |û − u| over the same corners [px]
+  double max_error_px = 0;   // largest per-corner error [px]
   std::vector<ViewResult> views;  // in input order
 };
 

@@ -55,9 +55,10 @@ void ReadGuess(const std::string& path, formats::RingIntrinsics* k, formats::Ima
 }  // namespace
 
 int RunIntrinsicsCommand(int argc, char** argv) {
-  CLI::App app("Target-based intrinsic calibration of the ring camera from checkerboard images "
-               "(the paper's OCamCalib baseline)",
-               "hybridmap intrinsics");
+  CLI::App app(
+      "Target-based intrinsic calibration of the ring camera from checkerboard images "
+      "(the paper's OCamCalib baseline)",
+      "hybridmap intrinsics");
   std::string images, board_text, out, guess_path;
   double square_mm = 0;
   std::vector<std::string> configs, sets;
@@ -65,7 +66,9 @@ int RunIntrinsicsCommand(int argc, char** argv) {
   app.add_option("--images", images, "Folder of board images (jpg, png, bmp, tif, pgm)")
       ->required();
   app.add_option("--board", board_text, "Inner corners COLSxROWS, e.g. 6x8")->required();
-  app.add_option("--square-mm", square_mm, "Square size [mm]")->required()->check(CLI::PositiveNumber);
+  app.add_option("--square-mm", square_mm, "Square size [mm]")
+      ->required()
+      ->check(CLI::PositiveNumber);
   app.add_option("--out", out, "Output calibration YAML (intrinsics, image, errors)")->required();
   app.add_option("--guess", guess_path,
                  "Calibration YAML or session.yaml: starting centre and the ring mask radii");
@@ -80,9 +83,10 @@ int RunIntrinsicsCommand(int argc, char** argv) {
   } catch (const std::exception& e) {
     keys = std::string("(cannot list config keys: ") + e.what() + ")\n";
   }
-  app.footer("\nWrites FILE.yaml: intrinsics and image (docs/calibration-format.md), rms_px, "
-             "mean_error_px, per_image_rms_px, used, rejected (with reasons).\n\n" +
-             keys + "\nExit codes: 0 ok, 1 data or runtime error, 2 usage or config error.\n");
+  app.footer(
+      "\nWrites FILE.yaml: intrinsics and image (docs/calibration-format.md), rms_px, "
+      "mean_error_px, per_image_rms_px, used, rejected (with reasons).\n\n" +
+      keys + "\nExit codes: 0 ok, 1 data or runtime error, 2 usage or config error.\n");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -188,9 +192,10 @@ int RunIntrinsicsCommand(int argc, char** argv) {
       n["rejected"].push_back(e);
     }
     formats::WriteFileAtomic(out, formats::YamlToString(n));
-    log->info("{} of {} images used; RMS {:.3f} px, mean per-corner error {:.3f} px, max {:.3f} "
-              "px; wrote {}",
-              n["used"].size(), files.size(), r.rms_px, r.mean_error_px, r.max_error_px, out);
+    log->info(
+        "{} of {} images used; RMS {:.3f} px, mean per-corner error {:.3f} px, max {:.3f} "
+        "px; wrote {}",
+        n["used"].size(), files.size(), r.rms_px, r.mean_error_px, r.max_error_px, out);
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "intrinsics: " << e.what() << "\n";

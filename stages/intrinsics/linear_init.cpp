@@ -23,8 +23,8 @@ struct Partial {
 };
 
 // Solves the radial constraint; returns the two candidates (r31, r32 and their negation).
-bool RadialStep(const BoardView& v, const std::vector<Eigen::Vector3d>& board, double u0,
-                double v0, Partial cand[2]) {
+bool RadialStep(const BoardView& v, const std::vector<Eigen::Vector3d>& board, double u0, double v0,
+                Partial cand[2]) {
   const int n = int(board.size());
   Eigen::MatrixXd M(n, 6);
   for (int k = 0; k < n; ++k) {
@@ -281,7 +281,8 @@ double ViewRms(const formats::RingIntrinsics& k, const Eigen::Isometry3d& camera
   double sq = 0;
   for (size_t i = 0; i < board.size(); ++i) {
     Eigen::Vector2d uv;
-    if (!cam.Project(camera_from_board * board[i], &uv)) return std::numeric_limits<double>::infinity();
+    if (!cam.Project(camera_from_board * board[i], &uv))
+      return std::numeric_limits<double>::infinity();
     sq += (uv - view.corners_uv[i]).squaredNorm();
   }
   return std::sqrt(sq / double(board.size()));

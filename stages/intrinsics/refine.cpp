@@ -168,8 +168,8 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<BoardView>& views, const 
     if (views[i].corners_uv.size() == pts.size()) {
       active.push_back(int(i));
     } else {
-      r.views[i].reason = "has " + std::to_string(views[i].corners_uv.size()) + " corners, the board " +
-                          std::to_string(pts.size());
+      r.views[i].reason = "has " + std::to_string(views[i].corners_uv.size()) +
+                          " corners, the board " + std::to_string(pts.size());
     }
   }
   const auto active_views = [&] {
@@ -178,7 +178,8 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<BoardView>& views, const 
     return v;
   };
   if (int(active.size()) < o.min_views) {
-    r.why = std::to_string(active.size()) + " board view(s), min_views is " + std::to_string(o.min_views);
+    r.why = std::to_string(active.size()) + " board view(s), min_views is " +
+            std::to_string(o.min_views);
     return r;
   }
   const double u0 = guess ? guess->u0 : 0.5 * (image_rows - 1);
@@ -225,8 +226,8 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<BoardView>& views, const 
     active.erase(active.begin() + long(worst));
     b.poses.erase(b.poses.begin() + long(worst));
     if (int(active.size()) < o.min_views) {
-      r.why = "only " + std::to_string(active.size()) + " view(s) left after dropping outliers, min_views is " +
-              std::to_string(o.min_views);
+      r.why = "only " + std::to_string(active.size()) +
+              " view(s) left after dropping outliers, min_views is " + std::to_string(o.min_views);
       return r;
     }
   }
@@ -261,7 +262,8 @@ IntrinsicsResult EvaluateIntrinsics(const formats::RingIntrinsics& k,
     if (!v.used) v.reason = "pose refinement failed";
   }
   Summarize(views, pts, &r);
-  r.converged = std::any_of(r.views.begin(), r.views.end(), [](const ViewResult& v) { return v.used; });
+  r.converged =
+      std::any_of(r.views.begin(), r.views.end(), [](const ViewResult& v) { return v.used; });
   if (!r.converged) r.why = "no board pose could be fitted";
   return r;
 }

@@ -12,10 +12,10 @@ namespace hm::intrinsics {
 // The linear step's result at one centre.
 struct LinearInit {
   bool ok = false;
-  std::string why;                                // failure, when !ok
-  formats::RingIntrinsics k;                      // affine identity, r(θ) fitted to f(ρ)
+  std::string why;                                   // failure, when !ok
+  formats::RingIntrinsics k;                         // affine identity, r(θ) fitted to f(ρ)
   std::vector<Eigen::Isometry3d> camera_from_board;  // per view given
-  double rms_px = 0;                              // reprojection RMS of k and the poses [px]
+  double rms_px = 0;                                 // reprojection RMS of k and the poses [px]
 };
 
 // Scaramuzza's linear initialization with the centre fixed at (u0, v0): per view, the radial

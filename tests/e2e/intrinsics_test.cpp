@@ -29,13 +29,22 @@ TEST(IntrinsicsCommand, Fisheye2CalibratesToOCamCalibClassError) {
   EXPECT_EQ(g.rows, 480);
   EXPECT_EQ(g.cols, 748);
   EXPECT_EQ(k.a.size(), 5u);
-  // Measured 0.000 px RMS over 15 images (docs/BENCHMARKS.md); the bound leaves ~ % margin.
-  EXPECT_LT(n["rms_px"].as<double>(), 99.0) << r.output;
+  // Measured: RMS 0.110 px over the 624 corners of 13 images, worst image 0.147 px
+  // (docs/BENCHMARKS.md); the bounds leave ~35 % margin.
+  EXPECT_LT(n["rms_px"].as<double>(), 0.15) << r.output;
   EXPECT_LE(n["mean_error_px"].as<double>(), n["rms_px"].as<double>());
   EXPECT_GE(n["used"].size(), 13u) << r.output;
   EXPECT_EQ(n["used"].size() + n["rejected"].size(), 15u);
   EXPECT_EQ(n["per_image_rms_px"].size(), n["used"].size());
-  for (const auto& kv : n["per_image_rms_px"]) EXPECT_LT(kv.second.as<double>(), 99.0);
+  for (const auto& kv : n["per_image_rms_px"]) {
+    EXPECT_LT(kv.second.as<double>(), 0.2) << kv.first.as<std::string>();
+  }
+  // The two images the set is known for: a board cut by the image circle, and one so oblique
+  // that its far squares are a few pixels wide.
+  ASSERT_EQ(n["rejected"].size(), 2u);
+  EXPECT_EQ(n["rejected"][0]["image"].as<std::string>(), "Fisheye2_13.jpg");
+  EXPECT_EQ(n["rejected"][1]["image"].as<std::string>(), "Fisheye2_5.jpg");
+  EXPECT_NE(n["rejected"][1]["reason"].as<std::string>().find("outlier"), std::string::npos);
 }
 
 TEST(IntrinsicsCommand, EmptyFolderFails) {
@@ -52,7 +61,7 @@ TEST(IntrinsicsCommand, WrongBoardSizeFindsNoBoard) {
   test::TempDir tmp("intrinsics");
   fs::create_directories(tmp / "two");
   for (const char* f : {"Fisheye2_1.jpg", "Fisheye2_2.jpg"}) {
-    fs::copy_file(Fisheye2() + "/" + f, tmp / "two" / f);
+    fs::copy_file(Fisheye2() + "/" + f, tmp / ("two/" + std::string(f)));
   }
   const auto r = test::RunHybridmap("intrinsics --images '" + tmp / "two" +
                                     "' --board 7x9 --square-mm 117 --out '" + tmp / "o.yaml" + "'");
@@ -66,8 +75,8 @@ TEST(IntrinsicsCommand, WrongBoardSizeFindsNoBoard) {
 TEST(IntrinsicsCommand, UnreadableImageIsNamed) {
   test::TempDir tmp("intrinsics");
   fs::create_directories(tmp / "bad");
-  fs::copy_file(Fisheye2() + "/Fisheye2_1.jpg", tmp / "bad" / "a.jpg");
-  test::WriteText(tmp / "bad" / "b.jpg", "not a JPEG\n");
+  fs::copy_file(Fisheye2() + "/Fisheye2_1.jpg", tmp / "bad/a.jpg");
+  test::WriteText(tmp / "bad/b.jpg", "not a JPEG\n");
   const auto r = test::RunHybridmap("intrinsics --images '" + tmp / "bad" +
                                     "' --board 6x8 --square-mm 117 --out '" + tmp / "o.yaml" + "'");
   EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -77,8 +86,9 @@ TEST(IntrinsicsCommand, UnreadableImageIsNamed) {
 
 TEST(IntrinsicsCommand, MalformedBoardIsAUsageError) {
   test::TempDir tmp("intrinsics");
-  const auto r = test::RunHybridmap("intrinsics --images '" + Fisheye2() +
-                                    "' --board 6by8 --square-mm 117 --out '" + tmp / "o.yaml" + "'");
+  const auto r =
+      test::RunHybridmap("intrinsics --images '" + Fisheye2() +
+                         "' --board 6by8 --square-mm 117 --out '" + tmp / "o.yaml" + "'");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--board '6by8'"), std::string::npos) << r.output;
 }

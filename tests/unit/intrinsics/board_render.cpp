@@ -52,8 +52,7 @@ void RenderBoard(const formats::RingIntrinsics& k, const intrinsics::BoardSpec& 
           if (X < -2 * s || Y < -2 * s || X > (board.cols + 1) * s || Y > (board.rows + 1) * s) {
             continue;
           }
-          const bool in_squares =
-              X >= -s && Y >= -s && X < board.cols * s && Y < board.rows * s;
+          const bool in_squares = X >= -s && Y >= -s && X < board.cols * s && Y < board.rows * s;
           const long q = long(std::floor(X / s)) + long(std::floor(Y / s));
           sum += in_squares && q % 2 == 0 ? 30 : 220;
           ++hits;
@@ -80,12 +79,10 @@ bool TrueCorners(const formats::RingIntrinsics& k, const intrinsics::BoardSpec& 
   return true;
 }
 
-Eigen::Isometry3d BoardFacing(const intrinsics::BoardSpec& board, double theta_deg,
-                              double phi_deg, double distance_m, double tilt_deg,
-                              double roll_deg) {
+Eigen::Isometry3d BoardFacing(const intrinsics::BoardSpec& board, double theta_deg, double phi_deg,
+                              double distance_m, double tilt_deg, double roll_deg) {
   const double th = theta_deg * M_PI / 180, ph = phi_deg * M_PI / 180;
-  const Eigen::Vector3d dir(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
-                            std::cos(th));
+  const Eigen::Vector3d dir(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
   // Board z axis points away from the camera (along dir); x roughly horizontal.
   const Eigen::Vector3d z = dir;
   Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z);

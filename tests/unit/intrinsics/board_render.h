@@ -25,8 +25,7 @@ bool TrueCorners(const formats::RingIntrinsics& k, const intrinsics::BoardSpec& 
 // A pose that puts the board's centre at `distance_m` along the direction (azimuth φ from +x,
 // angle θ from the optical axis), facing the camera, then tilted by `tilt_deg` about its own x
 // and `roll_deg` about its normal.
-Eigen::Isometry3d BoardFacing(const intrinsics::BoardSpec& board, double theta_deg,
-                              double phi_deg, double distance_m, double tilt_deg,
-                              double roll_deg);
+Eigen::Isometry3d BoardFacing(const intrinsics::BoardSpec& board, double theta_deg, double phi_deg,
+                              double distance_m, double tilt_deg, double roll_deg);
 
 }  // namespace hm::test

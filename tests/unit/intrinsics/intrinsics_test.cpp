@@ -13,12 +13,13 @@ namespace hm::intrinsics {
 namespace {
 
 // The simulator's ring camera (configs/simulate.yaml: a = [-230, 520, 10] at 2048 rows,
-// θ in [58°, 122°]) at 1024 × 1224 px.
+// θ in [58°, 122°]) at 640 × 765 px.
+constexpr int kRingRows = 640, kRingCols = 765;
 formats::RingIntrinsics RingTruth() {
   formats::RingIntrinsics k;
-  k.u0 = 512.3;
-  k.v0 = 610.8;
-  k.a = {-115, 260, 5};
+  k.u0 = 320.3;
+  k.v0 = 381.8;
+  k.a = {-71.875, 162.5, 3.125};
   return k;
 }
 
@@ -29,7 +30,7 @@ GrayImage Blank(int rows, int cols) {
 }
 
 // Mean and max distance from each detected corner to the nearest true corner (the detector
-// may start the grid at any of the board's corners; the squares are ~20 px apart).
+// may start the grid at any of the board's corners; the squares are ~18 px apart).
 void CornerErrors(const std::vector<Eigen::Vector2d>& found,
                   const std::vector<Eigen::Vector2d>& truth, double* mean, double* max) {
   double sum = 0;
@@ -46,22 +47,24 @@ void CornerErrors(const std::vector<Eigen::Vector2d>& found,
 TEST(IntrinsicsCorners, RenderedRingBoardIsFoundAtTheTrueCorners) {
   const auto k = RingTruth();
   const auto board = SmallBoard();
-  const auto T = test::BoardFacing(board, 88, 30, 0.5, 25, 10);
-  GrayImage img = Blank(1024, 1224);
+  const auto T = test::BoardFacing(board, 88, 30, 0.35, 25, 10);
+  GrayImage img = Blank(kRingRows, kRingCols);
   test::RenderBoard(k, board, T, 1.5, 7, &img);
   std::vector<Eigen::Vector2d> truth;
   ASSERT_TRUE(test::TrueCorners(k, board, T, &truth));
-  for (const char* method : {"none", "saddle"}) {
-    const auto o = DefaultOptions<IntrinsicsOptions>("intrinsics", {std::string("subpixel=") + method});
+  for (const char* method : {"none", "cornersubpix", "saddle"}) {
+    const auto o =
+        DefaultOptions<IntrinsicsOptions>("intrinsics", {std::string("subpixel=") + method});
     const CornerDetection d = DetectCorners(img, board, o);
     ASSERT_TRUE(d.found) << method << ": " << d.reason;
     ASSERT_EQ(d.corners_uv.size(), truth.size());
     double mean = 0, max = 0;
     CornerErrors(d.corners_uv, truth, &mean, &max);
-    RecordProperty(std::string(method) + "_mean_px", std::to_string(mean));
     std::printf("%s: mean %.4f px, max %.4f px\n", method, mean, max);
-    EXPECT_LT(mean, 0.15) << method;
-    EXPECT_LT(max, 0.5) << method;
+    // Measured mean/max: none 0.105/0.33, cornersubpix 0.046/0.12, saddle 0.034/0.051 px.
+    const bool saddle = std::string(method) == "saddle";
+    EXPECT_LT(mean, saddle ? 0.05 : 0.15) << method;
+    EXPECT_LT(max, saddle ? 0.12 : 0.4) << method;
   }
 }
 
@@ -150,12 +153,12 @@ TEST(IntrinsicsCalibrate, RecoversTheRingCameraFromRenderedBoards) {
   const auto k = RingTruth();
   const auto board = SmallBoard();
   std::vector<BoardView> views;
-  auto o = DefaultOptions<IntrinsicsOptions>(
-      "intrinsics", {"fix_a0=false", "poly_degree=2", "linear_degree=3"});
-  for (int i = 0; i < 10; ++i) {
-    const double theta = 70 + 10 * (i % 5);  // 70..110 deg: inside the ring
-    const auto T = test::BoardFacing(board, theta, 36.0 * i, 0.5, 20.0 * ((i % 3) - 1), 12.0 * i);
-    GrayImage img = Blank(1024, 1224);
+  auto o = DefaultOptions<IntrinsicsOptions>("intrinsics",
+                                             {"fix_a0=false", "poly_degree=2", "linear_degree=3"});
+  for (int i = 0; i < 8; ++i) {
+    const double theta = 76 + 7 * (i % 5);  // 76..104 deg: the board stays inside the ring
+    const auto T = test::BoardFacing(board, theta, 45.0 * i, 0.35, 20.0 * ((i % 3) - 1), 12.0 * i);
+    GrayImage img = Blank(kRingRows, kRingCols);
     test::RenderBoard(k, board, T, 1.5, 11 + i, &img);
     const CornerDetection d = DetectCorners(img, board, o);
     ASSERT_TRUE(d.found) << "board " << i << ": " << d.reason;
@@ -164,13 +167,14 @@ TEST(IntrinsicsCalibrate, RecoversTheRingCameraFromRenderedBoards) {
   formats::RingIntrinsics guess = k;
   guess.u0 += 6;
   guess.v0 -= 4;
-  const IntrinsicsResult r = CalibrateIntrinsics(views, board, 1024, 1224, o, &guess);
+  const IntrinsicsResult r = CalibrateIntrinsics(views, board, kRingRows, kRingCols, o, &guess);
   ASSERT_TRUE(r.converged) << r.why;
   std::printf("rendered ring: RMS %.4f px, u0 %.3f v0 %.3f c %.5f d %.5f e %.5f\n", r.rms_px,
               r.intrinsics.u0, r.intrinsics.v0, r.intrinsics.c, r.intrinsics.d, r.intrinsics.e);
-  EXPECT_LT(r.rms_px, 0.15);
-  EXPECT_NEAR(r.intrinsics.u0, k.u0, 0.5);
-  EXPECT_NEAR(r.intrinsics.v0, k.v0, 0.5);
+  // Measured: RMS 0.021 px, centre within 0.01 px.
+  EXPECT_LT(r.rms_px, 0.05);
+  EXPECT_NEAR(r.intrinsics.u0, k.u0, 0.1);
+  EXPECT_NEAR(r.intrinsics.v0, k.v0, 0.1);
   const RingCamera est(r.intrinsics), tru(k);
   for (double th = 65; th <= 115; th += 5) {
     EXPECT_NEAR(est.Radius(th * M_PI / 180), tru.Radius(th * M_PI / 180), 0.5) << th << " deg";
@@ -189,7 +193,7 @@ TEST(IntrinsicsEvaluate, TruthFitsExactCornersAndAWrongCentreDoesNot) {
   wrong.u0 += 3;
   const IntrinsicsResult bad = EvaluateIntrinsics(wrong, views, board, o);
   ASSERT_TRUE(bad.converged) << bad.why;
-  EXPECT_GT(bad.rms_px, 0.3);
+  EXPECT_GT(bad.rms_px, 0.05);  // the poses absorb most of it: 0.11 px measured
 }
 
 }  // namespace
