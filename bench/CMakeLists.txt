@@ -43,3 +43,8 @@ if(TARGET hm_sim)
                         hm_warnings)
   target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
+
+# intrinsics: fisheye2 beside OpenCV's fisheye model; error vs number of rendered ring boards.
+add_executable(intrinsics_bench intrinsics_bench.cpp ${HM_ROOT}/tests/unit/intrinsics/board_render.cpp)
+target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(intrinsics_bench PRIVATE hm_stage_intrinsics ${OpenCV_LIBS} hm_warnings)

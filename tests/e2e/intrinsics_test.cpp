@@ -84,6 +84,32 @@ TEST(IntrinsicsCommand, UnreadableImageIsNamed) {
   EXPECT_FALSE(fs::exists(tmp / "o.yaml"));
 }
 
+// Four images (the minimum is min_views = 3) with a calibration YAML as the guess: its ring
+// radii are kept; a guess that is neither format fails naming its file.
+TEST(IntrinsicsCommand, GuessGivesTheCentreAndTheRing) {
+  test::TempDir tmp("intrinsics");
+  fs::create_directories(tmp / "four");
+  for (const char* f : {"Fisheye2_1.jpg", "Fisheye2_2.jpg", "Fisheye2_3.jpg", "Fisheye2_4.jpg"}) {
+    fs::copy_file(Fisheye2() + "/" + f, tmp / ("four/" + std::string(f)));
+  }
+  test::WriteText(tmp / "guess.yaml",
+                  "intrinsics: {u0: 245, v0: 380, c: 1, d: 0, e: 0, a: [0, 200, 0, 0, 0]}\n"
+                  "image: {rows: 480, cols: 748, ring_min_px: 0, ring_max_px: 260}\n");
+  const std::string args = "intrinsics --images '" + tmp / "four" +
+                           "' --board 6x8 --square-mm 117 --out '" + tmp / "o.yaml" + "'";
+  auto r = test::RunHybridmap(args + " --guess '" + tmp / "guess.yaml" + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const YAML::Node n = YAML::LoadFile(tmp / "o.yaml");
+  EXPECT_EQ(n["image"]["ring_max_px"].as<double>(), 260);
+  EXPECT_EQ(n["used"].size(), 4u);
+  EXPECT_LT(n["rms_px"].as<double>(), 0.15);
+  EXPECT_FALSE(n["camera_from_lidar"]);  // not estimated here
+  test::WriteText(tmp / "bad.yaml", "something: else\n");
+  r = test::RunHybridmap(args + " --guess '" + tmp / "bad.yaml" + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml"), std::string::npos) << r.output;
+}
+
 TEST(IntrinsicsCommand, MalformedBoardIsAUsageError) {
   test::TempDir tmp("intrinsics");
   const auto r =
