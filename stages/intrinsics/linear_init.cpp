@@ -108,6 +108,36 @@ double InverseStep(const std::vector<const BoardView*>& views,
   return (M * sol - rhs).norm();
 }
 
+// A view's residual in the second step's equations with f fixed and only its t3 solved
+// (closed form): how well this sign choice agrees with the other views' joint f.
+double ResidualGivenF(const BoardView& v, const std::vector<Eigen::Vector3d>& board, double u0,
+                      double v0, const Partial& p, const std::vector<int>& powers, double rho_scale,
+                      const Eigen::VectorXd& b) {
+  const int n = int(board.size());
+  std::vector<double> g1(n), g2(n), xs(n), ys(n);
+  double num = 0, den = 0;
+  for (int k = 0; k < n; ++k) {
+    const double x = v.corners_uv[k][0] - u0, y = v.corners_uv[k][1] - v0;
+    const double X = board[k][0], Y = board[k][1];
+    const double rho = std::hypot(x, y) / rho_scale;
+    double f = 0;
+    for (size_t j = 0; j < powers.size(); ++j) f += b[long(j)] * std::pow(rho, powers[j]);
+    const double Q3 = p.r1[2] * X + p.r2[2] * Y;
+    g1[k] = f * (p.r1[1] * X + p.r2[1] * Y + p.t2) - y * Q3;
+    g2[k] = f * (p.r1[0] * X + p.r2[0] * Y + p.t1) - x * Q3;
+    xs[k] = x;
+    ys[k] = y;
+    num += g1[k] * y + g2[k] * x;
+    den += y * y + x * x;
+  }
+  const double t3 = den > 0 ? num / den : 0;
+  double sq = 0;
+  for (int k = 0; k < n; ++k) {
+    sq += std::pow(g1[k] - ys[k] * t3, 2) + std::pow(g2[k] - xs[k] * t3, 2);
+  }
+  return std::sqrt(sq);
+}
+
 }  // namespace
 
 LinearInit LinearStep(const std::vector<const BoardView*>& views,
@@ -147,24 +177,22 @@ LinearInit LinearStep(const std::vector<const BoardView*>& views,
   std::vector<Partial> parts(nv);
   Eigen::VectorXd b;
   std::vector<double> t3;
-  double res = 0;
-  for (int pass = 0; pass < 2 * nv + 2; ++pass) {
+  for (int pass = 0; pass < 8; ++pass) {
     for (int i = 0; i < nv; ++i) parts[i] = cands[i][choice[i]];
-    res = InverseStep(views, board, u0, v0, parts, powers, rho_max, &b, &t3);
+    InverseStep(views, board, u0, v0, parts, powers, rho_max, &b, &t3);
     bool changed = false;
-    for (int i = 0; i < nv && !changed; ++i) {
-      parts[i] = cands[i][1 - choice[i]];
-      Eigen::VectorXd b2;
-      std::vector<double> t32;
-      if (InverseStep(views, board, u0, v0, parts, powers, rho_max, &b2, &t32) < res * (1 - 1e-9)) {
+    for (int i = 0; i < nv; ++i) {
+      const double keep =
+          ResidualGivenF(*views[i], board, u0, v0, cands[i][choice[i]], powers, rho_max, b);
+      const double flip =
+          ResidualGivenF(*views[i], board, u0, v0, cands[i][1 - choice[i]], powers, rho_max, b);
+      if (flip < keep * (1 - 1e-9)) {
         choice[i] = 1 - choice[i];
         changed = true;
       }
-      parts[i] = cands[i][choice[i]];
     }
     if (!changed) break;
   }
-  (void)res;
   // f(ρ) → r(θ): fit the forward polynomial to samples of θ(ρ) = atan2(ρ, f(ρ)) over the
   // radii the corners cover (f is unknown outside; a ring camera sees no small ρ at all).
   const int ns = 200, deg = o.poly_degree, first = o.fix_a0 ? 1 : 0;
