@@ -3,9 +3,10 @@
 //     corner detection and calibration times and errors per refinement method, beside the
 //     baseline OpenCV's Kannala–Brandt fisheye model (cv::fisheye::calibrate) on the same
 //     corners of the same images.
-//   intrinsics_bench boards COUNT REPS
+//   intrinsics_bench boards COUNT REPS [NOISE_PX]
 //     the paper's "error vs number of boards": COUNT boards rendered by the ring camera
-//     (tests/unit/intrinsics/board_render.h), for each subset size REPS random subsets
+//     (tests/unit/intrinsics/board_render.h), their detected corners optionally given extra
+//     Gaussian noise of NOISE_PX per axis, for each subset size REPS random subsets
 //     calibrated and evaluated on all COUNT boards (poses refit, intrinsics held).
 #include <algorithm>
 #include <chrono>
@@ -108,7 +109,7 @@ int Fisheye2(const std::string& dir, const BoardSpec& board) {
   return 0;
 }
 
-int Boards(int count, int reps) {
+int Boards(int count, int reps, double noise_px) {
   hm::formats::RingIntrinsics k;  // the simulator's ring camera at 640 x 765 px
   k.u0 = 320.3;
   k.v0 = 381.8;
@@ -129,6 +130,12 @@ int Boards(int count, int reps) {
     if (d.found) views.push_back({"board" + std::to_string(views.size()), d.corners_uv});
   }
   std::fprintf(stderr, "rendered and detected %d boards in %.1f s\n", count, Since(t0));
+  std::normal_distribution<double> noise(0, noise_px > 0 ? noise_px : 1);
+  for (auto& v : views) {
+    for (auto& uv : v.corners_uv) {
+      if (noise_px > 0) uv += Eigen::Vector2d(noise(rng), noise(rng));
+    }
+  }
   const auto truth = hm::intrinsics::EvaluateIntrinsics(k, views, board, o);
   std::printf("truth intrinsics on the %d boards: RMS %.3f px\n\n", count, truth.rms_px);
   std::printf(
@@ -171,9 +178,11 @@ int main(int argc, char** argv) {
     b.square_m = std::atof(argv[4]) * 1e-3;
     return Fisheye2(argv[2], b);
   }
-  if (mode == "boards" && argc == 4) return Boards(std::atoi(argv[2]), std::atoi(argv[3]));
+  if (mode == "boards" && (argc == 4 || argc == 5)) {
+    return Boards(std::atoi(argv[2]), std::atoi(argv[3]), argc == 5 ? std::atof(argv[4]) : 0);
+  }
   std::fprintf(stderr,
                "usage: intrinsics_bench fisheye2 DIR COLSxROWS SQUARE_MM\n"
-               "       intrinsics_bench boards COUNT REPS\n");
+               "       intrinsics_bench boards COUNT REPS [NOISE_PX]\n");
   return 2;
 }

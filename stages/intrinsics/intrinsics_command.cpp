@@ -2,57 +2,17 @@
 // corners, calibrates (intrinsics.h) and writes the intrinsics and image geometry in our
 // calibration format with the errors and the images used and rejected.
 #include <CLI/CLI.hpp>
-#include <algorithm>
-#include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "formats/atomic_file.h"
-#include "formats/session.h"
 #include "formats/yaml_util.h"
 #include "stages/common/logging.h"
 #include "stages/common/stage.h"
-#include "stages/intrinsics/intrinsics.h"
+#include "stages/intrinsics/command_io.h"
 
 namespace hm::intrinsics {
-namespace {
-
-namespace fs = std::filesystem;
-
-std::vector<fs::path> ListImages(const std::string& dir) {
-  std::vector<fs::path> out;
-  if (!fs::is_directory(dir)) return out;
-  static const std::regex kExt(R"(\.(jpe?g|png|bmp|tiff?|pgm|ppm)$)", std::regex::icase);
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.is_regular_file() && std::regex_search(e.path().filename().string(), kExt)) {
-      out.push_back(e.path());
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-// The guess: a calibration YAML (intrinsics, image) or a session.yaml (camera).
-void ReadGuess(const std::string& path, formats::RingIntrinsics* k, formats::ImageGeometry* g) {
-  const YAML::Node n = formats::LoadYamlFile(path);
-  if (n["intrinsics"]) {
-    *k = formats::IntrinsicsFromYaml(n["intrinsics"], path, "intrinsics");
-    *g = formats::ImageGeometryFromYaml(n["image"], path, "image");
-    return;
-  }
-  formats::Diagnostics diag;
-  const formats::SessionMeta m = formats::SessionMetaFromYaml(n, path, &diag);
-  if (!diag.ok()) {
-    const auto& p = diag.problems().front();
-    throw DataError(p.file + ":" + std::to_string(p.line) + ": " + p.message +
-                    " (--guess: neither a calibration YAML nor a usable session.yaml)");
-  }
-  *k = m.camera.intrinsics;
-  *g = m.camera.image;
-}
-
-}  // namespace
 
 int RunIntrinsicsCommand(int argc, char** argv) {
   CLI::App app(
@@ -116,7 +76,7 @@ int RunIntrinsicsCommand(int argc, char** argv) {
     formats::RingIntrinsics guess;
     formats::ImageGeometry guess_image;
     if (!guess_path.empty()) ReadGuess(guess_path, &guess, &guess_image);
-    const std::vector<fs::path> files = ListImages(images);
+    const std::vector<std::filesystem::path> files = ListImages(images);
     if (files.empty()) throw DataError(images + ": no images (jpg, png, bmp, tif, pgm) found");
     std::vector<BoardView> views;
     std::vector<std::pair<std::string, std::string>> rejected;
@@ -151,46 +111,8 @@ int RunIntrinsicsCommand(int argc, char** argv) {
         CalibrateIntrinsics(views, board, rows, cols, o, guess_path.empty() ? nullptr : &guess,
                             [&](const std::string& s) { log->info("{}", s); });
     if (!r.converged) throw DataError("calibration failed: " + r.why);
-    formats::Calibration cal;
-    cal.intrinsics = r.intrinsics;
-    cal.image = guess_image;
-    cal.image.rows = rows;
-    cal.image.cols = cols;
-    if (guess_path.empty()) {  // the radii the boards covered, where the model has data
-      cal.image.ring_min_px = 1e9;
-      for (size_t i = 0; i < views.size(); ++i) {
-        for (const auto& uv : views[i].corners_uv) {
-          const double rad = std::hypot(uv[0] - r.intrinsics.u0, uv[1] - r.intrinsics.v0);
-          cal.image.ring_min_px = std::min(cal.image.ring_min_px, std::floor(rad));
-          cal.image.ring_max_px = std::max(cal.image.ring_max_px, std::ceil(rad));
-        }
-      }
-    }
-    YAML::Node n = formats::CalibrationToYaml(cal);
-    n.remove("camera_from_lidar");  // not estimated here
-    n["rms_px"] = formats::YamlNum(r.rms_px);
-    n["mean_error_px"] = formats::YamlNum(r.mean_error_px);
-    n["max_error_px"] = formats::YamlNum(r.max_error_px);
-    n["board"]["cols"] = board.cols;
-    n["board"]["rows"] = board.rows;
-    n["board"]["square_mm"] = formats::YamlNum(square_mm);
-    n["per_image_rms_px"] = YAML::Node(YAML::NodeType::Map);
-    n["used"] = YAML::Node(YAML::NodeType::Sequence);
-    n["rejected"] = YAML::Node(YAML::NodeType::Sequence);
-    for (const auto& v : r.views) {
-      if (v.used) {
-        n["per_image_rms_px"][v.name] = formats::YamlNum(v.rms_px);
-        n["used"].push_back(v.name);
-      } else {
-        rejected.emplace_back(v.name, v.reason);
-      }
-    }
-    for (const auto& [name, reason] : rejected) {
-      YAML::Node e;
-      e["image"] = name;
-      e["reason"] = reason;
-      n["rejected"].push_back(e);
-    }
+    const YAML::Node n = ResultYaml(r, views, board, square_mm, rows, cols,
+                                    guess_path.empty() ? nullptr : &guess_image, rejected);
     formats::WriteFileAtomic(out, formats::YamlToString(n));
     log->info(
         "{} of {} images used; RMS {:.3f} px, mean per-corner error {:.3f} px, max {:.3f} "
