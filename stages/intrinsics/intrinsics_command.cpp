@@ -68,7 +68,7 @@ int RunIntrinsicsCommand(int argc, char** argv) {
   try {
     BindOptions("intrinsics", ResolveSection("intrinsics", configs, sets), &o);
   } catch (const ConfigError& e) {
-    std::cerr << "intrinsics: " << e.what() << "\n";
+    std::cerr << e.what() << "\n";  // already names the section and key
     return 2;
   }
   auto log = MakeStageLogger("intrinsics", "", verbose);
@@ -77,6 +77,7 @@ int RunIntrinsicsCommand(int argc, char** argv) {
     formats::ImageGeometry guess_image;
     if (!guess_path.empty()) ReadGuess(guess_path, &guess, &guess_image);
     const std::vector<std::filesystem::path> files = ListImages(images);
+    if (!std::filesystem::is_directory(images)) throw DataError(images + ": not a folder");
     if (files.empty()) throw DataError(images + ": no images (jpg, png, bmp, tif, pgm) found");
     std::vector<BoardView> views;
     std::vector<std::pair<std::string, std::string>> rejected;

@@ -119,6 +119,19 @@ TEST(IntrinsicsCommand, MalformedBoardIsAUsageError) {
   EXPECT_NE(r.output.find("--board '6by8'"), std::string::npos) << r.output;
 }
 
+TEST(IntrinsicsCommand, BadConfigValueIsAUsageErrorAndAFileIsNoFolder) {
+  test::TempDir tmp("intrinsics");
+  const std::string rest = "--board 6x8 --square-mm 117 --out '" + tmp / "o.yaml" + "'";
+  auto r = test::RunHybridmap("intrinsics --images '" + Fisheye2() + "' " + rest +
+                              " --set subpixel=bogus");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("intrinsics: config key 'subpixel'"), std::string::npos) << r.output;
+  r = test::RunHybridmap("intrinsics --images '" + Fisheye2() + "/Fisheye2_1.jpg' " + rest);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("Fisheye2_1.jpg: not a folder"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(tmp / "o.yaml"));
+}
+
 TEST(IntrinsicsCommand, HelpListsTheConfigKeys) {
   const auto r = test::RunHybridmap("intrinsics --help");
   EXPECT_EQ(r.exit_code, 0) << r.output;
