@@ -16,6 +16,7 @@
 #include "stages/fine/fine.h"
 #include "stages/import/import.h"
 #include "stages/ingest/ingest.h"
+#include "stages/intrinsics/intrinsics.h"
 #include "stages/metrics/metrics.h"
 #include "stages/plan/plan.h"
 #include "stages/register/register.h"
@@ -170,6 +171,8 @@ const std::vector<Command>& Commands() {
                  RunConvert});
     v.push_back({"import", "Turn ROS bags (mobile run, one per station) into a session folder",
                  importer::RunImport});
+    v.push_back({"intrinsics", "Calibrate the camera's intrinsics from checkerboard images",
+                 intrinsics::RunIntrinsicsCommand});
     v.push_back({"config", "Print or write the resolved config of a stage", RunConfig});
     v.push_back({"version", "Print the software version", RunVersion});
     return v;

@@ -58,3 +58,9 @@ target_link_libraries(slurm_test PRIVATE hm_formats hm_test_support GTest::gtest
 add_dependencies(slurm_test hybridmap)
 gtest_discover_tests(slurm_test DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK slurm_local
                      TIMEOUT 900)
+# `hybridmap intrinsics` on the real fisheye set (tests/data/fisheye2) and its failures.
+add_executable(intrinsics_cli_test intrinsics_test.cpp)
+target_link_libraries(intrinsics_cli_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(intrinsics_cli_test hybridmap)
+gtest_discover_tests(intrinsics_cli_test DISCOVERY_TIMEOUT 60)
