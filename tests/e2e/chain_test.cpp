@@ -12,6 +12,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "formats/e57.h"
+#include "formats/las.h"
 #include "formats/yaml_util.h"
 #include "tests/support/test_support.h"
 
@@ -97,6 +99,62 @@ TEST_F(Chain, FineMapIsMorePreciseAndMoreAccurateThanTheCoarseMap) {
             m["coarse_accuracy_mean_abs_mm"].get<double>());
   EXPECT_LT(m["fine_truth_mesh_mean_mm"].get<double>(),
             m["coarse_truth_mesh_mean_mm"].get<double>());
+}
+
+// Issue 21: the simulated TLS reference is E57 (one data3D per setup) and went through
+// ingest and register; export's scans.e57 holds one data3D per fine scan, is listed in
+// deliverables.json and SHA256SUMS, and converted to LAS equals export's map.las point for
+// point (same order per scan, colour, intensity, time; xyz within one LAS step plus the E57
+// quantization).
+TEST_F(Chain, TlsReferenceAndScansDeliverableAreE57) {
+  const YAML::Node tls = formats::LoadYamlFile(Session() + "/tls/tls.yaml");
+  ASSERT_EQ(tls["scans"][0]["format"].as<std::string>(), "e57");
+  const formats::E57Data ref = formats::ReadE57Info(Session() + "/tls/reference.e57");
+  uint64_t records = 0;
+  for (const auto& s : ref.scans) records += s.record_count;
+  EXPECT_EQ(Metrics("ingest")["tls"]["points"].get<uint64_t>(), records);
+
+  const std::string out = Work() + "/export";
+  const formats::E57Data e57 = formats::ReadE57(out + "/scans.e57");
+  const formats::LasData las = formats::ReadLas(out + "/map.las");
+  const YAML::Node fine = formats::LoadYamlFile(Work() + "/fine/stations.yaml");
+  size_t states = 0;
+  for (const auto& st : fine["stations"]) states += st["states"].size();
+  EXPECT_EQ(e57.scans.size(), states);
+  ASSERT_EQ(e57.cloud.size(), las.cloud.size());
+  const auto d = nlohmann::json::parse(test::ReadText(out + "/deliverables.json"));
+  EXPECT_EQ(d["files"]["scans.e57"]["data3d"].size(), states);
+  EXPECT_NE(test::ReadText(out + "/SHA256SUMS").find("  scans.e57\n"), std::string::npos);
+
+  const std::string converted = fs::current_path().string() + "/chain-scans-converted.las";
+  const auto r = test::RunHybridmap("convert " + out + "/scans.e57 " + converted);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const formats::LasData c = formats::ReadLas(converted);
+  ASSERT_EQ(c.cloud.size(), las.cloud.size());
+  // Export's LAS in scan order (point source id = scan id), each scan in map order.
+  std::vector<size_t> order;
+  const auto& src = las.cloud.Find("point_source_id")->values;
+  for (size_t s = 0; s < states; ++s) {
+    for (size_t i = 0; i < src.size(); ++i) {
+      if (src[i] == double(s)) order.push_back(i);
+    }
+  }
+  ASSERT_EQ(order.size(), las.cloud.size());
+  const double step = las.header.scale.x(), e57_bound = 0.5 * std::sqrt(3.0) * 1e-4;
+  size_t same = 0;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const size_t i = order[k];
+    const double dxyz = (c.cloud.xyz[k] - las.cloud.xyz[i]).cwiseAbs().maxCoeff();
+    ASSERT_LE(dxyz, step + e57_bound + 1e-9) << k;
+    same += dxyz < 1e-9;
+    for (const char* f : {"red", "green", "blue", "intensity"}) {
+      ASSERT_EQ(c.cloud.Find(f)->values[k], las.cloud.Find(f)->values[i]) << f << " " << k;
+    }
+    ASSERT_NEAR(c.cloud.Find("gps_time")->values[k], las.cloud.Find("gps_time")->values[i], 1e-6);
+  }
+  // Both LAS files use whole-metre offsets and the same step: a coordinate differs only when
+  // the 0.1 mm E57 step moved it across a millimetre rounding boundary (~10 % per point).
+  EXPECT_GE(double(same), 0.75 * double(order.size()));
 }
 
 TEST_F(Chain, ReportOpensInABrowserWithEverySection) {

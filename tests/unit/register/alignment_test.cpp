@@ -161,7 +161,9 @@ TEST(TlsInput, ControlPointsAndScansFromTlsYaml) {
     ReadTlsReference(tls);
     ADD_FAILURE() << "broken E57 accepted";
   } catch (const formats::FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("s.e57: not an E57 file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("s.e57: page 0 (bytes 0..1023): CRC-32C mismatch"),
+              std::string::npos)
+        << e.what();
   }
 }
 
