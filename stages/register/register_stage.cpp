@@ -175,6 +175,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const formats::SessionIndex index = formats::ReadSessionIndex(index_path);
   ctx.AddInput(index_path);
   const TlsReference ref = ReadTlsReference(index.tls);
+  for (const auto& note : ref.notes) ctx.log().info("{}", note);
   ctx.AddInput(index.tls.yaml_path);
   for (const auto& p : index.tls.scan_paths) ctx.AddInput(p);
   const std::string map_path = ChooseMap(o, ctx);
@@ -272,7 +273,8 @@ const StageDef& RegisterStage() {
     d.info.name = "register";
     d.info.summary = "Align the map to the TLS reference scans (initial guess or FPFH, GICP)";
     d.info.doc =
-        "Reads the TLS scans named in tls/tls.yaml (PTX, PLY, PCD, LAS) and the map (fine when "
+        "Reads the TLS scans named in tls/tls.yaml (E57, PTX, PLY, PCD, LAS) and the map (fine "
+        "when "
         "present, else coarse, or register.map_path). The initial tls_from_map comes from "
         "tls.yaml (initial_guess, or >= 3 control_points by Umeyama) or a global FPFH + RANSAC "
         "search; GICP refines it. Writes W/register/tls_from_map.txt (4x4 row-major), "

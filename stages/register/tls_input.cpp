@@ -49,7 +49,14 @@ TlsReference ReadTlsReference(const formats::IndexedTls& tls) {
   }
   for (size_t i = 0; i < tls.scan_paths.size(); ++i) {
     const std::string fmt = i < tls.scan_formats.size() ? tls.scan_formats[i] : "";
-    auto p = ReadCloudPositions(tls.scan_paths[i], fmt);
+    std::vector<Eigen::Vector3d> p;
+    if (fmt == "e57") {
+      formats::E57Data e = formats::ReadE57(tls.scan_paths[i]);  // every scan, poses applied
+      ref.notes.insert(ref.notes.end(), e.notes.begin(), e.notes.end());
+      p = std::move(e.cloud.xyz);
+    } else {
+      p = ReadCloudPositions(tls.scan_paths[i], fmt);
+    }
     ref.scan_points.push_back(p.size());
     ref.points.insert(ref.points.end(), p.begin(), p.end());
   }

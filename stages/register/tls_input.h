@@ -17,6 +17,7 @@ struct TlsReference {
   std::vector<size_t> scan_points;                      // points per scan [count]
   std::optional<Eigen::Isometry3d> guess_tls_from_map;  // initial_guess.tls_from_map
   std::vector<Eigen::Vector3d> cp_map, cp_tls;          // control-point pairs [m]
+  std::vector<std::string> notes;                       // to log once (E57 images2D ignored)
 };
 
 // Throws FormatError (file, line, field) for bad YAML or a broken scan file, DataError for an
