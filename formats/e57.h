@@ -114,5 +114,10 @@ class E57Writer {
 
 // A random RFC 4122 version-4 UUID in braces, as E57 writers use for guids.
 std::string RandomGuid();
+// The same form from two given 64-bit words (reproducible files, e.g. the simulator's).
+std::string GuidFromBits(uint64_t a, uint64_t b);
+// E57's dateTimeValue is GPS time: Unix time + the epoch difference + 18 leap seconds (valid
+// for times since 2017).
+double GpsTimeFromUnix(double unix_s);
 
 }  // namespace hm::formats

@@ -65,10 +65,7 @@ struct E57Writer::State {
   explicit State(const std::string& path) : file(path), pages(&file) {}
 };
 
-std::string RandomGuid() {
-  std::random_device rd;
-  std::mt19937_64 g((uint64_t(rd()) << 32) ^ rd());
-  const uint64_t a = g(), b = g();
+std::string GuidFromBits(uint64_t a, uint64_t b) {
   char s[48];
   std::snprintf(s, sizeof s, "{%08x-%04x-4%03x-%04x-%012llx}", unsigned(a >> 32),
                 unsigned((a >> 16) & 0xFFFF), unsigned(a & 0xFFF),
@@ -76,6 +73,15 @@ std::string RandomGuid() {
                 static_cast<unsigned long long>(b & 0xFFFFFFFFFFFFull));
   return s;
 }
+
+std::string RandomGuid() {
+  std::random_device rd;
+  std::mt19937_64 g((uint64_t(rd()) << 32) ^ rd());
+  const uint64_t a = g();
+  return GuidFromBits(a, g());
+}
+
+double GpsTimeFromUnix(double unix_s) { return unix_s + kGpsMinusUnix; }
 
 E57Writer::E57Writer(const std::string& path, E57WriteOptions options)
     : path_(path), options_(std::move(options)) {
@@ -101,11 +107,15 @@ void E57Writer::AddScan(const E57ScanData& scan) {
     throw FormatError(path_, 0, where + ": the pose is not a rotation");
   }
   State::Scan s;
-  s.meta = scan;
-  s.meta.xyz.clear();
-  s.meta.intensity.clear();
-  s.meta.rgb.clear();
-  s.meta.time.clear();
+  // The scan's strings and pose only (not a copy of its point arrays).
+  s.meta.guid = scan.guid;
+  s.meta.name = scan.name;
+  s.meta.description = scan.description;
+  s.meta.sensor_vendor = scan.sensor_vendor;
+  s.meta.sensor_model = scan.sensor_model;
+  s.meta.sensor_serial = scan.sensor_serial;
+  s.meta.sensor_software = scan.sensor_software;
+  s.meta.file_from_scan = scan.file_from_scan;
   s.count = n;
   s.intensity = !scan.intensity.empty();
   s.rgb = !scan.rgb.empty();
@@ -142,6 +152,7 @@ void E57Writer::AddScan(const E57ScanData& scan) {
                                   ? std::max<uint64_t>(n, 1)
                                   : std::max<uint64_t>(64, room / record_bits / 64 * 64);
   std::string body;
+  body.reserve(n / 8 * uint64_t(record_bits) + (n / per_packet + 1) * (header + 8 * nf));
   std::vector<e57::BitWriter> bw(nf);
   std::vector<std::string> buf(nf);
   for (uint64_t first = 0; first < n || (n == 0 && first == 0); first += per_packet) {
@@ -219,9 +230,8 @@ uint64_t E57Writer::Close() {
   if (!options_.coordinate_metadata.empty()) {
     AddString(root, "coordinateMetadata", options_.coordinate_metadata);
   }
-  const double now =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() +
-      kGpsMinusUnix;
+  const double now = GpsTimeFromUnix(
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
   AddDateTime(root, "creationDateTime", options_.creation_gps_time.value_or(now));
   pugi::xml_node data3d = Add(root, "data3D", "Vector");
   data3d.append_attribute("allowHeterogeneousChildren") = "1";

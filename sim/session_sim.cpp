@@ -342,7 +342,7 @@ SimSummary SimulateSession(const SimOptions& o, const std::vector<Viewpoint>* vi
       if (!placed) throw std::runtime_error("tls: no free tripod position near station " + vp.id);
     }
     formats::MakeDirs(dir + "/tls");
-    tls = SimulateTls(scene, caster, tripods, o.tls, o.seed, dir + "/tls");
+    tls = SimulateTls(scene, caster, tripods, o.tls, o.seed, o.clock_start_s, dir + "/tls");
     formats::WriteTlsYaml(dir + "/tls/tls.yaml", tls.info);
     formats::WriteFileAtomic(dir + "/truth/tls_from_map.txt", MatrixText(tls.tls_from_map));
     sum.tls_points = tls.points;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -36,7 +36,7 @@ std::string MatrixText(const Eigen::Isometry3d& T) {
 
 TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
                       const std::vector<Eigen::Vector3d>& scanners, const TlsOptions& o,
-                      uint64_t seed, const std::string& tls_dir) {
+                      uint64_t seed, double clock_start_s, const std::string& tls_dir) {
   TlsResult res;
   std::mt19937_64 rng(StreamSeed(seed, "tls_frame"));
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -63,6 +63,8 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
     formats::E57WriteOptions eo;
     eo.resolution_m = o.e57_resolution_m;
     eo.library_version = "hybridmap simulate";
+    eo.guid = formats::GuidFromBits(StreamSeed(seed, "tls_guid"), StreamSeed(seed, "tls_guid", 1));
+    eo.creation_gps_time = formats::GpsTimeFromUnix(clock_start_s);
     e57 = std::make_unique<formats::E57Writer>(tls_dir + "/reference.e57", eo);
   }
   for (size_t s = 0; s < scanners.size(); ++s) {
@@ -120,6 +122,8 @@ TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
     if (e57) {
       formats::E57ScanData d;
       d.name = base;
+      d.guid = formats::GuidFromBits(StreamSeed(seed, "tls_scan_guid", s),
+                                     StreamSeed(seed, "tls_scan_guid", s + 1000));
       d.sensor_model = "hybridmap simulated TLS";
       d.file_from_scan = tls_from_scanner;
       for (size_t i = 0; i < local.size(); ++i) {

@@ -24,9 +24,10 @@ struct TlsResult {
 
 // scanners: scanner centres in the map frame [m]. Writes <tls_dir>/reference.e57 (tls.format
 // e57) or scan_NN.ptx (ptx), and scan_NN.ply.
+// clock_start_s (Unix time) dates the E57 file; its guids come from the seed (reproducible).
 TlsResult SimulateTls(const Scene& scene, const RayCaster& caster,
                       const std::vector<Eigen::Vector3d>& scanners, const TlsOptions& o,
-                      uint64_t seed, const std::string& tls_dir);
+                      uint64_t seed, double clock_start_s, const std::string& tls_dir);
 
 // 4×4 row-major text, one row per line.
 std::string MatrixText(const Eigen::Isometry3d& T);
