@@ -52,6 +52,47 @@ long long IntField(const ScalarField* f, size_t i, long long lo, long long hi, l
   return std::llround(v);
 }
 
+// Validates one point and writes its 36-byte PDRF 7 record to `out`; returns why it is
+// invalid (empty when valid). `q` receives the stored integer coordinates.
+std::string EncodeRecord(const LasPoint& p, const Eigen::Vector3d& offset, double inv,
+                         std::array<int32_t, 3>* q, char* out) {
+  for (int k = 0; k < 3; ++k) {
+    const double s = (p.xyz[k] - offset[k]) * inv;
+    if (!std::isfinite(s) || s < std::numeric_limits<int32_t>::min() ||
+        s > std::numeric_limits<int32_t>::max()) {
+      return "coordinate " + std::to_string(p.xyz[k]) +
+             " does not fit in int32 with this offset and scale";
+    }
+    (*q)[k] = static_cast<int32_t>(std::llround(s));
+  }
+  if (p.return_number < 1 || p.return_number > 15 || p.number_of_returns < 1 ||
+      p.number_of_returns > 15) {
+    return "return number / number of returns must be 1..15";
+  }
+  if (p.classification_flags > 15 || p.scanner_channel > 3) {
+    return "classification flags must be 0..15 and scanner channel 0..3";
+  }
+  if (p.scan_angle < -30000 || p.scan_angle > 30000) return "scan angle beyond +-180 degrees";
+  if (!std::isfinite(p.gps_time)) return "GPS time is not finite";
+  const uint8_t b14 = static_cast<uint8_t>(p.return_number | (p.number_of_returns << 4));
+  const uint8_t b15 =
+      static_cast<uint8_t>(p.classification_flags | (p.scanner_channel << 4) |
+                           (p.scan_direction ? 0x40 : 0) | (p.edge_of_flight_line ? 0x80 : 0));
+  std::memcpy(out, q->data(), 12);
+  std::memcpy(out + 12, &p.intensity, 2);
+  out[14] = static_cast<char>(b14);
+  out[15] = static_cast<char>(b15);
+  out[16] = static_cast<char>(p.classification);
+  out[17] = static_cast<char>(p.user_data);
+  std::memcpy(out + 18, &p.scan_angle, 2);
+  std::memcpy(out + 20, &p.point_source_id, 2);
+  std::memcpy(out + 22, &p.gps_time, 8);
+  std::memcpy(out + 30, &p.red, 2);
+  std::memcpy(out + 32, &p.green, 2);
+  std::memcpy(out + 34, &p.blue, 2);
+  return std::string();
+}
+
 }  // namespace
 
 LasWriter::LasWriter(const std::string& path, LasWriteOptions options)
@@ -123,59 +164,57 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
     if (!lo.allFinite()) throw FormatError(path_, 0, "non-finite coordinate in first chunk");
     Begin(lo);
   }
-  buffer_.clear();
-  buffer_.reserve(points.size() * kPdrf7Length);
+  const size_t n = points.size();
+  buffer_.resize(n * kPdrf7Length);
   const double inv = 1.0 / options_.scale;
   // Statistics are committed only once the whole chunk is valid, so a caller that catches an
-  // error never closes a file whose header disagrees with its records.
+  // error never closes a file whose header disagrees with its records. Records are encoded in
+  // parallel; the first invalid point (lowest index) is the one reported.
   std::array<int32_t, 3> imin = imin_, imax = imax_;
   std::array<uint64_t, 15> by_return = summary_.points_by_return;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const LasPoint& p = points[i];
-    const uint64_t index = summary_.point_count + i;
-    auto fail = [&](const std::string& what) {
-      throw FormatError(path_, 0, "point " + std::to_string(index) + ": " + what);
-    };
-    std::array<int32_t, 3> q;
-    for (int k = 0; k < 3; ++k) {
-      double s = (p.xyz[k] - summary_.offset[k]) * inv;
-      if (!std::isfinite(s) || s < std::numeric_limits<int32_t>::min() ||
-          s > std::numeric_limits<int32_t>::max()) {
-        fail("coordinate " + std::to_string(p.xyz[k]) +
-             " does not fit in int32 with this offset and scale");
+  bool seeded = summary_.point_count > 0;  // imin/imax hold real bounds
+  size_t bad = n;
+  std::string why;
+#pragma omp parallel
+  {
+    std::array<int32_t, 3> lo, hi;
+    lo.fill(std::numeric_limits<int32_t>::max());
+    hi.fill(std::numeric_limits<int32_t>::min());
+    std::array<uint64_t, 15> returns{};
+    bool any = false;
+#pragma omp for schedule(static)
+    for (int64_t ii = 0; ii < static_cast<int64_t>(n); ++ii) {
+      const size_t i = static_cast<size_t>(ii);
+      std::array<int32_t, 3> q;
+      const std::string err =
+          EncodeRecord(points[i], summary_.offset, inv, &q, buffer_.data() + i * kPdrf7Length);
+      if (!err.empty()) {
+#pragma omp critical(las_write_error)
+        if (i < bad) {
+          bad = i;
+          why = err;
+        }
+        continue;
       }
-      q[k] = static_cast<int32_t>(std::llround(s));
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], q[k]);
+        hi[k] = std::max(hi[k], q[k]);
+      }
+      any = true;
+      ++returns[points[i].return_number - 1];
     }
-    if (p.return_number < 1 || p.return_number > 15 || p.number_of_returns < 1 ||
-        p.number_of_returns > 15) {
-      fail("return number / number of returns must be 1..15");
+#pragma omp critical(las_write_stats)
+    if (any) {
+      for (int k = 0; k < 3; ++k) {
+        imin[k] = seeded ? std::min(imin[k], lo[k]) : lo[k];
+        imax[k] = seeded ? std::max(imax[k], hi[k]) : hi[k];
+      }
+      seeded = true;
+      for (int r = 0; r < 15; ++r) by_return[r] += returns[r];
     }
-    if (p.classification_flags > 15 || p.scanner_channel > 3) {
-      fail("classification flags must be 0..15 and scanner channel 0..3");
-    }
-    if (p.scan_angle < -30000 || p.scan_angle > 30000) fail("scan angle beyond +-180 degrees");
-    if (!std::isfinite(p.gps_time)) fail("GPS time is not finite");
-    Put<int32_t>(&buffer_, q[0]);
-    Put<int32_t>(&buffer_, q[1]);
-    Put<int32_t>(&buffer_, q[2]);
-    Put<uint16_t>(&buffer_, p.intensity);
-    Put<uint8_t>(&buffer_, static_cast<uint8_t>(p.return_number | (p.number_of_returns << 4)));
-    Put<uint8_t>(&buffer_, static_cast<uint8_t>(p.classification_flags | (p.scanner_channel << 4) |
-                                                (p.scan_direction ? 0x40 : 0) |
-                                                (p.edge_of_flight_line ? 0x80 : 0)));
-    Put<uint8_t>(&buffer_, p.classification);
-    Put<uint8_t>(&buffer_, p.user_data);
-    Put<int16_t>(&buffer_, p.scan_angle);
-    Put<uint16_t>(&buffer_, p.point_source_id);
-    Put<double>(&buffer_, p.gps_time);
-    Put<uint16_t>(&buffer_, p.red);
-    Put<uint16_t>(&buffer_, p.green);
-    Put<uint16_t>(&buffer_, p.blue);
-    for (int k = 0; k < 3; ++k) {
-      if (index == 0 || q[k] < imin[k]) imin[k] = q[k];
-      if (index == 0 || q[k] > imax[k]) imax[k] = q[k];
-    }
-    ++by_return[p.return_number - 1];
+  }
+  if (bad < n) {
+    throw FormatError(path_, 0, "point " + std::to_string(summary_.point_count + bad) + ": " + why);
   }
   if (laz_) {
     laz_->Add(buffer_);
@@ -209,38 +248,52 @@ void LasWriter::Write(const PointCloud& chunk) {
   for (size_t begin = 0; begin < chunk.size(); begin += kCloudChunk) {
     size_t end = std::min(chunk.size(), begin + kCloudChunk);
     pts.assign(end - begin, LasPoint());
-    for (size_t i = begin; i < end; ++i) {
+    // Converted in parallel; the lowest-index error is the one reported.
+    size_t bad = end;
+    std::string why;
+#pragma omp parallel for schedule(static)
+    for (int64_t ii = static_cast<int64_t>(begin); ii < static_cast<int64_t>(end); ++ii) {
+      const size_t i = static_cast<size_t>(ii);
       LasPoint& p = pts[i - begin];
-      p.xyz = chunk.xyz[i];
-      p.intensity = uint16_t(IntField(f_int, i, 0, 65535, 0, path_, base));
-      p.return_number = uint8_t(IntField(f_ret, i, 1, 15, 1, path_, base));
-      p.number_of_returns = uint8_t(IntField(f_nret, i, 1, 15, 1, path_, base));
-      p.classification = uint8_t(IntField(f_cls, i, 0, 255, 0, path_, base));
-      p.classification_flags = uint8_t(IntField(f_flags, i, 0, 15, 0, path_, base));
-      p.scanner_channel = uint8_t(IntField(f_chan, i, 0, 3, 0, path_, base));
-      p.scan_direction = IntField(f_dir, i, 0, 1, 0, path_, base) != 0;
-      p.edge_of_flight_line = IntField(f_edge, i, 0, 1, 0, path_, base) != 0;
-      p.user_data = uint8_t(IntField(f_user, i, 0, 255, 0, path_, base));
-      if (f_angle != nullptr) {
-        double units = f_angle->values[i] / 0.006;  // R15: scan angle in 0.006 degree steps
-        if (!(std::fabs(units) <= 30000.5)) {
-          throw FormatError(
-              path_, 0,
-              "scan_angle_deg of point " + std::to_string(base + i) + " is beyond +-180 degrees");
+      try {
+        p.xyz = chunk.xyz[i];
+        p.intensity = uint16_t(IntField(f_int, i, 0, 65535, 0, path_, base));
+        p.return_number = uint8_t(IntField(f_ret, i, 1, 15, 1, path_, base));
+        p.number_of_returns = uint8_t(IntField(f_nret, i, 1, 15, 1, path_, base));
+        p.classification = uint8_t(IntField(f_cls, i, 0, 255, 0, path_, base));
+        p.classification_flags = uint8_t(IntField(f_flags, i, 0, 15, 0, path_, base));
+        p.scanner_channel = uint8_t(IntField(f_chan, i, 0, 3, 0, path_, base));
+        p.scan_direction = IntField(f_dir, i, 0, 1, 0, path_, base) != 0;
+        p.edge_of_flight_line = IntField(f_edge, i, 0, 1, 0, path_, base) != 0;
+        p.user_data = uint8_t(IntField(f_user, i, 0, 255, 0, path_, base));
+        if (f_angle != nullptr) {
+          double units = f_angle->values[i] / 0.006;  // R15: scan angle in 0.006 degree steps
+          if (!(std::fabs(units) <= 30000.5)) {
+            throw FormatError(
+                path_, 0,
+                "scan_angle_deg of point " + std::to_string(base + i) + " is beyond +-180 degrees");
+          }
+          p.scan_angle = int16_t(std::llround(units));
         }
-        p.scan_angle = int16_t(std::llround(units));
-      }
-      p.point_source_id = uint16_t(IntField(f_src, i, 0, 65535, 0, path_, base));
-      if (f_time != nullptr) p.gps_time = f_time->values[i];
-      uint16_t* rgb[3] = {&p.red, &p.green, &p.blue};
-      for (int k = 0; k < 3; ++k) {
-        if (f_rgb[k] == nullptr) continue;
-        // R15 asks for colour normalised to 16 bit; 8-bit sources map 255 onto 65535.
-        bool eight_bit = f_rgb[k]->type == ScalarType::kUInt8;
-        long long v = IntField(f_rgb[k], i, 0, eight_bit ? 255 : 65535, 0, path_, base);
-        *rgb[k] = uint16_t(eight_bit ? v * 257 : v);
+        p.point_source_id = uint16_t(IntField(f_src, i, 0, 65535, 0, path_, base));
+        if (f_time != nullptr) p.gps_time = f_time->values[i];
+        uint16_t* rgb[3] = {&p.red, &p.green, &p.blue};
+        for (int k = 0; k < 3; ++k) {
+          if (f_rgb[k] == nullptr) continue;
+          // R15 asks for colour normalised to 16 bit; 8-bit sources map 255 onto 65535.
+          bool eight_bit = f_rgb[k]->type == ScalarType::kUInt8;
+          long long v = IntField(f_rgb[k], i, 0, eight_bit ? 255 : 65535, 0, path_, base);
+          *rgb[k] = uint16_t(eight_bit ? v * 257 : v);
+        }
+      } catch (const FormatError& e) {
+#pragma omp critical(las_convert_error)
+        if (i < bad) {
+          bad = i;
+          why = e.message();
+        }
       }
     }
+    if (bad < end) throw FormatError(path_, 0, why);
     Write(pts);
   }
 }

@@ -280,7 +280,9 @@ LasData ReadLas(const std::string& path) {
       in.Read(h.offset_to_points + begin * len, static_cast<size_t>(count * len), &buf,
               "point data");
     }
-    for (uint64_t j = 0; j < count; ++j) {
+    // Records convert independently: in parallel, as LAZ chunks decompress in parallel.
+#pragma omp parallel for schedule(static)
+    for (int64_t j = 0; j < static_cast<int64_t>(count); ++j) {
       const char* r = buf.data() + j * len;
       const uint64_t i = begin + j;
       for (int k = 0; k < 3; ++k) {
