@@ -541,6 +541,10 @@ export:
   las_intensity_scale: 257
   # Also write map.las (uncompressed LAS 1.4, ~7x the size) beside map.laz [true|false].
   write_las: false
+  # Write each scan's points along a Morton (Z-order) curve of their LAS coordinates rather
+  # than in the map's order, in every file: LAZ predicts each point from the one before it, so
+  # near neighbours in sequence make map.laz about half as big (docs/export.md) [true|false].
+  spatial_order: true
   # Points per LAZ chunk in map.laz: each chunk is compressed on its own, in parallel, and is
   # the unit a reader seeks to; 50000 is LASzip's default [points].
   laz_chunk_points: 50000

@@ -1,4 +1,5 @@
 add_library(hm_stage_export STATIC colorize.cpp surfaces.cpp georef.cpp images.cpp deliverables.cpp
+            point_order.cpp
             inputs.cpp export_stage.cpp)
 target_link_libraries(hm_stage_export PUBLIC hm_common
   PRIVATE hm_warnings OpenMP::OpenMP_CXX ${OpenCV_LIBS} ${GeographicLib_LIBRARIES}

@@ -36,6 +36,7 @@ struct DeliverableOptions {
   int draco_position_bits;      // Draco quantization bits, 0 = from draco_max_error_m [-]
   int draco_compression_level;  // Draco 0 (fast) .. 10 (small) [-]
   bool write_las;               // also write map.las (uncompressed) beside map.laz [-]
+  bool spatial_order;           // points of a scan along a Morton curve (point_order.h) [-]
   int laz_chunk_points;         // points per LAZ chunk, each compressed on its own [points]
 };
 

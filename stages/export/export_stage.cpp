@@ -6,6 +6,7 @@
 #include "stages/export/georef.h"
 #include "stages/export/images.h"
 #include "stages/export/inputs.h"
+#include "stages/export/point_order.h"
 
 namespace hm::exporter {
 
@@ -62,6 +63,9 @@ void ExportOptions::Bind(OptionBinder& b) {
   b.Double("las_intensity_scale", &out.las_intensity_scale, "",
            "LAS intensity = map intensity x this, clamped to 0..65535", 0, 65535);
   b.Bool("write_las", &out.write_las, "Also write map.las (uncompressed) beside map.laz");
+  b.Bool("spatial_order", &out.spatial_order,
+         "Write each scan's points along a Morton curve (near neighbours in sequence: LAZ about "
+         "halves) rather than in the map's order");
   b.Int("laz_chunk_points", &out.laz_chunk_points, "points",
         "Points per LAZ chunk, each compressed on its own (in parallel)", 2, 10000000);
   b.Double("draco_max_error_m", &out.draco_max_error_m, "m",
@@ -181,6 +185,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
                            {"isolated_points_not_occluding", col.isolated_points},
                            {"uncolored_fill_rgb", o.uncolored_rgb}};
   extra["time"] = "gps_time = session clock [s] (LAS GPS week time bit)";
+  // Neighbours in sequence: LAZ predicts each point from the one before it.
+  if (o.out.spatial_order) Reorder(SpatialOrder(cloud, o.out.las_scale_m), &cloud);
   DeliverableOptions dopt = o.out;
   dopt.ply_double = o.ply_position == "double";
   DeliverableTimes times;

@@ -131,8 +131,8 @@ class ExportStageTest : public ::testing::Test {
     formats::WriteSessionYaml(dir_ / "W/ingest/session.yaml", m);
   }
 
-  test::CommandResult Export() {
-    return test::RunHybridmap("export --work " + dir_ / "W" + " --set max_time_offset_s=3");
+  test::CommandResult Export(const std::string& set = "") {
+    return test::RunHybridmap("export --work " + dir_ / "W" + " --set max_time_offset_s=3" + set);
   }
 
   test::TempDir dir_{"export_stage"};
@@ -143,7 +143,8 @@ class ExportStageTest : public ::testing::Test {
 };
 
 TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
-  const test::CommandResult r = Export();
+  // In the map's order, so that points compare one by one with the scene's.
+  const test::CommandResult r = Export(" --set spatial_order=false");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string out = dir_ / "W/export";
   ASSERT_TRUE(fs::exists(out + "/manifest.json"));
@@ -368,7 +369,10 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
 
   for (const char* fusion : {"radiometric", "mertens", "middle"}) {
     const test::CommandResult r =
-        test::RunHybridmap("export --work " + dir_ / "W" + " --set bracket_fusion=" + fusion);
+        // In the map's order, so that points compare one by one (point_order_test checks that
+        // the spatial order moves every field together).
+        test::RunHybridmap("export --work " + dir_ / "W" + " --set spatial_order=false" +
+                           " --set bracket_fusion=" + fusion);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const nlohmann::json d =
         nlohmann::json::parse(test::ReadText(dir_ / "W/export/deliverables.json"));

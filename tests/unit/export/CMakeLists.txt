@@ -1,4 +1,5 @@
-add_executable(export_test colorize_test.cpp georef_test.cpp images_test.cpp surfaces_test.cpp)
+add_executable(export_test colorize_test.cpp georef_test.cpp images_test.cpp surfaces_test.cpp
+  point_order_test.cpp)
 target_link_libraries(export_test PRIVATE hm_stage_export hm_test_scene GTest::gtest_main
   ${GeographicLib_LIBRARIES} PkgConfig::PROJ hm_warnings)
 target_include_directories(export_test SYSTEM PRIVATE ${GeographicLib_INCLUDE_DIRS})
