@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -28,6 +29,10 @@ using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a) {
   return std::chrono::duration<double>(Clock::now() - a).count();
 }
+
+// Processor time of all threads since `c` [s]: with the machine shared, wall time measures the
+// load as much as the code; CPU time / cores is what an idle machine would take.
+double CpuSeconds(std::clock_t c) { return double(std::clock() - c) / CLOCKS_PER_SEC; }
 
 PointCloud MakeBuilding(size_t n) {
   std::mt19937 rng(2023);
@@ -74,7 +79,14 @@ PointCloud PlyForCli(const PointCloud& c, const Eigen::Vector3d& offset) {
   PointCloud p;
   p.position_type = ScalarType::kFloat32;
   for (const auto& x : c.xyz) p.xyz.push_back(x - offset);
-  for (const char* name : {"red", "green", "blue"}) p.fields.push_back(*c.Find(name));
+  for (const char* name : {"red", "green", "blue"}) {
+    hm::formats::ScalarField f = *c.Find(name);
+    if (f.type == ScalarType::kUInt16) {  // a LAS input: 16-bit colour, the CLI wants uint8
+      for (double& v : f.values) v = std::round(v / 257.0);
+      f.type = ScalarType::kUInt8;
+    }
+    p.fields.push_back(std::move(f));
+  }
   return p;
 }
 
@@ -110,12 +122,14 @@ int main(int argc, char** argv) {
   t = Clock::now();
   hm::formats::LasData back = hm::formats::ReadLas(dir + "/map.las");
   const double las_read = Seconds(t);
+  std::clock_t c = std::clock();
   t = Clock::now();
   hm::formats::WriteLaz(dir + "/map.laz", cloud, las_opt, 50000);
-  const double laz_write = Seconds(t);
+  const double laz_write = Seconds(t), laz_write_cpu = CpuSeconds(c);
+  c = std::clock();
   t = Clock::now();
   hm::formats::LasData back_laz = hm::formats::ReadLaz(dir + "/map.laz");
-  const double laz_read = Seconds(t);
+  const double laz_read = Seconds(t), laz_read_cpu = CpuSeconds(c);
   back_laz = hm::formats::LasData();
   t = Clock::now();
   hm::formats::WritePly(dir + "/map.ply", cloud);
@@ -174,6 +188,8 @@ int main(int argc, char** argv) {
       std::filesystem::file_size(dir + "/cli.drc") / 1e6, cli_bits);
   std::printf("\nDraco position bits %d, guaranteed error bound %.6f m; LAS points read %zu\n",
               d_full.position_bits, d_full.position_error_bound, back.cloud.size());
+  std::printf("LAZ CPU time: write %.3f s (%.2f Mpoints per CPU-second), read %.3f s (%.2f)\n",
+              laz_write_cpu, mp / laz_write_cpu, laz_read_cpu, mp / laz_read_cpu);
   std::printf("LAZ size %.1f %% of LAS\n", 100.0 * std::filesystem::file_size(dir + "/map.laz") /
                                                std::filesystem::file_size(dir + "/map.las"));
   // The reference decoder, when tests/support's node modules are installed.

@@ -162,10 +162,6 @@ uint32_t Decoder::ReadInt() {
 
 // --- IntegerCoder --------------------------------------------------------------------------
 
-namespace {
-constexpr uint32_t kBitsHigh = 8;  // correctors above 2^8 send their low bits raw
-}
-
 IntegerCoder::IntegerCoder(uint32_t bits, uint32_t contexts) {
   if (bits > 0 && bits < 32) {
     corr_bits_ = bits;
@@ -179,17 +175,13 @@ IntegerCoder::IntegerCoder(uint32_t bits, uint32_t contexts) {
     corr_max_ = INT32_MAX;
   }
   bits_.assign(contexts, SymbolModel(corr_bits_ + 1));
-  correctors_.reserve(corr_bits_ + 1);
-  correctors_.emplace_back(2);  // unused slot for k == 0 (that one is a bit model)
-  for (uint32_t i = 1; i <= corr_bits_; ++i) {
-    correctors_.emplace_back(i <= kBitsHigh ? (1u << i) : (1u << kBitsHigh));
-  }
+  correctors_.resize(corr_bits_ + 1);  // [0] unused: k == 0 is coded with a bit model
 }
 
 void IntegerCoder::Reset() {
   for (SymbolModel& m : bits_) m.Reset();
   corrector0_.Reset();
-  for (SymbolModel& m : correctors_) m.Reset();
+  for (auto& m : correctors_) m.reset();
   k_ = 0;
 }
 
@@ -221,10 +213,10 @@ void IntegerCoder::Compress(Encoder& enc, int32_t pred, int32_t real, uint32_t c
   uint32_t v = corr < 0 ? static_cast<uint32_t>(corr + static_cast<int32_t>((1u << k) - 1))
                         : static_cast<uint32_t>(corr - 1);
   if (k <= kBitsHigh) {
-    enc.EncodeSymbol(correctors_[k], v);
+    enc.EncodeSymbol(Corrector(k), v);
   } else {
     const uint32_t low_bits = k - kBitsHigh;
-    enc.EncodeSymbol(correctors_[k], v >> low_bits);
+    enc.EncodeSymbol(Corrector(k), v >> low_bits);
     enc.WriteBits(low_bits, v & ((1u << low_bits) - 1));
   }
 }
@@ -238,10 +230,10 @@ int32_t IntegerCoder::Decompress(Decoder& dec, int32_t pred, uint32_t context) {
   } else if (k < 32) {
     uint32_t v;
     if (k <= kBitsHigh) {
-      v = dec.DecodeSymbol(correctors_[k]);
+      v = dec.DecodeSymbol(Corrector(k));
     } else {
       const uint32_t low_bits = k - kBitsHigh;
-      v = dec.DecodeSymbol(correctors_[k]) << low_bits;
+      v = dec.DecodeSymbol(Corrector(k)) << low_bits;
       v |= dec.ReadBits(low_bits);
     }
     if (v >= (1u << (k - 1))) {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@ constexpr uint32_t kMinLength = 0x01000000u;  // renormalise below 2^24
 constexpr uint32_t kMaxLength = 0xFFFFFFFFu;
 constexpr uint32_t kBitShift = 13;  // bit model probability resolution
 constexpr uint32_t kSymShift = 15;  // symbol model distribution resolution
+constexpr uint32_t kBitsHigh = 8;   // integer correctors above 2^8 send their low bits raw
 }  // namespace coder
 
 // Thrown when a decoder runs past the bytes of its layer (a truncated or corrupt chunk); the
@@ -112,9 +114,17 @@ class IntegerCoder {
   uint32_t corr_bits_, corr_range_;
   int32_t corr_min_, corr_max_;
   uint32_t k_ = 0;
-  std::vector<SymbolModel> bits_;        // one per context: which k
-  BitModel corrector0_;                  // k == 0: the corrector is 0 or 1
-  std::vector<SymbolModel> correctors_;  // [k]: the corrector's (high) bits, k = 1..corr_bits
+  std::vector<SymbolModel> bits_;  // one per context: which k
+  BitModel corrector0_;            // k == 0: the corrector is 0 or 1
+  // [k]: the corrector's (high) bits, k = 1..corr_bits. Made on first use: a model nobody has
+  // used is the initial one, and most k never occur in a chunk (saves ~70 kB per coder).
+  SymbolModel& Corrector(uint32_t k) {
+    if (!correctors_[k]) {
+      correctors_[k] = std::make_unique<SymbolModel>(1u << std::min(k, coder::kBitsHigh));
+    }
+    return *correctors_[k];
+  }
+  std::vector<std::unique_ptr<SymbolModel>> correctors_;
 };
 
 // --- hot paths, inline: called per field of every point ------------------------------------
