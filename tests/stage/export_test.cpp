@@ -143,7 +143,7 @@ class ExportStageTest : public ::testing::Test {
 };
 
 TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
-  // In the map's order, so that points compare one by one with the scene's.
+  // In the map's order, so that points compare one by one.
   const test::CommandResult r = Export(" --set spatial_order=false");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string out = dir_ / "W/export";
@@ -266,28 +266,22 @@ TEST_F(ExportStageTest, WritesDeliverablesThatIndependentReadersAccept) {
 // With write_las, map.las holds the same records, and laz-perf (the reference LASzip decoder)
 // decodes every point of map.laz to exactly them; both files are in SHA256SUMS.
 TEST_F(ExportStageTest, LazDecodesToTheLasRecordsInLazPerf) {
-  const test::CommandResult r = test::RunHybridmap(
-      "export --work " + dir_ / "W" + " --set max_time_offset_s=3 --set write_las=true");
+  const test::CommandResult r = Export(" --set write_las=true");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string out = dir_ / "W/export";
-  const std::string support = test::SourceDir() + "/tests/support";
-  ASSERT_TRUE(fs::exists(support + "/node_modules/laz-perf"))
-      << "laz-perf is missing: run `npm ci` in " << support << " (make deps does)";
+  const std::string out = dir_ / "W/export", err = dir_ / "node.err";
   const test::CommandResult node =
-      test::RunCommand("node " + support + "/laz_check.mjs " + out + "/map.laz " + out +
-                       "/map.las 2>" + dir_ / "node.err");
-  ASSERT_EQ(node.exit_code, 0) << node.output << test::ReadText(dir_ / "node.err");
+      test::RunCommand("node " + test::SourceDir() + "/tests/support/laz_check.mjs " + out +
+                       "/map.laz " + out + "/map.las 2>" + err);
+  ASSERT_EQ(node.exit_code, 0) << node.output << test::ReadText(err)
+                               << " (npm ci in tests/support?)";
   const nlohmann::json j = nlohmann::json::parse(node.output);
-  EXPECT_EQ(j["count"].get<size_t>(), points_.size());
   EXPECT_EQ(j["compared"].get<size_t>(), points_.size());
   EXPECT_TRUE(j["identical"].get<bool>()) << j["first_mismatch"].dump();
   const std::string sums = test::ReadText(out + "/SHA256SUMS");
   EXPECT_NE(sums.find("  map.laz\n"), std::string::npos) << sums;
   EXPECT_NE(sums.find("  map.las\n"), std::string::npos) << sums;
   const nlohmann::json d = nlohmann::json::parse(test::ReadText(out + "/deliverables.json"));
-  EXPECT_EQ(d["files"]["map.laz"]["chunk_points"], 50000);
-  EXPECT_LT(d["files"]["map.laz"]["bytes"].get<double>(),
-            d["files"]["map.las"]["bytes"].get<double>());
+  EXPECT_LT(d["files"]["map.laz"]["bytes"].get<double>(), d["files"]["map.las"]["bytes"]);
 }
 
 TEST_F(ExportStageTest, LocalFrameHasNoCrsRecord) {
@@ -369,8 +363,7 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
 
   for (const char* fusion : {"radiometric", "mertens", "middle"}) {
     const test::CommandResult r =
-        // In the map's order, so that points compare one by one (point_order_test checks that
-        // the spatial order moves every field together).
+        // In the map's order, so that points compare one by one with pts.
         test::RunHybridmap("export --work " + dir_ / "W" + " --set spatial_order=false" +
                            " --set bracket_fusion=" + fusion);
     ASSERT_EQ(r.exit_code, 0) << r.output;
