@@ -106,7 +106,7 @@ TEST_F(Chain, FineMapIsMorePreciseAndMoreAccurateThanTheCoarseMap) {
 
 // Issue 21: the simulated TLS reference is E57 (one data3D per setup) and went through
 // ingest and register; export's scans.e57 holds one data3D per fine scan, is listed in
-// deliverables.json and SHA256SUMS, and converted to LAS equals export's map.las point for
+// deliverables.json and SHA256SUMS, and converted to LAS equals export's map.laz point for
 // point (same order per scan, colour, intensity, time; xyz within one LAS step plus the E57
 // quantization).
 TEST_F(Chain, TlsReferenceAndScansDeliverableAreE57) {
@@ -119,7 +119,7 @@ TEST_F(Chain, TlsReferenceAndScansDeliverableAreE57) {
 
   const std::string out = Work() + "/export";
   const formats::E57Data e57 = formats::ReadE57(out + "/scans.e57");
-  const formats::LasData las = formats::ReadLas(out + "/map.las");
+  const formats::LasData las = formats::ReadLas(out + "/map.laz");
   const YAML::Node fine = formats::LoadYamlFile(Work() + "/fine/stations.yaml");
   size_t states = 0;
   for (const auto& st : fine["stations"]) states += st["states"].size();
