@@ -17,6 +17,7 @@
 
 namespace {
 
+using hm::calibrate::Frame;
 using hm::calibrate::Image8;
 
 double Since(std::chrono::steady_clock::time_point t0) {
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
 
   // Bracket of three exposures (×¼, ×1, ×4 with clipping), rendered through the truth.
   const Eigen::Isometry3d lidar_from_camera = truth.camera_from_lidar.inverse();
-  std::vector<Image8> bracket(3);
+  std::vector<Frame> bracket(3);
   std::mt19937 rng(1);
   std::normal_distribution<double> noise(0, 1.5);
   for (auto& b : bracket) {
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
               truth.image.rows, xyz.size());
 
   auto t0 = std::chrono::steady_clock::now();
-  const Image8 fused = hm::calibrate::FuseExposures(bracket);
+  const Image8 fused = hm::calibrate::FuseExposures(bracket, {});
   std::printf("  fusion (Mertens)            %8.3f s\n", Since(t0));
   t0 = std::chrono::steady_clock::now();
   const Image8 edges =

@@ -46,8 +46,14 @@ struct Gradient {
 };
 
 Gradient MakeGradient(const Image8& fused, double blur) {
-  cv::Mat bgr(fused.rows, fused.cols, CV_8UC3, const_cast<uint8_t*>(fused.data.data())), grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat img(fused.rows, fused.cols, CV_8UC(fused.channels),
+              const_cast<uint8_t*>(fused.data.data())),
+      grey;
+  if (fused.channels == 3) {
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = img.clone();
+  }
   grey.convertTo(grey, CV_32F);
   if (blur > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), blur);
   Gradient g;
@@ -256,10 +262,10 @@ int main(int argc, char** argv) {
       formats::ReadCalibration(index.truth_dir + "/calibration.yaml");
 
   // Camera edges as the stage makes them (configs/defaults.yaml values).
-  std::vector<Image8> bracket;
+  std::vector<Frame> bracket;
   for (const auto& im : st->images)
     if (im.state == cal_state) bracket.push_back(ReadImage(im.path));
-  const Image8 fused = FuseExposures(bracket);
+  const Image8 fused = FuseExposures(bracket, {});
   const double blur = argc > 2 ? std::atof(argv[2]) : 1.0;
   const double c_lo =
       std::getenv("PROBE_CANNY_LOW") ? std::atof(std::getenv("PROBE_CANNY_LOW")) : 30;

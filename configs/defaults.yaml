@@ -25,9 +25,35 @@ ingest:
 
 calibrate:
   # --- Camera edges Q: Mertens fusion of the bracket, Canny inside the ring mask ---
-  # Canny hysteresis low threshold on the fused 8-bit grey image [DN].
+  # Mertens fusion weights are exponents of contrast x saturation x well-exposedness per pixel
+  # and frame. A grey bracket (one channel, or three equal ones) has no saturation: it fuses as
+  # one channel with saturation 0 and fusion_grey_exposure_weight (docs/calibrate.md).
+  # Exponent of the contrast (Laplacian) weight [-].
+  fusion_contrast_weight: 1
+  # Exponent of the saturation weight of colour brackets [-].
+  fusion_saturation_weight: 1
+  # Exponent of the well-exposedness weight of colour brackets [-].
+  fusion_exposure_weight: 0
+  # Exponent of the well-exposedness weight of grey brackets [-] (0 would fuse them to their
+  # plain average, saturated frames included).
+  fusion_grey_exposure_weight: 1
+  # Canny thresholds: gradient = from the fused image's own 3x3 Sobel magnitudes over the ring,
+  # high = max(canny_high_per_median x their median, canny_high_min), low = canny_low_ratio x
+  # high (most ring pixels are not on an edge, so the median measures the noise and fine
+  # texture an edge must stand out of, whatever the exposure spread, bit depth or scene
+  # contrast; docs/calibrate.md); fixed = canny_low and canny_high [gradient|fixed].
+  canny_thresholds: gradient
+  # gradient: high threshold over the median Sobel magnitude of the ring [-].
+  canny_high_per_median: 3.6
+  # gradient: the high threshold is never below this: a noise-free image has a median of 0
+  # [Sobel magnitude, DN/px].
+  canny_high_min: 12
+  # gradient: low threshold over the high threshold [-].
+  canny_low_ratio: 0.333
+  # fixed: Canny hysteresis low threshold on the 3x3 Sobel magnitude of the fused 8-bit grey
+  # image [DN/px].
   canny_low: 30
-  # Canny hysteresis high threshold [DN].
+  # fixed: Canny hysteresis high threshold [DN/px].
   canny_high: 90
   # Gaussian sigma applied to the fused image before Canny [px]; 0 = none (the default: on the
   # simulated sessions a 1 px blur biased the camera tilt by 0.1-0.2 deg at 256 rows,
@@ -152,6 +178,18 @@ calibrate:
   visibility_cell_deg: 0.5
   # A point is hidden when its range exceeds its cell's nearest return by more than this [-].
   visibility_tolerance: 0.05
+  # --- Where the intrinsics are supported: ring cells (bands of the angle from the optical axis
+  # x azimuth sectors) holding projected LiDAR edge points over all views (calibration.yaml
+  # coverage:, coverage.png) ---
+  # Bands of the angle from the optical axis over the ring [-].
+  coverage_bands: 8
+  # Azimuth sectors [-].
+  coverage_sectors: 16
+  # A cell holding at least this many projected LiDAR edge points is covered [-].
+  coverage_min_points: 5
+  # Share of the ring's pixel area the covered cells must reach; below it calibrate warns that
+  # the intrinsics are extrapolated over the rest [-].
+  min_ring_coverage: 0.8
   # --- Diagnostics ---
   # Bandwidths of the cost-vs-parameter curves (the paper's Fig. 6 and 8), scaled like
   # bandwidths_px [px].

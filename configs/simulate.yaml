@@ -16,6 +16,8 @@ simulate:
     door_width_m: 1.0              # [m]
     door_height_m: 2.1             # [m]
     furniture: true                # cabinet, table, column, ramp, sofa, posters, stickers
+    posters: 2                     # colour-block posters per room, 0-2 (texture the LiDAR
+                                   # does not see; fewer = a plainer scene) [-]
   robot:
     speed_m_s: 0.8                 # cruise speed [m/s]
     accel_m_s2: 0.5                # longitudinal acceleration limit [m/s²]
@@ -71,6 +73,8 @@ simulate:
     read_noise_dn: 1.5             # read noise 1σ [DN, linear 8-bit]
     shot_noise: 0.3                # shot-noise variance per DN of signal [DN]
     gamma: 2.2                     # encoding gamma of the 8-bit output [-]
+    mono: false                    # monochrome camera: 8-bit grey PNG brackets, the Rec. 709
+                                   # luminance of the radiance, noise once per pixel [true|false]
   gimbal:
     base_from_yaw_t_m: [0, 0, 0.55]     # yaw axis origin in the base frame [m]
     yaw_from_pitch_t_m: [0, 0, 0.12]    # pitch axis origin in the yaw frame [m]

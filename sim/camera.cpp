@@ -90,7 +90,8 @@ Radiance RenderRadiance(const Scene& scene, const RayCaster& caster,
 
 std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraOptions& o,
                             uint64_t seed) {
-  std::vector<uint8_t> out(size_t(r.rows) * r.cols * 3, 0);
+  const int channels = o.mono ? 1 : 3;
+  std::vector<uint8_t> out(size_t(r.rows) * r.cols * channels, 0);
   const double gain = exposure_us / o.saturation_us;
   // The gamma curve as the 255 linear values where the 8-bit code steps up: the code of `lin`
   // is the number of steps at or below it, which equals lround(255 · lin^(1/γ)) (monotone)
@@ -117,26 +118,39 @@ std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraO
     std::normal_distribution<double> gauss(0.0, 1.0);
     for (int v = 0; v < r.cols; ++v) {
       const size_t i = size_t(u) * r.cols + v;
-      for (int c = 0; c < 3; ++c) {
+      const float* rgb = &r.rgb[3 * i];
+      for (int c = 0; c < channels; ++c) {
         const double n = gauss(rng);  // drawn for masked pixels too: keeps the stream aligned
         if (r.face[i] < 0) continue;
-        const double dn = 255.0 * gain * r.rgb[3 * i + c];
+        // A monochrome sensor integrates the whole visible band: Rec. 709 luminance weights.
+        const double radiance =
+            o.mono ? 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2] : double(rgb[c]);
+        const double dn = 255.0 * gain * radiance;
         const double sigma =
             std::sqrt(o.read_noise_dn * o.read_noise_dn + o.shot_noise * std::max(dn, 0.0));
         const double lin = std::clamp((dn + sigma * n) / 255.0, 0.0, 1.0);  // clipping
-        out[3 * i + c] = code(lin);
+        out[channels * i + c] = code(lin);
       }
     }
   }
   return out;
 }
 
-void WritePng(const std::string& path, int rows, int cols, const std::vector<uint8_t>& rgb) {
-  cv::Mat img(rows, cols, CV_8UC3);
-  for (int u = 0; u < rows; ++u) {
-    for (int v = 0; v < cols; ++v) {
-      const size_t i = (size_t(u) * cols + v) * 3;
-      img.at<cv::Vec3b>(u, v) = cv::Vec3b(rgb[i + 2], rgb[i + 1], rgb[i]);  // OpenCV is BGR
+void WritePng(const std::string& path, int rows, int cols, const std::vector<uint8_t>& pixels) {
+  const size_t n = size_t(rows) * cols;
+  if (pixels.size() != n && pixels.size() != 3 * n) {
+    throw std::invalid_argument(path + ": image buffer is neither grey nor RGB of its size");
+  }
+  cv::Mat img;
+  if (pixels.size() == n) {
+    img = cv::Mat(rows, cols, CV_8UC1, const_cast<uint8_t*>(pixels.data())).clone();
+  } else {
+    img = cv::Mat(rows, cols, CV_8UC3);
+    for (int u = 0; u < rows; ++u) {
+      for (int v = 0; v < cols; ++v) {
+        const size_t i = (size_t(u) * cols + v) * 3;
+        img.at<cv::Vec3b>(u, v) = cv::Vec3b(pixels[i + 2], pixels[i + 1], pixels[i]);  // BGR
+      }
     }
   }
   std::vector<uchar> buf;

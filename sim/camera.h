@@ -35,6 +35,7 @@ struct CameraOptions {
   double read_noise_dn = 1.5;  // read noise 1σ [DN, 8-bit linear]
   double shot_noise = 0.3;     // shot-noise variance per DN of signal [DN]
   double gamma = 2.2;          // encoding gamma of the 8-bit output
+  bool mono = false;           // monochrome sensor: one channel, the luminance of the radiance
 };
 
 // Nominal (design) calibration of the rig for these options: intrinsics scaled to the image
@@ -52,10 +53,13 @@ struct Radiance {
 Radiance RenderRadiance(const Scene& scene, const RayCaster& caster,
                         const formats::Calibration& truth, const Eigen::Isometry3d& map_from_camera,
                         const CameraOptions& o);
-// 8-bit RGB (interleaved, row-major) for one exposure; noise from the stream `seed`.
+// 8-bit RGB (interleaved, row-major) for one exposure, or with `o.mono` one grey channel
+// (Rec. 709 luminance of the linear radiance, noise drawn once per pixel); noise from the
+// stream `seed`.
 std::vector<uint8_t> Expose(const Radiance& r, double exposure_us, const CameraOptions& o,
                             uint64_t seed);
-// PNG via OpenCV, written atomically.
-void WritePng(const std::string& path, int rows, int cols, const std::vector<uint8_t>& rgb);
+// PNG via OpenCV, written atomically: RGB when `pixels` holds 3 values per pixel, 8-bit grey
+// when it holds one.
+void WritePng(const std::string& path, int rows, int cols, const std::vector<uint8_t>& pixels);
 
 }  // namespace hm::sim

@@ -134,6 +134,7 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("door_width_m", &s.door_width_m, "m", "door opening width", 0.8, 5);
     b.Double("door_height_m", &s.door_height_m, "m", "door opening height", 1.8, 10);
     b.Bool("furniture", &s.furniture, "boxes, column, ramp, sofa, posters, stickers");
+    b.Int("posters", &s.posters, "", "colour-block posters per room (with furniture)", 0, 2);
   });
   bind("robot", [&](OptionBinder& b) {
     auto& r = o.robot;
@@ -213,6 +214,7 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
     b.Double("read_noise_dn", &c.read_noise_dn, "DN", "read noise 1σ", 0, 50);
     b.Double("shot_noise", &c.shot_noise, "DN", "shot-noise variance per DN of signal", 0, 10);
     b.Double("gamma", &c.gamma, "", "encoding gamma", 1, 3);
+    b.Bool("mono", &c.mono, "monochrome sensor: 8-bit grey PNG (luminance of the radiance)");
   });
   bind("gimbal", [&](OptionBinder& b) {
     auto& g = o.gimbal;

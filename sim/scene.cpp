@@ -140,9 +140,10 @@ class Builder {
     Ramp(r.x0 + 0.05, r.x0 + 0.85, ym - 1.0, ym + 1.0, 0.3, Mat("rubber"));
     Box({r.x1 - 0.9, ym - 1.0, 0}, {r.x1 - 0.05, ym + 0.8, 0.8}, Mat("black_fabric"));  // sofa
     // Wall patches, 1 cm proud of the paint so that the two never z-fight.
-    Box({r.x0, ym - 0.6, 1.0}, {r.x0 + 0.01, ym + 0.6, 2.0}, Mat("poster"));
+    // Posters are texture the LiDAR does not see (flat NIR); scene.posters thins them out.
+    if (o.posters >= 1) Box({r.x0, ym - 0.6, 1.0}, {r.x0 + 0.01, ym + 0.6, 2.0}, Mat("poster"));
     auto [py0, py1] = span(far, far + s * 0.01);
-    Box({xm - 0.9, py0, 1.2}, {xm + 0.3, py1, 2.2}, Mat("poster"));
+    if (o.posters >= 2) Box({xm - 0.9, py0, 1.2}, {xm + 0.3, py1, 2.2}, Mat("poster"));
     Box({xm + 0.6, py0 - 0.005 * s, 1.4}, {xm + 0.8, py1 - 0.005 * s, 1.6}, Mat("retro_sticker"));
     Box({r.x1 - 0.01, ym - 0.5, 1.2}, {r.x1, ym + 0.5, 2.0}, Mat("glossy_panel"));
     Box({xm - 0.21, ym - 0.1, 1.4}, {xm - 0.2, ym + 0.1, 1.6}, Mat("retro_sticker"));  // on column

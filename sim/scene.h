@@ -41,6 +41,7 @@ struct SceneOptions {
   double door_width_m = 1.0;       // [m]
   double door_height_m = 2.1;      // [m]
   bool furniture = true;           // boxes, a column and a ramp in each room
+  int posters = 2;                 // colour-block posters per room (0–2; with furniture) [-]
 };
 
 struct Scene {

@@ -12,10 +12,19 @@
 namespace hm::calibrate {
 
 struct CalibrateOptions : StageOptions {
+  // Exposure fusion (Mertens): weights by the bracket's channel count.
+  double fusion_contrast_weight;       // ωc [-]
+  double fusion_saturation_weight;     // ωs of colour brackets (grey: 0) [-]
+  double fusion_exposure_weight;       // ωe of colour brackets [-]
+  double fusion_grey_exposure_weight;  // ωe of grey brackets [-]
   // Camera edges.
-  double canny_low;       // Canny hysteresis low threshold on the fused 8-bit image [DN]
-  double canny_high;      // Canny hysteresis high threshold [DN]
-  double image_blur_px;   // Gaussian σ applied before Canny [px]; 0 = none
+  std::string canny_thresholds;  // gradient (from the image's statistics) | fixed
+  double canny_high_per_median;  // gradient: high = this · median Sobel magnitude [-]
+  double canny_high_min;         // gradient: high ≥ this [Sobel magnitude, DN/px]
+  double canny_low_ratio;        // gradient: low = this · high [-]
+  double canny_low;              // fixed: Canny hysteresis low threshold [Sobel magnitude, DN/px]
+  double canny_high;             // fixed: Canny hysteresis high threshold [Sobel magnitude, DN/px]
+  double image_blur_px;          // Gaussian σ applied before Canny [px]; 0 = none
   double ring_margin_px;  // edges closer than this to the ring mask's border are dropped [px]
   bool subpixel_edges;    // refine camera edge pixels to sub-pixel positions [-]
   // LiDAR stitching (GICP initialized by the gimbal angles).
@@ -67,6 +76,11 @@ struct CalibrateOptions : StageOptions {
   bool all_states;                // every gimbal state with images joins the solve as a view [-]
   double visibility_cell_deg;     // camera-view depth buffer cell; 0 = no visibility test [deg]
   double visibility_tolerance;    // hidden when range > the cell's nearest·(1 + this) [-]
+  // Where the intrinsics are supported (coverage.h).
+  int coverage_bands;        // bands of θ over the ring [-]
+  int coverage_sectors;      // azimuth sectors [-]
+  int coverage_min_points;   // projected LiDAR edge points that make a cell covered [-]
+  double min_ring_coverage;  // a covered share of the ring's area below this warns [-]
   // Diagnostics.
   std::vector<double> curve_bandwidths_px;  // cost-vs-parameter curve bandwidths [px at ref rows]
   int curve_steps;                          // samples per curve (odd) [-]

@@ -75,6 +75,47 @@ YAML::Node RoundsYaml(const SolveResult& r) {
   return rounds;
 }
 
+// Where the result's intrinsics are supported: the ring cells the LiDAR edge points the camera
+// sees fall in, over all views; a warning below min_ring_coverage (coverage.h).
+RingCoverage Coverage(const std::vector<View>& views, const std::vector<Eigen::Vector3d>& points,
+                      const std::vector<Eigen::Vector3f>& cloud, const formats::Calibration& cal,
+                      const CalibrateOptions& opt, RunContext& ctx, std::string* warning) {
+  std::vector<Eigen::Isometry3d> lidar_from_ref;
+  std::vector<std::vector<char>> visible;
+  for (const View& v : views) {
+    lidar_from_ref.push_back(v.lidar_from_ref);
+    visible.push_back(opt.visibility_cell_deg > 0
+                          ? VisibleFromCamera(cloud, points,
+                                              cal.camera_from_lidar * v.lidar_from_ref,
+                                              opt.visibility_cell_deg, opt.visibility_tolerance)
+                          : std::vector<char>());
+  }
+  const RingCoverage c = ComputeCoverage(
+      lidar_from_ref, points, visible, cal,
+      CoverageOptions{opt.coverage_bands, opt.coverage_sectors, opt.coverage_min_points});
+  nlohmann::json& m = ctx.metrics();
+  m["ring_coverage_share"] = c.covered_share;
+  m["ring_coverage_elevation_deg"] = {c.elevation_min_deg, c.elevation_max_deg};
+  const std::string band =
+      std::isnan(c.elevation_min_deg)
+          ? std::string("no band")
+          : fmt::format("elevation {:.1f}..{:.1f} deg", c.elevation_min_deg, c.elevation_max_deg);
+  if (c.covered_share < opt.min_ring_coverage) {
+    *warning = fmt::format(
+        "LiDAR edge points cover {:.0f} % of the ring ({}; the ring spans {:.1f}..{:.1f} deg), "
+        "less than min_ring_coverage {:.0f} %: the intrinsics are extrapolated elsewhere "
+        "(calibrate with more gimbal states or a richer scene)",
+        100 * c.covered_share, band, 90 - c.theta_max_deg, 90 - c.theta_min_deg,
+        100 * opt.min_ring_coverage);
+    ctx.log().warn("coverage: {}", *warning);
+  } else {
+    ctx.log().info("coverage: LiDAR edge points cover {:.0f} % of the ring ({})",
+                   100 * c.covered_share, band);
+  }
+  m["ring_coverage_warning"] = !warning->empty();
+  return c;
+}
+
 void Run(const StageOptions& base, RunContext& ctx) {
   const auto& opt = static_cast<const CalibrateOptions&>(base);
   auto& log = ctx.log();
@@ -91,7 +132,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
 
   // Camera edges Q of the calibration capture.
   auto t0 = std::chrono::steady_clock::now();
-  const CameraEdgeOptions ceo{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
+  const CameraEdgeOptions ceo = CameraEdgeOptionsOf(opt);
   const CameraView ref_view = ReadCameraView(st, meta.calibration.state, meta, opt, ceo, ctx);
   if (ref_view.bracket == 0) {
     throw DataError(index.session_yaml + ": station " + st.id + " has no image of state " +
@@ -103,8 +144,19 @@ void Run(const StageOptions& base, RunContext& ctx) {
   metrics["fusion_s"] = ref_view.fusion_s;
   metrics["camera_edges_s"] = Since(t0) - ref_view.fusion_s;
   metrics["camera_edge_pixels"] = n_q;
-  log.info("camera: {} bracketed image(s) fused, {} edge pixels in the ring", ref_view.bracket,
-           n_q);
+  metrics["camera_grey"] = ref_view.grey;
+  metrics["camera_bits"] = ref_view.bits;
+  metrics["canny_low"] = ref_view.canny.low;
+  metrics["canny_high"] = ref_view.canny.high;
+  metrics["camera_gradient_median"] = ref_view.canny.median;
+  log.info(
+      "camera: {} {}-bit {} image(s) fused, Canny {:.1f}/{:.1f} ({}), {} edge pixels in the ring",
+      ref_view.bracket, ref_view.bits, ref_view.grey ? "grey" : "colour", ref_view.canny.low,
+      ref_view.canny.high,
+      ref_view.canny.from_gradient ? fmt::format("{:.2f} x the median gradient {:.1f}",
+                                                 opt.canny_high_per_median, ref_view.canny.median)
+                                   : std::string("fixed"),
+      n_q);
   WritePng(ctx.StagePath("fused.png"), fused);
   WritePng(ctx.StagePath("camera_edges.png"), cam_edges);
   if (int(n_q) < opt.min_camera_edges) {
@@ -131,27 +183,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   metrics["stitch_s"] = Since(t0);
   metrics["stitched_points"] = stitched.xyz.size();
   // With simulator truth: each state's stitched pose against the true relative pose.
-  std::vector<double> stitch_truth_deg(states.size(), NAN);
-  if (index.has_truth) {
-    const std::string spath = index.truth_dir + "/stations.yaml";
-    const YAML::Node tn = formats::LoadYamlFile(spath);
-    ctx.AddInput(spath);
-    std::map<int, Eigen::Isometry3d> map_from_lidar;
-    for (const auto& ts : tn["stations"]) {
-      if (ts["id"].as<std::string>() != st.id) continue;
-      for (const auto& x : ts["states"]) {
-        map_from_lidar[x["state"].as<int>()] =
-            formats::YamlRigid(x["map_from_lidar"], spath, "map_from_lidar");
-      }
-    }
-    const auto ref = map_from_lidar.find(st.scans[size_t(reference)].state);
-    for (size_t i = 0; i < states.size() && ref != map_from_lidar.end(); ++i) {
-      const auto it = map_from_lidar.find(st.scans[i].state);
-      if (it == map_from_lidar.end()) continue;
-      stitch_truth_deg[i] =
-          RotationAngle(stitched.ref_from_state[i], ref->second.inverse() * it->second) / kDeg;
-    }
-  }
+  const std::vector<double> stitch_truth_deg = StitchTruthDeg(index, st, reference, stitched, ctx);
   nlohmann::json stitch_json = nlohmann::json::array();
   for (size_t i = 0; i < states.size(); ++i) {
     log.info("stitch: state {} moved {:.3f} deg from the gimbal prior (GICP {}){}",
@@ -262,7 +294,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
                       {"projection_error_px", r.projection_error_px}});
   }
   metrics["rounds"] = rounds;
+  std::string coverage_warning;
+  const RingCoverage coverage =
+      Coverage(views, le.points, stitched.xyz, cal, opt, ctx, &coverage_warning);
   YAML::Node extra;
+  extra["coverage"] =
+      CoverageYaml(coverage, opt.coverage_min_points, opt.min_ring_coverage, coverage_warning);
   extra["rounds"] = RoundsYaml(res);
   extra["initial_projection_error_px"] = res.initial_projection_error_px;
   extra["projection_error_px"] = res.projection_error_px;
@@ -276,9 +313,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
 
   WritePng(ctx.StagePath("overlay_before.png"), Overlay(fused, cam_edges, le.points, initial));
   WritePng(ctx.StagePath("overlay_after.png"), Overlay(fused, cam_edges, le.points, cal));
+  WritePng(ctx.StagePath("coverage.png"), CoverageImage(fused, coverage, cal));
   std::vector<std::string> outs = {
-      "calibration.yaml", "fused.png",          "camera_edges.png", "lidar_reflectivity.png",
-      "lidar_edges.png",  "overlay_before.png", "overlay_after.png"};
+      "calibration.yaml", "fused.png",          "camera_edges.png",  "lidar_reflectivity.png",
+      "lidar_edges.png",  "overlay_before.png", "overlay_after.png", "coverage.png"};
   for (double h_ref : opt.curve_bandwidths_px) {
     const double h = ScaledBandwidth(opt, h_ref, initial.image.rows);
     const KdeGrid grid = BuildKde(ref_view.edges, h, so.kernel, so.step_per_bandwidth);
@@ -297,35 +335,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   outs.push_back("cloud_after.ply");
   for (const auto& f : outs) ctx.AddOutput(ctx.StagePath(f));
 
-  if (index.has_truth) {
-    const std::string tpath = index.truth_dir + "/calibration.yaml";
-    const formats::Calibration truth = formats::ReadCalibration(tpath);
-    ctx.AddInput(tpath);
-    // Rotation in the canonical gauge (the affine's image rotation moved into R; the two are
-    // the same motion of the image, see CanonicalGauge), and raw.
-    const formats::Calibration cg = CanonicalGauge(cal), tg = CanonicalGauge(truth);
-    const double rot = RotationAngle(cg.camera_from_lidar, tg.camera_from_lidar) / kDeg;
-    const double tr = TranslationDistance(cal.camera_from_lidar, truth.camera_from_lidar);
-    const double intr = IntrinsicsDifferencePx(truth, cal.intrinsics, 1);
-    metrics["truth_rotation_error_deg"] = rot;
-    metrics["truth_rotation_error_raw_deg"] =
-        RotationAngle(cal.camera_from_lidar, truth.camera_from_lidar) / kDeg;
-    metrics["truth_translation_error_m"] = tr;
-    metrics["truth_intrinsics_max_px"] = intr;
-    metrics["truth_intrinsics_gauge_max_px"] = IntrinsicsDifferencePx(tg, cg.intrinsics, 1);
-    const formats::Calibration ig = CanonicalGauge(initial);
-    metrics["initial_rotation_error_deg"] =
-        RotationAngle(ig.camera_from_lidar, tg.camera_from_lidar) / kDeg;
-    metrics["initial_translation_error_m"] =
-        TranslationDistance(initial.camera_from_lidar, truth.camera_from_lidar);
-    metrics["initial_intrinsics_max_px"] = IntrinsicsDifferencePx(truth, initial.intrinsics, 1);
-    log.info(
-        "against truth: rotation {:.4f} deg, translation {:.4f} m, intrinsics {:.3f} px "
-        "(initial: {:.3f} deg, {:.4f} m, {:.3f} px)",
-        rot, tr, intr, metrics["initial_rotation_error_deg"].get<double>(),
-        metrics["initial_translation_error_m"].get<double>(),
-        metrics["initial_intrinsics_max_px"].get<double>());
-  }
+  TruthMetrics(index, cal, initial, coverage, ctx);
   log.info("projection error {:.3f} px -> {:.3f} px over {} points",
            res.initial_projection_error_px, res.projection_error_px, res.points_used);
 }

@@ -17,19 +17,53 @@ struct Image8 {
   std::vector<uint8_t> data;
 };
 
-// ---- Camera edges (image_edges.cpp) ----
+// ---- Camera edges (fusion.cpp, image_edges.cpp) ----
+// A bracket image as read: 1 (grey) or 3 (BGR) channels, 8 or 16 bits per sample.
+struct Frame {
+  int rows = 0, cols = 0, channels = 1;
+  int bits = 8;                // 8 or 16 [bit]
+  std::vector<uint16_t> data;  // interleaved, row-major [DN]
+};
+// Mertens' weights: contrast^ωc · saturation^ωs · well-exposedness^ωe per pixel and frame.
+struct FusionOptions {
+  double contrast_weight = 1;       // ωc [-]
+  double saturation_weight = 1;     // ωs of colour brackets (grey ones have no saturation) [-]
+  double exposure_weight = 0;       // ωe of colour brackets [-]
+  double grey_exposure_weight = 1;  // ωe of grey brackets (their ωs is 0) [-]
+};
+// One channel, or three equal ones.
+bool IsGreyFrame(const Frame& f);
+// Mertens exposure fusion of a bracket (one size and bit depth; 16-bit samples scale by
+// 255/65535) as 8-bit: one channel when every frame is grey, BGR otherwise.
+Image8 FuseExposures(const std::vector<Frame>& bracket, const FusionOptions& o);
+
 struct CameraEdgeOptions {
-  double canny_low = 0;       // hysteresis low threshold [DN]
-  double canny_high = 0;      // hysteresis high threshold [DN]
+  double canny_low = 0;       // fixed hysteresis low threshold [Sobel magnitude, DN/px]
+  double canny_high = 0;      // fixed hysteresis high threshold [Sobel magnitude, DN/px]
   double blur_px = 0;         // Gaussian σ before Canny [px]
   double ring_margin_px = 0;  // edges within this of the ring border are dropped [px]
+  // Thresholds from the image's own gradients when > 0 (GradientThresholds): high = this
+  // multiple of the median Sobel magnitude over the ring, at least high_min [-].
+  double high_per_median = 0;
+  double high_min = 0;   // floor of the high threshold (a noise-free image's median is 0) [DN/px]
+  double low_ratio = 0;  // low = this · high [-]
 };
-// Mertens exposure fusion of a bracket (BGR images of one size), as 8-bit BGR.
-Image8 FuseExposures(const std::vector<Image8>& bracket);
-// Canny on the grey fused image, kept inside the ring mask about the initial centre: an
-// edge image (255 = edge) of the image size.
+// The hysteresis thresholds Canny ran with and the gradient statistic they came from.
+struct CannyThresholds {
+  double low = 0, high = 0;    // [Sobel magnitude, DN/px]
+  double median = 0;           // median Sobel magnitude over the ring [DN/px]
+  bool from_gradient = false;  // false: the fixed canny_low/canny_high
+};
+// The thresholds of `o` for the grey fused image (blurred like Canny's input), statistics over
+// the ring pixels inside the margin about the initial centre.
+CannyThresholds GradientThresholds(const Image8& fused, const formats::ImageGeometry& g,
+                                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o);
+// Canny (L2 gradient, 3×3 Sobel) on the grey fused image with GradientThresholds' thresholds
+// (`*used` receives them), kept inside the ring mask about the initial centre: an edge image
+// (255 = edge) of the image size.
 Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
-                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o);
+                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o,
+                   CannyThresholds* used = nullptr);
 // Pixel coordinates (u = row, v = column) of the edge pixels, in raster order.
 std::vector<Eigen::Vector2d> EdgePixels(const Image8& edges);
 

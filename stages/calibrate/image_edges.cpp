@@ -1,9 +1,8 @@
-// Camera edges Q (section III-A): Mertens exposure fusion of the bracket, then Canny on the
-// fused grey image inside the ring mask.
+// Camera edges Q (section III-A): Canny on the fused grey image inside the ring mask, with
+// thresholds fixed or from the image's own gradient statistics (fusion: fusion.cpp).
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/photo.hpp>
 #include <stdexcept>
 
 #include "stages/calibrate/core.h"
@@ -26,46 +25,73 @@ Image8 FromMat(const cv::Mat& m) {
   return out;
 }
 
-}  // namespace
-
-Image8 FuseExposures(const std::vector<Image8>& bracket) {
-  if (bracket.empty()) throw std::invalid_argument("exposure fusion: no image");
-  std::vector<cv::Mat> mats;
-  for (const Image8& im : bracket) {
-    if (im.rows != bracket[0].rows || im.cols != bracket[0].cols || im.channels != 3) {
-      throw std::invalid_argument("exposure fusion: bracket images differ in size or are not BGR");
-    }
-    mats.push_back(AsMat(im));
-  }
-  if (mats.size() == 1) return bracket[0];
-  // Mertens et al.: weights from contrast, saturation and well-exposedness, blended over a
-  // Laplacian pyramid; the result is float in about [0, 1].
-  cv::Mat fused;
-  cv::createMergeMertens()->process(mats, fused);
-  cv::Mat out8;
-  fused.convertTo(out8, CV_8UC3, 255.0);
-  return FromMat(out8);
-}
-
-Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
-                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o) {
+cv::Mat GreyOf(const Image8& fused, double blur_px) {
   cv::Mat grey;
   if (fused.channels == 3) {
     cv::cvtColor(AsMat(fused), grey, cv::COLOR_BGR2GRAY);
   } else {
     grey = AsMat(fused).clone();
   }
-  if (o.blur_px > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), o.blur_px);
+  if (blur_px > 0) cv::GaussianBlur(grey, grey, cv::Size(0, 0), blur_px);
+  return grey;
+}
+
+// Inside the ring, `margin` px from its borders, about the initial centre.
+bool InRingMargin(int u, int v, const formats::ImageGeometry& g, const formats::RingIntrinsics& k,
+                  double margin) {
+  const double r = std::hypot(u - k.u0, v - k.v0);
+  return r >= g.ring_min_px + margin && r <= g.ring_max_px - margin;
+}
+
+}  // namespace
+
+CannyThresholds GradientThresholds(const Image8& fused, const formats::ImageGeometry& g,
+                                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o) {
+  CannyThresholds t;
+  if (o.high_per_median <= 0) {
+    t.low = o.canny_low;
+    t.high = o.canny_high;
+    return t;
+  }
+  // The magnitude Canny thresholds: L2 norm of the 3×3 Sobel derivatives of its input.
+  const cv::Mat grey = GreyOf(fused, o.blur_px);
+  cv::Mat gu, gv, mag;
+  cv::Sobel(grey, gu, CV_32F, 0, 1, 3);
+  cv::Sobel(grey, gv, CV_32F, 1, 0, 3);
+  cv::magnitude(gu, gv, mag);
+  std::vector<float> m;
+  for (int u = 1; u + 1 < mag.rows; ++u) {
+    for (int v = 1; v + 1 < mag.cols; ++v) {
+      if (InRingMargin(u, v, g, k, o.ring_margin_px)) m.push_back(mag.at<float>(u, v));
+    }
+  }
+  t.from_gradient = true;
+  if (m.empty()) return t;  // no ring: the caller fails on too few edges
+  auto quantile = [&](double q) {
+    const size_t i = std::min(m.size() - 1, size_t(q * double(m.size())));
+    std::nth_element(m.begin(), m.begin() + long(i), m.end());
+    return double(m[i]);
+  };
+  t.median = quantile(0.5);
+  t.high = std::max(o.high_per_median * t.median, o.high_min);
+  t.low = o.low_ratio * t.high;
+  return t;
+}
+
+Image8 CameraEdges(const Image8& fused, const formats::ImageGeometry& g,
+                   const formats::RingIntrinsics& k, const CameraEdgeOptions& o,
+                   CannyThresholds* used) {
+  const CannyThresholds t = GradientThresholds(fused, g, k, o);
+  if (used) *used = t;
+  const cv::Mat grey = GreyOf(fused, o.blur_px);
   cv::Mat edges;
-  cv::Canny(grey, edges, o.canny_low, o.canny_high, 3, /*L2gradient=*/true);
+  cv::Canny(grey, edges, t.low, t.high, 3, /*L2gradient=*/true);
   // The ring's border is a strong artificial edge (black outside); keep a margin inside it
   // wide enough for the uncertainty of the initial centre.
-  const double rmin = g.ring_min_px + o.ring_margin_px, rmax = g.ring_max_px - o.ring_margin_px;
   for (int u = 0; u < edges.rows; ++u) {
     uint8_t* row = edges.ptr<uint8_t>(u);
     for (int v = 0; v < edges.cols; ++v) {
-      const double r = std::hypot(u - k.u0, v - k.v0);
-      if (r < rmin || r > rmax) row[v] = 0;
+      if (!InRingMargin(u, v, g, k, o.ring_margin_px)) row[v] = 0;
     }
   }
   return FromMat(edges);

@@ -56,21 +56,49 @@ CameraView ReadCameraView(const formats::IndexedStation& st, int state,
   CameraView v;
   v.state = state;
   auto t0 = std::chrono::steady_clock::now();
-  std::vector<Image8> bracket;
+  std::vector<Frame> bracket;
+  std::string first;
   for (const auto& im : st.images) {
     if (im.state != state) continue;
     bracket.push_back(ReadImage(im.path));
     ctx.AddInput(im.path);
+    const Frame& f = bracket.back();
+    if (first.empty()) first = im.path;
+    if (f.rows != meta.camera.image.rows || f.cols != meta.camera.image.cols ||
+        f.bits != bracket[0].bits) {
+      throw DataError(im.path + ": " + std::to_string(f.rows) + "x" + std::to_string(f.cols) + " " +
+                      std::to_string(f.bits) + "-bit image in a bracket of " +
+                      std::to_string(meta.camera.image.rows) + "x" +
+                      std::to_string(meta.camera.image.cols) + " " +
+                      std::to_string(bracket[0].bits) + "-bit images (" + first + ")");
+    }
   }
   v.bracket = int(bracket.size());
   if (bracket.empty()) return v;
-  v.fused = FuseExposures(bracket);
+  v.bits = bracket[0].bits;
+  v.fused = FuseExposures(bracket, FusionOptionsOf(opt));
+  v.grey = v.fused.channels == 1;
   v.fusion_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo);
+  v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo, &v.canny);
   v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, opt.image_blur_px)
                                : EdgeSetFromImage(v.edge_image);
   if (opt.refine_iterations > 0) AddEdgeNormals(v.fused, opt.image_blur_px, &v.edges);
   return v;
+}
+
+FusionOptions FusionOptionsOf(const CalibrateOptions& opt) {
+  return FusionOptions{opt.fusion_contrast_weight, opt.fusion_saturation_weight,
+                       opt.fusion_exposure_weight, opt.fusion_grey_exposure_weight};
+}
+
+CameraEdgeOptions CameraEdgeOptionsOf(const CalibrateOptions& opt) {
+  CameraEdgeOptions o{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
+  if (opt.canny_thresholds == "gradient") {
+    o.high_per_median = opt.canny_high_per_median;
+    o.high_min = opt.canny_high_min;
+    o.low_ratio = opt.canny_low_ratio;
+  }
+  return o;
 }
 
 }  // namespace hm::calibrate

@@ -8,6 +8,7 @@
 #include "formats/session_index.h"
 #include "stages/calibrate/calibrate.h"
 #include "stages/calibrate/core.h"
+#include "stages/calibrate/coverage.h"
 #include "stages/common/stage.h"
 
 namespace hm::calibrate {
@@ -25,13 +26,29 @@ std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const form
 // One gimbal state's images as a view of the solve: the fused bracket and its edges.
 struct CameraView {
   int state = 0;
-  int bracket = 0;  // images fused (0: the state has none)
+  int bracket = 0;    // images fused (0: the state has none)
+  bool grey = false;  // fused as one channel (IsGreyFrame of every image)
+  int bits = 8;       // of the bracket's samples
   Image8 fused, edge_image;
   EdgeSet edges;
+  CannyThresholds canny;  // what Canny ran with
   double fusion_s = 0;
 };
 CameraView ReadCameraView(const formats::IndexedStation& st, int state,
                           const formats::SessionMeta& meta, const CalibrateOptions& opt,
                           const CameraEdgeOptions& ceo, RunContext& ctx);
+// The fusion and edge options of `opt` (the thresholds' rule mapped onto CameraEdgeOptions).
+FusionOptions FusionOptionsOf(const CalibrateOptions& opt);
+CameraEdgeOptions CameraEdgeOptionsOf(const CalibrateOptions& opt);
+
+// With truth/stations.yaml: each stitched state's rotation error against the true relative
+// pose [deg] (NaN without the file or the state) (truth.cpp).
+std::vector<double> StitchTruthDeg(const formats::SessionIndex& index,
+                                   const formats::IndexedStation& st, int reference,
+                                   const StitchResult& stitched, RunContext& ctx);
+// With truth/calibration.yaml: the result's and the guess's errors into the manifest's metrics.
+void TruthMetrics(const formats::SessionIndex& index, const formats::Calibration& cal,
+                  const formats::Calibration& initial, const RingCoverage& coverage,
+                  RunContext& ctx);
 
 }  // namespace hm::calibrate

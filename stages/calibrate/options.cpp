@@ -6,8 +6,35 @@
 namespace hm::calibrate {
 
 void CalibrateOptions::Bind(OptionBinder& b) {
-  b.Double("canny_low", &canny_low, "DN", "Canny low threshold on the fused 8-bit image", 0, 1000);
-  b.Double("canny_high", &canny_high, "DN", "Canny high threshold on the fused image", 0, 1000);
+  b.Double("fusion_contrast_weight", &fusion_contrast_weight, "",
+           "Mertens fusion: exponent of the contrast (Laplacian) weight", 0, 10);
+  b.Double("fusion_saturation_weight", &fusion_saturation_weight, "",
+           "Mertens fusion: exponent of the saturation weight of colour brackets (grey brackets "
+           "have none and use 0)",
+           0, 10);
+  b.Double("fusion_exposure_weight", &fusion_exposure_weight, "",
+           "Mertens fusion: exponent of the well-exposedness weight of colour brackets", 0, 10);
+  b.Double("fusion_grey_exposure_weight", &fusion_grey_exposure_weight, "",
+           "Mertens fusion: exponent of the well-exposedness weight of grey brackets (without it "
+           "a grey bracket fuses to its plain average, saturated frames included)",
+           0, 10);
+  b.String("canny_thresholds", &canny_thresholds,
+           "Canny thresholds: gradient = from the fused image's Sobel magnitudes over the ring "
+           "(canny_high_per_median, canny_high_min, canny_low_ratio); fixed = canny_low, "
+           "canny_high",
+           {"gradient", "fixed"});
+  b.Double("canny_high_per_median", &canny_high_per_median, "",
+           "gradient: Canny high threshold = this times the median Sobel magnitude over the ring",
+           0.1, 1000);
+  b.Double("canny_high_min", &canny_high_min, "DN/px",
+           "gradient: the high threshold is at least this (a noise-free image's median Sobel "
+           "magnitude is 0)",
+           0, 1000);
+  b.Double("canny_low_ratio", &canny_low_ratio, "",
+           "gradient: Canny low threshold = this times the high threshold", 0.05, 1);
+  b.Double("canny_low", &canny_low, "DN/px",
+           "fixed: Canny low threshold on the Sobel magnitude of the fused 8-bit image", 0, 1000);
+  b.Double("canny_high", &canny_high, "DN/px", "fixed: Canny high threshold", 0, 1000);
   b.Double("image_blur_px", &image_blur_px, "px", "Gaussian sigma applied before Canny (0 = none)",
            0, 20);
   b.Double("ring_margin_px", &ring_margin_px, "px",
@@ -128,6 +155,17 @@ void CalibrateOptions::Bind(OptionBinder& b) {
            "A point is hidden when its range from the camera exceeds its cell's nearest return "
            "by more than this share",
            0, 10);
+  b.Int("coverage_bands", &coverage_bands, "",
+        "Ring coverage: bands of the angle from the optical axis over the ring", 1, 100);
+  b.Int("coverage_sectors", &coverage_sectors, "", "Ring coverage: azimuth sectors", 1, 360);
+  b.Int("coverage_min_points", &coverage_min_points, "",
+        "Ring coverage: a cell holding this many projected LiDAR edge points (over all views) "
+        "is covered",
+        1, 100000);
+  b.Double("min_ring_coverage", &min_ring_coverage, "",
+           "Share of the ring's area the covered cells must reach; below it calibrate warns (log, "
+           "calibration.yaml coverage.warning, report) that the intrinsics are extrapolated",
+           0, 1);
   b.Doubles("curve_bandwidths_px", &curve_bandwidths_px, "px",
             "Bandwidths of the cost-vs-parameter curves (Fig. 6 and 8)", 0, 10, 0.3, 1000);
   b.Int("curve_steps", &curve_steps, "", "Samples per cost curve", 3, 1001);

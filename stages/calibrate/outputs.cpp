@@ -10,6 +10,7 @@
 #include "formats/atomic_file.h"
 #include "formats/csv.h"
 #include "formats/ply.h"
+#include "formats/yaml_util.h"
 #include "stages/common/camera_model.h"
 
 namespace hm::calibrate {
@@ -22,15 +23,27 @@ cv::Mat MatView(const Image8& im) {
 
 }  // namespace
 
-Image8 ReadImage(const std::string& path) {
-  cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+Frame ReadImage(const std::string& path) {
+  cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw std::runtime_error(path + ": cannot read the image");
-  Image8 out;
-  out.rows = m.rows;
-  out.cols = m.cols;
-  out.channels = 3;
-  out.data.assign(m.data, m.data + size_t(m.rows) * m.cols * 3);
-  return out;
+  if (m.depth() != CV_8U && m.depth() != CV_16U) {
+    throw std::runtime_error(path + ": samples are neither 8- nor 16-bit unsigned");
+  }
+  // An alpha channel says nothing about the scene.
+  if (m.channels() == 2) cv::extractChannel(m, m, 0);
+  if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
+  if (m.channels() != 1 && m.channels() != 3) {
+    throw std::runtime_error(path + ": " + std::to_string(m.channels()) + " channels");
+  }
+  Frame f;
+  f.rows = m.rows;
+  f.cols = m.cols;
+  f.channels = m.channels();
+  f.bits = m.depth() == CV_16U ? 16 : 8;
+  cv::Mat m16;
+  m.convertTo(m16, CV_16U);  // values unchanged
+  f.data.assign(m16.ptr<uint16_t>(), m16.ptr<uint16_t>() + m16.total() * m16.channels());
+  return f;
 }
 
 void WritePng(const std::string& path, const Image8& image) {
@@ -43,7 +56,11 @@ void WritePng(const std::string& path, const Image8& image) {
 Image8 Overlay(const Image8& fused, const Image8& camera_edges,
                const std::vector<Eigen::Vector3d>& points, const formats::Calibration& cal) {
   cv::Mat grey, bgr;
-  cv::cvtColor(MatView(fused), grey, cv::COLOR_BGR2GRAY);
+  if (fused.channels == 3) {
+    cv::cvtColor(MatView(fused), grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = MatView(fused).clone();
+  }
   grey *= 0.6;
   cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
   // Camera edges in cyan, LiDAR edge points in red.
@@ -133,8 +150,9 @@ size_t WriteColoredCloud(const std::string& path, const std::vector<Eigen::Vecto
     for (int du = 0; du <= 1; ++du) {
       for (int dv = 0; dv <= 1; ++dv) {
         const double w = (du ? fu : 1 - fu) * (dv ? fv : 1 - fv);
-        const uint8_t* px = &fused.data[(size_t(u0 + du) * fused.cols + (v0 + dv)) * 3];
-        for (int ch = 0; ch < 3; ++ch) c[size_t(ch)] += w * px[2 - ch];  // BGR → RGB
+        const int n = fused.channels;  // grey: the one value for red, green and blue
+        const uint8_t* px = &fused.data[(size_t(u0 + du) * fused.cols + (v0 + dv)) * size_t(n)];
+        for (int ch = 0; ch < 3; ++ch) c[size_t(ch)] += w * px[n == 3 ? 2 - ch : 0];  // BGR→RGB
       }
     }
     cloud.xyz.push_back(pf.cast<double>());
@@ -148,6 +166,92 @@ size_t WriteColoredCloud(const std::string& path, const std::vector<Eigen::Vecto
   }
   formats::WritePly(path, cloud);
   return cloud.size();
+}
+
+YAML::Node CoverageYaml(const RingCoverage& c, int min_points, double min_share,
+                        const std::string& warning) {
+  YAML::Node n;
+  n["definition"] =
+      "ring cells (bands of the angle theta from the optical axis x azimuth sectors) holding at "
+      "least min_points_per_cell projected LiDAR edge points over all views; r(theta) is "
+      "extrapolated elsewhere. elevation = 90 deg - theta (camera frame)";
+  n["bands"] = c.bands;
+  n["sectors"] = c.sectors;
+  n["min_points_per_cell"] = min_points;
+  YAML::Node range(YAML::NodeType::Sequence);
+  range.push_back(formats::YamlNum(c.theta_min_deg));
+  range.push_back(formats::YamlNum(c.theta_max_deg));
+  range.SetStyle(YAML::EmitterStyle::Flow);
+  n["theta_range_deg"] = range;
+  n["covered_share"] = formats::YamlNum(c.covered_share);
+  n["min_share"] = formats::YamlNum(min_share);
+  YAML::Node band(YAML::NodeType::Sequence);
+  if (!std::isnan(c.elevation_min_deg)) {
+    band.push_back(formats::YamlNum(c.elevation_min_deg));
+    band.push_back(formats::YamlNum(c.elevation_max_deg));
+  }
+  band.SetStyle(YAML::EmitterStyle::Flow);
+  n["elevation_band_deg"] = band;
+  YAML::Node bands(YAML::NodeType::Sequence), shares(YAML::NodeType::Sequence);
+  YAML::Node cells(YAML::NodeType::Sequence);
+  for (int b = 0; b < c.bands; ++b) {
+    YAML::Node row(YAML::NodeType::Sequence);
+    double share = 0;
+    for (int s = 0; s < c.sectors; ++s) {
+      const size_t i = size_t(b) * size_t(c.sectors) + size_t(s);
+      row.push_back(c.counts[i]);
+      share += c.covered[i] ? 1.0 / c.sectors : 0.0;
+    }
+    row.SetStyle(YAML::EmitterStyle::Flow);
+    cells.push_back(row);
+    bands.push_back(formats::YamlNum(std::round(c.BandElevationDeg(b) * 100) / 100));
+    shares.push_back(formats::YamlNum(std::round(share * 1000) / 1000));
+  }
+  bands.SetStyle(YAML::EmitterStyle::Flow);
+  shares.SetStyle(YAML::EmitterStyle::Flow);
+  n["band_elevation_deg"] = bands;
+  n["band_covered_share"] = shares;
+  n["cells"] = cells;
+  if (!warning.empty()) n["warning"] = warning;
+  return n;
+}
+
+Image8 CoverageImage(const Image8& fused, const RingCoverage& c, const formats::Calibration& cal) {
+  const RingCamera cam(cal.intrinsics);
+  std::vector<int> cell(size_t(fused.rows) * fused.cols, -1);
+  for (int u = 0; u < fused.rows; ++u) {
+    for (int v = 0; v < fused.cols; ++v) {
+      Eigen::Vector3d ray;
+      const Eigen::Vector2d uv(u, v);
+      if (!InRing(cal.image, cal.intrinsics, uv) || !cam.Unproject(uv, &ray)) continue;
+      cell[size_t(u) * fused.cols + v] = c.Cell(
+          std::acos(std::clamp(ray.z() / ray.norm(), -1.0, 1.0)), std::atan2(ray.y(), ray.x()));
+    }
+  }
+  Image8 out;
+  out.rows = fused.rows;
+  out.cols = fused.cols;
+  out.channels = 3;
+  out.data.resize(size_t(out.rows) * out.cols * 3);
+  for (int u = 0; u < out.rows; ++u) {
+    for (int v = 0; v < out.cols; ++v) {
+      const size_t i = size_t(u) * out.cols + v;
+      const uint8_t* px = &fused.data[i * size_t(fused.channels)];
+      const double grey =
+          fused.channels == 3 ? 0.114 * px[0] + 0.587 * px[1] + 0.299 * px[2] : double(px[0]);
+      const int k = cell[i];
+      const bool border = k >= 0 && ((v + 1 < out.cols && cell[i + 1] != k) ||
+                                     (u + 1 < out.rows && cell[i + size_t(out.cols)] != k));
+      double bgr[3] = {0.6 * grey, 0.6 * grey, 0.6 * grey};
+      if (k >= 0) {
+        const double tint[3] = {0, c.covered[size_t(k)] ? 200.0 : 0,
+                                c.covered[size_t(k)] ? 0 : 220.0};
+        for (int ch = 0; ch < 3; ++ch) bgr[ch] = border ? 30 : 0.6 * bgr[ch] + 0.4 * tint[ch];
+      }
+      for (int ch = 0; ch < 3; ++ch) out.data[3 * i + size_t(ch)] = uint8_t(std::lround(bgr[ch]));
+    }
+  }
+  return out;
 }
 
 }  // namespace hm::calibrate

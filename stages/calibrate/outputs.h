@@ -2,16 +2,20 @@
 // LiDAR edge points, cost-vs-parameter curves (CSV + SVG) and the colorized stitched cloud.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <vector>
 
 #include "stages/calibrate/core.h"
+#include "stages/calibrate/coverage.h"
 #include "stages/calibrate/solver.h"
 
 namespace hm::calibrate {
 
-// Reads a PNG/JPEG as 8-bit BGR; throws std::runtime_error naming the file.
-Image8 ReadImage(const std::string& path);
+// Reads a PNG/JPEG as it is: grey or BGR (an alpha channel dropped), 8 or 16 bits; throws
+// std::runtime_error naming the file.
+Frame ReadImage(const std::string& path);
 // Encodes as PNG and writes it atomically.
 void WritePng(const std::string& path, const Image8& image);
 // The fused image (grey, dimmed) with each point of P drawn where `cal` projects it.
@@ -24,5 +28,14 @@ void WriteCurves(const std::string& csv_path, const std::string& svg_path,
 // through `cal`; returns the number of points written.
 size_t WriteColoredCloud(const std::string& path, const std::vector<Eigen::Vector3f>& xyz,
                          const Image8& fused, const formats::Calibration& cal);
+
+// calibration.yaml's `coverage:` node: the cells, their counts and shares, the covered
+// elevation band and, below `min_share`, `warning`.
+YAML::Node CoverageYaml(const RingCoverage& c, int min_points, double min_share,
+                        const std::string& warning);
+// The fused image (grey, dimmed) with each ring pixel tinted by its cell (`cal` unprojects
+// it): green where the LiDAR edge points cover the ring, red where they do not; cell borders
+// dark.
+Image8 CoverageImage(const Image8& fused, const RingCoverage& c, const formats::Calibration& cal);
 
 }  // namespace hm::calibrate

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -110,7 +111,10 @@ formats::Calibration CanonicalGauge(const formats::Calibration& c);
 
 // Largest image-plane distance [px] between the two intrinsics over the ring of `a`: every
 // `stride`-th ring pixel of `a` unprojected with `a` and projected with `b`.
+// With `keep`, only the pixels whose camera-frame ray (unprojected with `a`) it accepts count
+// (0 when none does).
 double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
-                              int stride);
+                              int stride,
+                              const std::function<bool(const Eigen::Vector3d&)>& keep = {});
 
 }  // namespace hm::calibrate

@@ -71,7 +71,7 @@ formats::Calibration CanonicalGauge(const formats::Calibration& c) {
 }
 
 double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::RingIntrinsics& b,
-                              int stride) {
+                              int stride, const std::function<bool(const Eigen::Vector3d&)>& keep) {
   const RingCamera ca(a.intrinsics), cb(b);
   double worst = 0;
   for (int u = 0; u < a.image.rows; u += stride) {
@@ -80,7 +80,9 @@ double IntrinsicsDifferencePx(const formats::Calibration& a, const formats::Ring
       if (!InRing(a.image, a.intrinsics, uv)) continue;
       Eigen::Vector3d ray;
       Eigen::Vector2d uv2;
-      if (!ca.Unproject(uv, &ray) || !cb.Project(ray, &uv2)) return INFINITY;
+      if (!ca.Unproject(uv, &ray)) return INFINITY;
+      if (keep && !keep(ray)) continue;
+      if (!cb.Project(ray, &uv2)) return INFINITY;
       worst = std::max(worst, (uv2 - uv).norm());
     }
   }

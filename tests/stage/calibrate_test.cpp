@@ -83,7 +83,8 @@ TEST(Calibrate, TooFewEdgesFailsClearlyAndLeavesNoManifest) {
   test::TempDir d("calibrate-fail");
   ASSERT_NO_FATAL_FAILURE(MakeSession(d, 4));
   auto r = test::RunHybridmap("calibrate --work " + (d / "W") +
-                              " --set canny_low=900 --set canny_high=1000");
+                              " --set canny_thresholds=fixed --set canny_low=900"
+                              " --set canny_high=1000");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("too few camera edges"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "W/calibrate/manifest.json"));

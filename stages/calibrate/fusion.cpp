@@ -1,0 +1,77 @@
+// Mertens exposure fusion of a bracket with the weights chosen for its channel count. Grey
+// brackets (one channel, or three equal ones) have no saturation: with OpenCV's colour weights
+// (contrast 1, saturation 1, exposure 0) every weight is the same 1e-12 and the result is the
+// plain average of the bracket, saturated frames included (issue 28). A grey bracket is fused as
+// one channel with its own well-exposedness weight instead.
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+#include <stdexcept>
+
+#include "stages/calibrate/core.h"
+
+namespace hm::calibrate {
+namespace {
+
+// A frame as float in [0, 255] (MergeMertens divides by 255), `grey` taking one channel.
+cv::Mat ToFloat(const Frame& f, bool grey) {
+  const double scale = f.bits == 16 ? 255.0 / 65535.0 : 1.0;
+  cv::Mat m(f.rows, f.cols, CV_16UC(f.channels), const_cast<uint16_t*>(f.data.data()));
+  cv::Mat out;
+  m.convertTo(out, CV_32F, scale);
+  if (grey && f.channels == 3) cv::extractChannel(out, out, 1);
+  return out;
+}
+
+Image8 ToImage8(const cv::Mat& m) {
+  Image8 out;
+  out.rows = m.rows;
+  out.cols = m.cols;
+  out.channels = m.channels();
+  cv::Mat c = m.isContinuous() ? m : m.clone();
+  out.data.assign(c.data, c.data + size_t(c.rows) * c.cols * c.channels());
+  return out;
+}
+
+}  // namespace
+
+bool IsGreyFrame(const Frame& f) {
+  if (f.channels == 1) return true;
+  for (size_t i = 0; i + 2 < f.data.size(); i += 3) {
+    if (f.data[i] != f.data[i + 1] || f.data[i] != f.data[i + 2]) return false;
+  }
+  return true;
+}
+
+Image8 FuseExposures(const std::vector<Frame>& bracket, const FusionOptions& o) {
+  if (bracket.empty()) throw std::invalid_argument("exposure fusion: no image");
+  bool grey = true;
+  for (const Frame& f : bracket) {
+    if (f.rows != bracket[0].rows || f.cols != bracket[0].cols || f.bits != bracket[0].bits) {
+      throw std::invalid_argument("exposure fusion: bracket images differ in size or bit depth");
+    }
+    if (f.channels != 1 && f.channels != 3) {
+      throw std::invalid_argument("exposure fusion: images must have 1 or 3 channels");
+    }
+    if (f.data.size() != size_t(f.rows) * f.cols * f.channels) {
+      throw std::invalid_argument("exposure fusion: image buffer does not match its size");
+    }
+    grey = grey && IsGreyFrame(f);
+  }
+  std::vector<cv::Mat> mats;
+  for (const Frame& f : bracket) mats.push_back(ToFloat(f, grey));
+  cv::Mat fused;
+  if (mats.size() == 1) {
+    fused = mats[0] / 255.0;
+  } else {
+    // Mertens et al.: weights contrast^ωc · saturation^ωs · well-exposedness^ωe, blended over a
+    // Laplacian pyramid; the result is float in about [0, 1]. OpenCV ignores ωs on one channel.
+    cv::createMergeMertens(float(o.contrast_weight), float(grey ? 0.0 : o.saturation_weight),
+                           float(grey ? o.grey_exposure_weight : o.exposure_weight))
+        ->process(mats, fused);
+  }
+  cv::Mat out8;
+  fused.convertTo(out8, grey ? CV_8UC1 : CV_8UC3, 255.0);  // saturating, rounded
+  return ToImage8(out8);
+}
+
+}  // namespace hm::calibrate
