@@ -44,7 +44,7 @@ calibrate:
   # contrast; docs/calibrate.md); fixed = canny_low and canny_high [gradient|fixed].
   canny_thresholds: gradient
   # gradient: high threshold over the median Sobel magnitude of the ring [-].
-  canny_high_per_median: 3.6
+  canny_high_per_median: 3.56
   # gradient: the high threshold is never below this: a noise-free image has a median of 0
   # [Sobel magnitude, DN/px].
   canny_high_min: 12

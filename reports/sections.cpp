@@ -111,6 +111,24 @@ std::string CalibrationSection(const SectionInput& in) {
   h += "<h3>LiDAR edge points on the fused image: before / after</h3>" +
        Thumbnail(d + "overlay_before.png", in.thumbnail_px / 2, "overlay before") +
        Thumbnail(d + "overlay_after.png", in.thumbnail_px / 2, "overlay after");
+  if (m.contains("ring_coverage_share")) {
+    // Where the intrinsics are supported (calibration.yaml coverage:, docs/calibrate.md).
+    const auto& band = m.value("ring_coverage_elevation_deg", nlohmann::json::array());
+    const bool has_band = band.size() == 2 && band[0].is_number() && band[1].is_number();
+    h += "<h3>Ring covered by LiDAR edge points (green; red: intrinsics extrapolated)</h3>";
+    if (m.value("ring_coverage_warning", false)) {
+      h += "<p class=\"fail\">Only " + Val(m, "ring_coverage_share", 0, 100) +
+           " % of the ring is covered: the intrinsics are extrapolated over the rest.</p>";
+    }
+    h +=
+        Table({"covered share of the ring [%]", "covered elevation band [deg]",
+               "intrinsics vs truth over the covered ring [px]"},
+              {{Val(m, "ring_coverage_share", 1, 100),
+                has_band ? Fixed(band[0].get<double>(), 1) + " … " + Fixed(band[1].get<double>(), 1)
+                         : "none",
+                Val(m, "truth_intrinsics_covered_max_px", 2)}}) +
+        Thumbnail(d + "coverage.png", in.thumbnail_px / 2, "ring coverage");
+  }
   h += "<h3>Cost around the optimum (paper Fig. 6, 8)</h3>" + SvgFile(d + "cost_curves_h32.svg") +
        SvgFile(d + "cost_curves_h4.svg");
   return h + MetricsDetails(m) + "</section>\n";

@@ -170,6 +170,7 @@ size_t WriteColoredCloud(const std::string& path, const std::vector<Eigen::Vecto
 
 YAML::Node CoverageYaml(const RingCoverage& c, int min_points, double min_share,
                         const std::string& warning) {
+  const auto r2 = [](double x) { return formats::YamlNum(std::round(x * 100) / 100); };
   YAML::Node n;
   n["definition"] =
       "ring cells (bands of the angle theta from the optical axis x azimuth sectors) holding at "
@@ -179,16 +180,16 @@ YAML::Node CoverageYaml(const RingCoverage& c, int min_points, double min_share,
   n["sectors"] = c.sectors;
   n["min_points_per_cell"] = min_points;
   YAML::Node range(YAML::NodeType::Sequence);
-  range.push_back(formats::YamlNum(c.theta_min_deg));
-  range.push_back(formats::YamlNum(c.theta_max_deg));
+  range.push_back(r2(c.theta_min_deg));
+  range.push_back(r2(c.theta_max_deg));
   range.SetStyle(YAML::EmitterStyle::Flow);
   n["theta_range_deg"] = range;
-  n["covered_share"] = formats::YamlNum(c.covered_share);
+  n["covered_share"] = formats::YamlNum(std::round(c.covered_share * 1000) / 1000);
   n["min_share"] = formats::YamlNum(min_share);
   YAML::Node band(YAML::NodeType::Sequence);
   if (!std::isnan(c.elevation_min_deg)) {
-    band.push_back(formats::YamlNum(c.elevation_min_deg));
-    band.push_back(formats::YamlNum(c.elevation_max_deg));
+    band.push_back(r2(c.elevation_min_deg));
+    band.push_back(r2(c.elevation_max_deg));
   }
   band.SetStyle(YAML::EmitterStyle::Flow);
   n["elevation_band_deg"] = band;
@@ -204,7 +205,7 @@ YAML::Node CoverageYaml(const RingCoverage& c, int min_points, double min_share,
     }
     row.SetStyle(YAML::EmitterStyle::Flow);
     cells.push_back(row);
-    bands.push_back(formats::YamlNum(std::round(c.BandElevationDeg(b) * 100) / 100));
+    bands.push_back(r2(c.BandElevationDeg(b)));
     shares.push_back(formats::YamlNum(std::round(share * 1000) / 1000));
   }
   bands.SetStyle(YAML::EmitterStyle::Flow);
@@ -242,11 +243,11 @@ Image8 CoverageImage(const Image8& fused, const RingCoverage& c, const formats::
       const int k = cell[i];
       const bool border = k >= 0 && ((v + 1 < out.cols && cell[i + 1] != k) ||
                                      (u + 1 < out.rows && cell[i + size_t(out.cols)] != k));
-      double bgr[3] = {0.6 * grey, 0.6 * grey, 0.6 * grey};
+      double bgr[3] = {0.8 * grey, 0.8 * grey, 0.8 * grey};
       if (k >= 0) {
         const double tint[3] = {0, c.covered[size_t(k)] ? 200.0 : 0,
                                 c.covered[size_t(k)] ? 0 : 220.0};
-        for (int ch = 0; ch < 3; ++ch) bgr[ch] = border ? 30 : 0.6 * bgr[ch] + 0.4 * tint[ch];
+        for (int ch = 0; ch < 3; ++ch) bgr[ch] = border ? 30 : 0.65 * bgr[ch] + 0.35 * tint[ch];
       }
       for (int ch = 0; ch < 3; ++ch) out.data[3 * i + size_t(ch)] = uint8_t(std::lround(bgr[ch]));
     }

@@ -125,7 +125,10 @@ void CheckImage(const Ctx& c, const std::string& abs, const formats::ImageGeomet
   const std::string rel = fs::relative(abs, c.root).string();
   try {
     const formats::ImageInfo info = formats::ReadImageInfo(abs);
-    if (info.bit_depth != 8) c.rep->Add(where, line, "image '" + rel + "' is not 8-bit");
+    // 16-bit PNG brackets are for calibrate's fusion (the other stages read images as 8-bit).
+    if (info.bit_depth != 8 && !(info.kind == "png" && info.bit_depth == 16)) {
+      c.rep->Add(where, line, "image '" + rel + "' is neither 8-bit nor 16-bit PNG");
+    }
     if (info.rows != g.rows || info.cols != g.cols) {
       c.rep->Add(where, line,
                  "image '" + rel + "' is " + std::to_string(info.rows) + "x" +

@@ -152,7 +152,7 @@ TEST(CannyThresholds, FollowTheImageAndFindAStepTheFixedOnesMiss) {
   const formats::Calibration ring = Ring(rows, cols);
   CameraEdgeOptions fixed{30, 90, 0, 4};
   CameraEdgeOptions adaptive = fixed;
-  adaptive.high_per_median = 3.6;
+  adaptive.high_per_median = 3.56;
   adaptive.high_min = 12;
   adaptive.low_ratio = 1.0 / 3;
   // A 7 DN step (a Sobel magnitude of ~28): under the fixed high threshold of 90.
