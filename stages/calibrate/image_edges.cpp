@@ -73,11 +73,8 @@ CannyThresholds GradientThresholds(const Image8& fused, const formats::ImageGeom
     return double(m[i]);
   };
   t.median = quantile(0.5);
-  // Whole DN/px: the Sobel magnitudes of an 8-bit image sit on a lattice (an axis-aligned step
-  // of k DN gives exactly 4k), so a fractional threshold would only split pixels of equal
-  // magnitude by an accident of the median.
-  t.high = std::round(std::max(o.high_per_median * t.median, o.high_min));
-  t.low = std::round(o.low_ratio * t.high);
+  t.high = std::max(o.high_per_median * t.median, o.high_min);
+  t.low = o.low_ratio * t.high;
   return t;
 }
 

@@ -165,8 +165,8 @@ TEST(CannyThresholds, FollowTheImageAndFindAStepTheFixedOnesMiss) {
   const Image8 e_adapt = CameraEdges(weak, ring.image, ring.intrinsics, adaptive, &t);
   EXPECT_TRUE(t.from_gradient);
   EXPECT_GT(t.median, 0);
-  EXPECT_NEAR(t.low, t.high / 3, 0.5);  // whole DN/px
-  EXPECT_LT(t.high, 28);                // below the step, above the noise
+  EXPECT_NEAR(t.low, t.high / 3, 1e-9);
+  EXPECT_LT(t.high, 28);  // below the step, above the noise
   // The step crosses the ring twice (about 2 × (ring_max − ring_min) rows); few noise edges.
   const double ring_rows = 2 * (ring.image.ring_max_px - ring.image.ring_min_px);
   EXPECT_GT(EdgeCount(e_adapt), 0.8 * ring_rows);
