@@ -34,6 +34,11 @@ if(TARGET hm_sim)
   target_link_libraries(calibrate_stage_test PRIVATE hm_test_support GTest::gtest_main hm_warnings)
   add_dependencies(calibrate_stage_test hybridmap)
   gtest_discover_tests(calibrate_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+  add_executable(calibrate_mono_stage_test calibrate_mono_test.cpp)
+  target_link_libraries(calibrate_mono_stage_test PRIVATE hm_test_support GTest::gtest_main
+                        hm_warnings)
+  add_dependencies(calibrate_mono_stage_test hybridmap)
+  gtest_discover_tests(calibrate_mono_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 endif()
 
 # import on ROS 1 bags written at test time by python3-rosbag (tests/support/make_bags.py).
