@@ -225,7 +225,7 @@ void RunCase(const Case& c, const std::vector<Method>& methods, int repeats) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string pair_dir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair";
+  std::string pair_dir = std::string(HM_TEST_DATA_DIR) + "/small_gicp_pair";
   int repeats = 5;
   std::string methods = "1,2,pcl";
   std::string case_list = "real025,real010,station";

@@ -2,9 +2,9 @@ add_executable(common_test options_test.cpp camera_model_test.cpp)
 target_link_libraries(common_test PRIVATE hm_common hm_test_support GTest::gtest_main hm_warnings)
 gtest_discover_tests(common_test DISCOVERY_TIMEOUT 60)
 
-# GICP core: synthetic station scans and the real pair in ../shared/data (beside the clone).
+# GICP core: synthetic station scans and the real pair in tests/data (copied into the repo).
 add_executable(gicp_test gicp_test.cpp)
-target_compile_definitions(gicp_test PRIVATE HM_SHARED_DATA_DIR="${HM_ROOT}/../shared/data")
+target_compile_definitions(gicp_test PRIVATE HM_TEST_DATA_DIR="${HM_ROOT}/tests/data")
 target_link_libraries(gicp_test PRIVATE hm_common GTest::gtest_main hm_warnings)
 gtest_discover_tests(gicp_test DISCOVERY_TIMEOUT 60)
 

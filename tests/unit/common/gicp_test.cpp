@@ -21,7 +21,7 @@ using test::GicpTestOptions;
 using test::kPi;
 using test::PoseYpr;
 
-const std::string kPairDir = std::string(HM_SHARED_DATA_DIR) + "/small_gicp_pair/";
+const std::string kPairDir = std::string(HM_TEST_DATA_DIR) + "/small_gicp_pair/";
 
 // Two station scans of the synthetic room 3.6 m apart, 35° of yaw and a little tilt between
 // them, with the Mid-360's 2 cm (1σ) range noise; both downsampled to 10 cm voxels.
@@ -329,9 +329,9 @@ TEST(AlignGicp, RobustKernelsResistShiftedClutter) {
   EXPECT_LT(error_m(RobustKernel::kCauchy, 0.05), 0.01);
 }
 
-// The real pair (koide3/small_gicp's data). Its reference is itself an alignment, good to
-// ≈2 cm (data/README.md). At 0.25 m voxels GICP (ours and PCL's alike, see BENCHMARKS.md)
-// settles ≈0.7° in roll from it: coarse centroids bias that weakly held direction. Refining at
+// The real pair (koide3/small_gicp's data, tests/data/small_gicp_pair/README.md). Its
+// reference is itself an alignment, good to ≈2 cm. At 0.25 m voxels GICP (ours and PCL's alike,
+// see BENCHMARKS.md) settles ≈0.7° in roll from it: coarse centroids bias that weakly held direction. Refining at
 // 0.05 m from there lands within 2 cm / 0.2°, which is what these tests hold the core to.
 class RealPair : public ::testing::Test {
  protected:
