@@ -19,6 +19,7 @@ option(HYBRIDMAP_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 # (docs/BENCHMARKS.md). OFF rebuilds only the edited file (development with ccache).
 option(HYBRIDMAP_UNITY_BUILD "Compile the libraries' sources in batches" ON)
 set(HYBRIDMAP_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
+include(cmake/Sanitizers.cmake)  # HYBRIDMAP_SANITIZE, HYBRIDMAP_FUZZ
 
 # Warnings for our own targets only (third-party headers are SYSTEM includes).
 add_library(hm_warnings INTERFACE)

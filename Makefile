@@ -7,6 +7,7 @@
 #   make run SESSION=<raw folder> WORK=<work dir> [STAGES="ingest ..."] [CONFIG=f.yaml]
 #            [SET="stage.key=value ..."]               (see pipeline/session.mk)
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
+#   make fuzz [FUZZ_S=60], make sanitize   fuzzers, ASan+UBSan tests (tests/checks.mk)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -31,7 +32,7 @@ APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 all: build
 
 help:
-	@sed -n '2,9p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,10p' Makefile | sed 's/^# \{0,1\}//'
 
 # apt-get install of whichever of $(1) is missing (as root or via sudo).
 define apt_install
@@ -109,3 +110,4 @@ clean:
 SHELL := /bin/bash
 include pipeline/session.mk
 include pipeline/nightly.mk
+include tests/checks.mk

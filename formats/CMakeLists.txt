@@ -8,3 +8,5 @@ target_include_directories(hm_formats PUBLIC ${HM_ROOT})
 target_link_libraries(hm_formats
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE hm_warnings OpenMP::OpenMP_CXX draco::draco ZLIB::ZLIB)
+# LZF, the codec of PCD binary_compressed bodies (declared in pcd.h).
+target_sources(hm_formats PRIVATE lzf.cpp)

@@ -1,6 +1,7 @@
 #include "formats/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "formats/error.h"
 
@@ -57,6 +59,33 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   AtomicFile f(path);
   f.stream().write(content.data(), static_cast<std::streamsize>(content.size()));
   f.Commit();
+}
+
+int RemoveStaleTemporaries(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  std::vector<fs::path> stale;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    // "<name>.tmp-<pid>-<n>": the pid is the last-but-one dash-separated part.
+    const std::string name = it->path().filename().string();
+    const size_t tmp = name.rfind(".tmp-");
+    const size_t dash = name.rfind('-');
+    if (tmp == std::string::npos || dash <= tmp + 5) continue;
+    const std::string pid_text = name.substr(tmp + 5, dash - tmp - 5);
+    const std::string n_text = name.substr(dash + 1);
+    auto digits = [](const std::string& t) {
+      return !t.empty() && t.size() < 10 && t.find_first_not_of("0123456789") == std::string::npos;
+    };
+    if (!digits(pid_text) || !digits(n_text)) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(pid_text));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    stale.push_back(it->path());
+  }
+  int removed = 0;
+  for (const fs::path& p : stale) removed += fs::remove(p, ec) ? 1 : 0;
+  return removed;
 }
 
 void MakeDirs(const std::string& path) {

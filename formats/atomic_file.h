@@ -31,6 +31,11 @@ class AtomicFile {
 // Writes `content` to `path` atomically (creating parent directories).
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
+// Removes the temporaries AtomicFile left under `dir` (recursively) when its process died before
+// Commit or its destructor ran (SIGKILL, power loss): "<name>.tmp-<pid>-<n>" whose pid is no
+// longer alive. Those of a live process are kept. Returns how many were removed.
+int RemoveStaleTemporaries(const std::string& dir);
+
 // Creates the directory and its parents; throws FormatError on failure.
 void MakeDirs(const std::string& path);
 

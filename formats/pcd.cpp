@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -110,6 +111,10 @@ PcdHeader ParseHeader(const std::string& bytes, const std::string& path) {
     }
     h.types.push_back(t);
   }
+  // Bounded before multiplying: a header may say anything, and a wrapped product would pass.
+  if (h.height != 0 && h.width > std::numeric_limits<size_t>::max() / h.height) {
+    throw FormatError(path, 0, "WIDTH*HEIGHT overflows");
+  }
   if (!h.have_points) h.points = h.width * h.height;
   if (h.points != h.width * h.height) {
     throw FormatError(path, 0, "POINTS (" + std::to_string(h.points) + ") != WIDTH*HEIGHT");
@@ -146,82 +151,6 @@ void ExtractColumn(ScalarType t, const uint8_t* src, size_t src_stride, size_t n
 
 }  // namespace
 
-std::string LzfCompress(const std::string& in) {
-  const uint8_t* ip = reinterpret_cast<const uint8_t*>(in.data());
-  const size_t n = in.size();
-  std::string out;
-  out.reserve(n + n / 32 + 16);
-  constexpr int kHashBits = 14;
-  std::vector<int64_t> table(size_t(1) << kHashBits, -1);
-  size_t lit_start = 0;
-  auto flush_literals = [&](size_t end) {
-    while (lit_start < end) {
-      size_t run = std::min<size_t>(32, end - lit_start);
-      out.push_back(static_cast<char>(run - 1));
-      out.append(in, lit_start, run);
-      lit_start += run;
-    }
-  };
-  size_t i = 0;
-  while (i + 2 < n) {
-    uint32_t v = (uint32_t(ip[i]) << 16) | (uint32_t(ip[i + 1]) << 8) | ip[i + 2];
-    uint32_t hsh = ((v * 2654435761u) >> (32 - kHashBits)) & ((1u << kHashBits) - 1);
-    int64_t ref = table[hsh];
-    table[hsh] = static_cast<int64_t>(i);
-    size_t off = ref >= 0 ? i - static_cast<size_t>(ref) - 1 : 0;
-    if (ref >= 0 && off < 8192 && std::memcmp(ip + ref, ip + i, 3) == 0) {
-      size_t len = 3;
-      const size_t max_len = std::min<size_t>(264, n - i);
-      while (len < max_len && ip[ref + len] == ip[i + len]) ++len;
-      flush_literals(i);
-      size_t l = len - 2;
-      if (l < 7) {
-        out.push_back(static_cast<char>((l << 5) | (off >> 8)));
-      } else {
-        out.push_back(static_cast<char>((7 << 5) | (off >> 8)));
-        out.push_back(static_cast<char>(l - 7));
-      }
-      out.push_back(static_cast<char>(off & 0xff));
-      i += len;
-      lit_start = i;
-    } else {
-      ++i;
-    }
-  }
-  flush_literals(n);
-  return out;
-}
-
-std::string LzfDecompress(const std::string& in, size_t expected_size) {
-  std::string out;
-  out.reserve(expected_size);
-  const uint8_t* p = reinterpret_cast<const uint8_t*>(in.data());
-  size_t i = 0, n = in.size();
-  while (i < n) {
-    unsigned ctrl = p[i++];
-    if (ctrl < 32) {
-      size_t run = ctrl + 1;
-      if (i + run > n) throw std::runtime_error("LZF literal run past end of data");
-      out.append(in, i, run);
-      i += run;
-    } else {
-      size_t len = ctrl >> 5;
-      if (len == 7) {
-        if (i >= n) throw std::runtime_error("LZF stream truncated");
-        len += p[i++];
-      }
-      if (i >= n) throw std::runtime_error("LZF stream truncated");
-      size_t back = ((ctrl & 0x1f) << 8) + p[i++] + 1;
-      if (back > out.size()) throw std::runtime_error("LZF back reference before start");
-      size_t from = out.size() - back;
-      for (size_t k = 0; k < len + 2; ++k) out.push_back(out[from + k]);
-    }
-    if (out.size() > expected_size) throw std::runtime_error("LZF output larger than declared");
-  }
-  if (out.size() != expected_size) throw std::runtime_error("LZF output size mismatch");
-  return out;
-}
-
 PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
   PcdHeader h = ParseHeader(bytes, path);
   const size_t nf = h.names.size();
@@ -232,6 +161,41 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
     if (h.names[f] == "z") iz = int(f);
   }
   if (ix < 0 || iy < 0 || iz < 0) throw FormatError(path, 0, "fields x, y and z are required");
+  size_t point_size = 0;
+  std::vector<size_t> offsets(nf);
+  for (size_t f = 0; f < nf; ++f) {
+    offsets[f] = point_size;
+    point_size += ScalarSize(h.types[f]);
+  }
+  // Checked before anything is allocated for the points: a few header bytes must not make the
+  // reader reserve gigabytes. An ascii point takes at least one character and one separator
+  // per field; a binary one point_size bytes; a compressed body says its raw size.
+  const size_t body = h.data_offset;
+  const size_t body_bytes = bytes.size() - std::min(body, bytes.size());
+  const size_t min_point_bytes = h.encoding == PcdEncoding::kAscii ? 2 * nf : point_size;
+  if (h.encoding != PcdEncoding::kBinaryCompressed &&
+      h.points > (body_bytes + 1) / min_point_bytes) {
+    throw FormatError(path, 0,
+                      "truncated: header declares " + std::to_string(h.points) +
+                          " points, the body has " + std::to_string(body_bytes) + " bytes");
+  }
+  uint32_t csize = 0, usize = 0;  // binary_compressed: compressed and raw body sizes
+  if (h.encoding == PcdEncoding::kBinaryCompressed) {
+    if (h.points > std::numeric_limits<uint32_t>::max() / point_size) {
+      throw FormatError(path, 0, "POINTS (" + std::to_string(h.points) + ") too large");
+    }
+    if (body_bytes < 8) throw FormatError(path, 0, "truncated compressed header");
+    std::memcpy(&csize, bytes.data() + body, 4);
+    std::memcpy(&usize, bytes.data() + body + 4, 4);
+    if (body_bytes - 8 < csize) throw FormatError(path, 0, "truncated compressed body");
+    if (usize != point_size * h.points) {
+      throw FormatError(path, 0, "compressed body size does not match POINTS");
+    }
+    // LZF's longest back reference, 3 bytes, yields 264: no stream expands more than 88 times.
+    if (usize / 88 > csize) {
+      throw FormatError(path, 0, "compressed body too short for its declared raw size");
+    }
+  }
   PointCloud cloud;
   cloud.position_type = h.types[ix];
   cloud.xyz.resize(h.points);
@@ -262,13 +226,6 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
     return int(f) == ix || int(f) == iy || int(f) == iz ? 3 : 1;
   };
   static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "xyz must be packed doubles");
-  size_t point_size = 0;
-  std::vector<size_t> offsets(nf);
-  for (size_t f = 0; f < nf; ++f) {
-    offsets[f] = point_size;
-    point_size += ScalarSize(h.types[f]);
-  }
-  const size_t body = h.data_offset;
   if (h.encoding == PcdEncoding::kAscii) {
     std::istringstream in(bytes.substr(body));
     std::string line;
@@ -308,14 +265,6 @@ PointCloud ParsePcd(const std::string& bytes, const std::string& path) {
       ExtractColumn(h.types[f], p + offsets[f], point_size, h.points, column(f), column_stride(f));
     }
   } else {
-    if (bytes.size() < body + 8) throw FormatError(path, 0, "truncated compressed header");
-    uint32_t csize, usize;
-    std::memcpy(&csize, bytes.data() + body, 4);
-    std::memcpy(&usize, bytes.data() + body + 4, 4);
-    if (bytes.size() < body + 8 + csize) throw FormatError(path, 0, "truncated compressed body");
-    if (usize != point_size * h.points) {
-      throw FormatError(path, 0, "compressed body size does not match POINTS");
-    }
     std::string raw;
     try {
       raw = LzfDecompress(bytes.substr(body + 8, csize), usize);

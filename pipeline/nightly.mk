@@ -16,7 +16,21 @@ ifneq ($(INBOX),)
 NIGHTLY_SESSIONS := $(sort $(notdir $(patsubst %/,%,$(wildcard $(INBOX)/*/))))
 NIGHTLY_OUT := $(abspath $(OUT))
 
+# One batch per OUT at a time: the first takes an exclusive flock(1) on OUT/.nightly.lock (the
+# kernel drops it when that make ends, however it ends) and writes its pid there; a second
+# `make nightly` on the same OUT refuses at once, naming the holder, and touches nothing.
 .PHONY: nightly
+ifeq ($(HM_NIGHTLY_LOCKED),)
+NIGHTLY_LOCK := $(NIGHTLY_OUT)/.nightly.lock
+nightly:
+	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }
+	@mkdir -p $(NIGHTLY_OUT)
+	+@flock -n -E 75 $(NIGHTLY_LOCK) sh -c 'echo $$$$ > $(NIGHTLY_LOCK); exec $(MAKE) \
+	  -f $(abspath $(firstword $(MAKEFILE_LIST))) nightly HM_NIGHTLY_LOCKED=1'; rc=$$?; \
+	if [ $$rc -eq 75 ]; then echo "make nightly: $(NIGHTLY_OUT) is in use by another make" \
+	  "nightly (pid $$(cat $(NIGHTLY_LOCK)), lock $(NIGHTLY_LOCK)); try again when it ends"; fi; \
+	exit $$rc
+else
 nightly: $(addprefix nightly-session/,$(NIGHTLY_SESSIONS)) | $(HM)
 	@test -n "$(OUT)" || { echo "make nightly: OUT=<folder> is required"; exit 2; }
 	$(HM) report --batch --out $(NIGHTLY_OUT) --stages "$(STAGES)" \
@@ -31,6 +45,7 @@ nightly-session/%: FORCE | $(HM)
 	rc=$$?; echo $$rc > $(NIGHTLY_OUT)/$*/.chain.rc; \
 	if [ $$rc -ne 0 ]; then echo "nightly: session $* FAILED (see $(NIGHTLY_OUT)/$*/.chain.log)"; \
 	else echo "nightly: session $* ok"; fi
+endif
 else
 .PHONY: nightly
 nightly:

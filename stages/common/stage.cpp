@@ -105,17 +105,24 @@ int RunStageImpl(const StageDef& def, const StageInvocation& inv) {
   }
   const std::string stage_dir = inv.work_dir + "/" + name;
   const std::string manifest_path = stage_dir + "/manifest.json";
+  int stale_temporaries = 0;
   try {
     formats::MakeDirs(stage_dir);
     // Whatever this run does, an older manifest must not stand for it.
     fs::remove(manifest_path);
     fs::remove(stage_dir + "/status.json");
+    // Half-written files of an earlier run that was killed (their process is gone).
+    stale_temporaries = formats::RemoveStaleTemporaries(stage_dir);
   } catch (const std::exception& e) {
     std::cerr << name << ": " << e.what() << "\n";
     return 1;
   }
   auto log = MakeStageLogger(name, stage_dir + "/log.txt", inv.verbose);
   RunContext ctx(inv.work_dir, name, inv.flags, log);
+  if (stale_temporaries > 0) {
+    log->warn("removed {} temporary file(s) of an earlier run that did not finish",
+              stale_temporaries);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   formats::Manifest m;
   m.stage = name;

@@ -50,3 +50,20 @@ add_dependencies(fine_robust_test hybridmap)
 gtest_discover_tests(fine_robust_test DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED e2e_fine_nominal
                                 ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 900)
+
+# Faults (issue 20). crash_safety_test: SIGKILL of fine and export, a full disk under W (a tmpfs
+# mounted by the test; skipped where mounting is not permitted) and the chain run twice, on
+# copies of the e2e_chain fixture's work dir. robustness_test: a read-only session, two nightly
+# batches on one OUT, session strings in the HTML report, on the small fixture session.
+add_executable(crash_safety_test crash_safety_test.cpp fault_support.cpp)
+target_link_libraries(crash_safety_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(crash_safety_test hybridmap)
+gtest_discover_tests(crash_safety_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES FIXTURES_REQUIRED e2e_chain
+                                ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 1800)
+add_executable(robustness_test robustness_test.cpp fault_support.cpp)
+target_link_libraries(robustness_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(robustness_test hybridmap)
+gtest_discover_tests(robustness_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
