@@ -1,5 +1,6 @@
 #include "formats/ply.h"
 
+#include <algorithm>
 #include <sstream>
 #include <vector>
 
@@ -131,9 +132,30 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
   if (!have_format) throw FormatError(path, 0, "header has no format line");
   PlyData data;
   ValueReader reader(bytes, pos, enc, path);
+  bool have_vertex = false, have_face = false;
   for (const PlyElement& e : elements) {
     const bool is_vertex = e.name == "vertex";
     const bool is_face = e.name == "face";
+    if ((is_vertex && have_vertex) || (is_face && have_face)) {
+      throw FormatError(path, 0, "more than one '" + e.name + "' element");
+    }
+    have_vertex = have_vertex || is_vertex;
+    have_face = have_face || is_face;
+    if (e.props.empty() && !is_vertex) continue;  // nothing to read, however many records
+    // Bounded by what the body can hold before anything is allocated for the records (found by
+    // fuzzing, docs/fuzzing.md): a record takes at least the bytes of its binary scalars and
+    // list counts, or two ascii characters per value.
+    size_t min_record = 0;
+    for (const auto& p : e.props) {
+      min_record += enc == Enc::kAscii ? 2 : ScalarSize(p.is_list ? p.count_type : p.type);
+    }
+    const size_t body_bytes = bytes.size() - std::min(pos, bytes.size());
+    if (min_record > 0 && e.count > (body_bytes + 1) / min_record) {
+      throw FormatError(path, 0,
+                        "truncated body: element '" + e.name + "' declares " +
+                            std::to_string(e.count) + " records, the body has " +
+                            std::to_string(body_bytes) + " bytes");
+    }
     std::vector<int> slot(e.props.size(), -1);
     int ix = -1, iy = -1, iz = -1, ilist = -1;
     if (is_vertex) {
@@ -172,16 +194,16 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
         if (p.is_list) {
           double cnt = reader.Next(p.count_type);
           if (cnt < 0 || cnt > 1e6) throw FormatError(path, 0, "bad list length in " + e.name);
-          std::vector<int> idx;
-          for (int j = 0; j < int(cnt); ++j) idx.push_back(int(reader.Next(p.type)));
+          std::vector<double> idx;  // checked as read: a value beyond int is no index
+          for (int j = 0; j < int(cnt); ++j) idx.push_back(reader.Next(p.type));
           if (is_face && int(k) == ilist) {
             if (idx.size() != 3) throw FormatError(path, 0, "only triangle faces are supported");
-            for (int v : idx) {
-              if (v < 0 || size_t(v) >= data.cloud.xyz.size()) {
+            for (double v : idx) {
+              if (!(v >= 0 && v < double(data.cloud.xyz.size()))) {
                 throw FormatError(path, 0, "face " + std::to_string(i) + " index out of range");
               }
             }
-            data.mesh.faces.emplace_back(idx[0], idx[1], idx[2]);
+            data.mesh.faces.emplace_back(int(idx[0]), int(idx[1]), int(idx[2]));
           }
           continue;
         }

@@ -16,8 +16,10 @@ SANITIZE_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_check
 fuzz-build:
 	$(call apt_install,$(BUILD_PACKAGES) $(FUZZ_PACKAGES))
 	@# Not -Werror: the warning flags are tuned for g++, clang takes some of them differently.
+	@# -O1 with assertions on (no NDEBUG): Eigen's index checks and our asserts fire too.
 	[ -f $(FUZZ_BUILD)/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B $(FUZZ_BUILD) \
-	  -DCMAKE_BUILD_TYPE=Release -DHYBRIDMAP_FUZZ=ON
+	  -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 -DCMAKE_C_FLAGS_RELEASE=-O1 \
+	  -DHYBRIDMAP_FUZZ=ON
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target hm_fuzzers
 
 fuzz: fuzz-build

@@ -18,14 +18,15 @@ void RemoveScratch() {
 }  // namespace
 
 const std::string& ScratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed: RemoveScratch runs at exit, after the statics' destructors.
+  static const std::string& dir = *new std::string([] {
     std::string base = "/dev/shm";
     if (!fs::is_directory(base)) base = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
     const std::string d = base + "/hm-fuzz-" + std::to_string(::getpid());
     fs::create_directories(d);
     std::atexit(RemoveScratch);
     return d;
-  }();
+  }());
   return dir;
 }
 

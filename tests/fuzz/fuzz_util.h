@@ -23,12 +23,17 @@ void ExpectFormatErrorsOnly(F&& f);
 
 }  // namespace hm::fuzz
 
+#include <cstdio>
+#include <cstdlib>
+
 #include "formats/error.h"
 
 template <typename F>
 void hm::fuzz::ExpectFormatErrorsOnly(F&& f) {
   try {
     f();
-  } catch (const hm::formats::FormatError&) {
+  } catch (const hm::formats::FormatError& e) {
+    // HM_FUZZ_VERBOSE=1: says why each input was refused (to check what a seed reaches).
+    if (std::getenv("HM_FUZZ_VERBOSE")) std::fprintf(stderr, "FormatError: %s\n", e.what());
   }
 }

@@ -7,6 +7,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -44,7 +46,7 @@ struct Fixture {
   fs::path root = fs::path(hm::fuzz::ScratchDir()) / "session";
   std::map<std::string, std::string> originals;
   hm::ingest::IngestOptions options =
-      hm::DefaultOptions<hm::ingest::IngestOptions>("ingest", {"max_problems_per_file=5"});
+      hm::DefaultOptions<hm::ingest::IngestOptions>("ingest", {"max_problems_per_file=5", "min_points_per_cloud=5"});
   std::shared_ptr<spdlog::logger> log =
       std::make_shared<spdlog::logger>("fuzz", std::make_shared<spdlog::sinks::null_sink_mt>());
   Fixture() {
@@ -66,6 +68,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   hm::fuzz::ExpectFormatErrorsOnly([&] {
     hm::formats::Diagnostics diag;
     hm::ingest::ReadSession(fx.root.string(), fx.options, &diag, fx.log.get());
+    if (std::getenv("HM_FUZZ_VERBOSE")) {
+      for (const auto& p : diag.problems()) std::fprintf(stderr, "%s\n", p.ToString().c_str());
+    }
   });
   const std::string& orig = fx.originals[name];
   WriteAll(fx.root / name, orig.data(), orig.size());

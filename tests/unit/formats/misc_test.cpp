@@ -1,5 +1,7 @@
 // TUM, calibration YAML, manifest, SHA-256, atomic writes, image headers.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -112,6 +114,25 @@ TEST(AtomicFile, NothingUnderFinalNameUntilCommit) {
   WriteFileAtomic(path, "again");  // replaces atomically
   EXPECT_EQ(ReadFile(path), "again");
   EXPECT_EQ(std::distance(fs::directory_iterator(d / "sub"), fs::directory_iterator()), 1);
+}
+
+// A run killed mid-write leaves "<name>.tmp-<pid>-<n>"; the next run removes those whose
+// process is gone, and leaves alone a live process's (pid 1 is always alive) and other files.
+TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
+  test::TempDir d("stale");
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ASSERT_GT(child, 0);
+  ::waitpid(child, nullptr, 0);  // now a pid without a process
+  const std::string dead = d / ("sub/map.las.tmp-" + std::to_string(child) + "-0");
+  const std::string live = d / "map.ply.tmp-1-3";
+  const std::string other = d / "notes.tmp-x-1";
+  for (const auto& p : {dead, live, other}) test::WriteText(p, "partial");
+  EXPECT_EQ(RemoveStaleTemporaries(d.path()), 1);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_EQ(RemoveStaleTemporaries(d / "absent"), 0);
 }
 
 TEST(ImageHeader, PngSizeAndErrors) {

@@ -76,6 +76,34 @@ TEST(Pcd, TruncatedBinaryBodyIsAnError) {
   }
 }
 
+// A header that claims far more points than the body holds is refused before anything is
+// allocated for them (found by fuzzing, docs/fuzzing.md): a few bytes must not cost gigabytes.
+TEST(Pcd, HugeDeclaredCountIsRefusedBeforeAllocating) {
+  const std::string head =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+      "WIDTH 4000000000000\nHEIGHT 1\nPOINTS 4000000000000\nDATA ";
+  for (const char* enc : {"ascii\n1 2 3\n", "binary\n123456789012"}) {
+    try {
+      ParsePcd(head + enc, "huge.pcd");
+      FAIL() << enc;
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    }
+  }
+  // binary_compressed: a raw size no LZF body of this length can expand to.
+  std::string c =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+      "WIDTH 100000000\nHEIGHT 1\nPOINTS 100000000\nDATA binary_compressed\n";
+  const uint32_t sizes[2] = {4, 1200000000};
+  c.append(reinterpret_cast<const char*>(sizes), 8).append("abcd");
+  EXPECT_THROW(ParsePcd(c, "huge_c.pcd"), FormatError);
+  // WIDTH * HEIGHT wrapping around to a small number is no way round it.
+  EXPECT_THROW(ParsePcd("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                        "WIDTH 4294967296\nHEIGHT 4294967296\nPOINTS 0\nDATA ascii\n",
+                        "wrap.pcd"),
+               FormatError);
+}
+
 TEST(Pcd, TruncatedAsciiAndCompressedAreErrors) {
   std::string a = EncodePcd(SampleCloud(50), PcdEncoding::kAscii);
   a.resize(a.size() / 2);

@@ -72,6 +72,34 @@ TEST(Ply, ReadsBigEndianAndSkipsUnknownElements) {
   EXPECT_EQ(r.cloud.xyz[0], Eigen::Vector3d(1, 2, 3));
 }
 
+// Found by fuzzing (docs/fuzzing.md): an element count far beyond what the body holds is
+// refused before anything is allocated for it; a second vertex element, or a face index
+// beyond int, is an error rather than an inconsistent cloud or a wrapped index.
+TEST(Ply, DeclaredCountsAndIndicesAreChecked) {
+  const std::string huge_faces =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1668934953\n"
+      "property list uchar int vertex_indices\nend_header\n" +
+      std::string(12, '\0') + std::string("\3\0\0\0\0\0\0\0\0\0\0\0\0", 13);
+  try {
+    ParsePly(huge_faces, "huge.ply");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("1668934953 records"), std::string::npos) << e.what();
+  }
+  const std::string two_vertex =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float a\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nproperty float a\nend_header\n"
+      "0 0 0 1\n1 1 1 1\n2 2 2 2\n";
+  EXPECT_THROW(ParsePly(two_vertex, "two.ply"), FormatError);
+  const std::string big_index =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar uint vertex_indices\n"
+      "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967295\n";
+  EXPECT_THROW(ParsePly(big_index, "index.ply"), FormatError);
+}
+
 TEST(Ply, MalformedFilesAreErrors) {
   EXPECT_THROW(ParsePly("plx\n", "a.ply"), FormatError);
   EXPECT_THROW(ParsePly("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
