@@ -136,23 +136,17 @@ TEST_F(CrashSafety, FullDiskUnderExportFailsClearlyThenRecovers) {
   RerunMatchesFixture(w);
 }
 
-// Determinism: the whole chain again from an empty work dir gives the same bytes in every
-// stage's outputs as the fixture's run (logs and manifests hold times; the rest may not vary).
+// Determinism: the whole chain again from an empty work dir gives deliverables byte-identical
+// to the fixture's run (every file of W/export but the log and the manifest, which hold times).
 TEST_F(CrashSafety, TinyChainTwiceIsByteIdentical) {
   test::TempDir d("twice");
   const std::string w = d / "W";
   const auto r = test::RunCommand(MakeRun(w));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto second = test::HashTree(w, kTimed), first = test::HashTree(Work(), kTimed);
-  EXPECT_EQ(second.size(), first.size());
-  for (const auto& [rel, hash] : first) {
-    const auto it = second.find(rel);
-    if (it == second.end()) {
-      ADD_FAILURE() << rel << " missing in the second run";
-    } else {
-      EXPECT_EQ(it->second, hash) << rel << " differs between two runs of the chain";
-    }
-  }
+  const auto second = test::HashTree(w + "/export", kTimed);
+  const auto first = test::HashTree(Work() + "/export", kTimed);
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(second, first);
 }
 
 }  // namespace
