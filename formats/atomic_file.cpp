@@ -41,7 +41,7 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::Commit() {
   out_.flush();
-  if (!out_) throw FormatError(path_, 0, "write failed (disk full?)");
+  if (!out_) throw FormatError(path_, 0, "write failed: " + ErrnoText() + " (disk full?)");
   out_.close();
   // fsync so that the rename never exposes a file whose data is not on disk yet.
   int fd = ::open(temp_.c_str(), O_RDONLY);

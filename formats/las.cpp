@@ -3,6 +3,7 @@
 #include "formats/las.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -160,7 +161,11 @@ void LasWriter::Write(const std::vector<LasPoint>& points) {
     ++by_return[p.return_number - 1];
   }
   file_->stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-  if (!file_->stream()) throw FormatError(file_->temp_path(), 0, "write failed");
+  if (!file_->stream()) {  // the file the user asked for, and why (ENOSPC: a full disk)
+    throw FormatError(path_, 0,
+                      std::string("write failed: ") + std::strerror(errno) +
+                          " (disk full?); nothing was written under this name");
+  }
   summary_.point_count += points.size();
   summary_.points_by_return = by_return;
   imin_ = imin;
@@ -261,7 +266,8 @@ void LasWriter::WriteHeader() {
   std::ofstream& out = file_->stream();
   out.seekp(0);
   out.write(h.data(), static_cast<std::streamsize>(h.size()));
-  if (!out) throw FormatError(file_->temp_path(), 0, "cannot write LAS header");
+  if (!out)
+    throw FormatError(path_, 0, std::string("cannot write LAS header: ") + std::strerror(errno));
 }
 
 LasSummary LasWriter::Close() {

@@ -89,8 +89,8 @@ SessionMeta SessionMetaFromYaml(const YAML::Node& n, const std::string& file, Di
                         "recorded_at: expected ISO 8601 UTC, e.g. 2026-12-12T08:00:00Z");
     }
   });
-  const YAML::Node rig = n["rig"];
-  if (!rig.IsMap()) {
+  const YAML::Node rig = Sub(n, "rig");  // n["rig"] of a const map without it is a zombie node
+  if (!rig.IsDefined() || !rig.IsMap()) {
     diag->Add(file, YamlLine(n), "rig: missing map");
     return m;
   }

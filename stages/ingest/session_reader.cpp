@@ -212,6 +212,9 @@ SessionReadResult ReadSession(const std::string& root, const IngestOptions& opt,
   } catch (const formats::FormatError& e) {
     rep.Add("session.yaml", e.line(), e.message());
     return r;
+  } catch (const YAML::Exception& e) {  // a structure the field readers did not expect
+    rep.Add("session.yaml", e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
+    return r;
   }
   log->info("session '{}' at {}", r.meta.session_id, canon.string());
   ReadFrames(c, &r, log);

@@ -31,6 +31,8 @@ void ReadStationPose(const Ctx& c, const std::string& sid, formats::IndexedStati
     st->has_pose = true;
   } catch (const formats::FormatError& e) {
     c.rep->Add(where, e.line(), e.message());
+  } catch (const YAML::Exception& e) {  // e.g. a scalar where a map is expected
+    c.rep->Add(where, e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
   }
 }
 
@@ -186,6 +188,8 @@ void ReadTls(const Ctx& c, SessionReadResult* r) {
     }
   } catch (const formats::FormatError& e) {
     c.rep->Add(where, e.line(), e.message());
+  } catch (const YAML::Exception& e) {  // e.g. a scalar where a map is expected
+    c.rep->Add(where, e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
   }
   r->summary["tls"]["scans"] = r->index.tls.scan_paths.size();
 }
