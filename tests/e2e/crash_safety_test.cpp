@@ -109,12 +109,16 @@ TEST_F(CrashSafety, ExportKilledWhileWritingThenRerunGivesIdenticalDeliverables)
 // no half-written file is left, and once space is freed the next run completes.
 TEST_F(CrashSafety, FullDiskUnderExportFailsClearlyThenRecovers) {
   test::TempDir d("disk-full");
-  long long used = 0;
+  long long used = 0, exported = 0;
   for (const auto& e : fs::recursive_directory_iterator(Work())) {
-    if (e.is_regular_file()) used += (long long)e.file_size() + 4096;
+    if (!e.is_regular_file()) continue;
+    used += (long long)e.file_size() + 4096;
+    if (e.path().parent_path().filename() == "export") exported += (long long)e.file_size();
   }
+  // Room for the copy and, once the filler is gone, for a new set of deliverables beside the
+  // old ones (each is written to a temporary before it replaces its predecessor).
   const std::string disk = d / "disk";
-  auto mount = test::Mount::Tmpfs(disk, used + (64ll << 20));
+  auto mount = test::Mount::Tmpfs(disk, used + exported + (64ll << 20));
   if (!mount.ok()) GTEST_SKIP() << mount.why();
   const std::string w = disk + "/W";
   CopyWorkWithout(w, "export");
