@@ -40,10 +40,19 @@ ImageGeometry ImageGeometryFromYaml(const YAML::Node& n, const std::string& file
 }
 
 Calibration CalibrationFromYaml(const YAML::Node& n, const std::string& file) {
+  if (!n.IsDefined() || !n.IsMap()) {
+    throw FormatError(file, YamlLine(n),
+                      "top level must be a map (camera_from_lidar, intrinsics, "
+                      "image)");
+  }
   Calibration cal;
-  cal.camera_from_lidar = YamlRigid(n["camera_from_lidar"], file, "camera_from_lidar");
-  cal.intrinsics = IntrinsicsFromYaml(n["intrinsics"], file, "intrinsics");
-  cal.image = ImageGeometryFromYaml(n["image"], file, "image");
+  try {  // a scalar where a map is expected throws from yaml-cpp itself (found by fuzzing)
+    cal.camera_from_lidar = YamlRigid(n["camera_from_lidar"], file, "camera_from_lidar");
+    cal.intrinsics = IntrinsicsFromYaml(n["intrinsics"], file, "intrinsics");
+    cal.image = ImageGeometryFromYaml(n["image"], file, "image");
+  } catch (const YAML::Exception& e) {
+    throw FormatError(file, e.mark.line >= 0 ? e.mark.line + 1 : 0, "malformed YAML: " + e.msg);
+  }
   return cal;
 }
 
