@@ -215,7 +215,7 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
             data.cloud.xyz[i].y() = v;
           else if (int(k) == iz)
             data.cloud.xyz[i].z() = v;
-          else
+          else if (slot[k] >= 0)  // a repeated x, y or z has no slot (found by fuzzing)
             data.cloud.fields[slot[k]].values[i] = v;
         } else if (is_face && slot[k] >= 0) {
           data.mesh.face_fields[slot[k]].values.push_back(v);
