@@ -9,6 +9,7 @@
 #   make nightly INBOX=<folder of raw sessions> OUT=<folder> [-j N]   (pipeline/nightly.mk)
 #   make nightly ... SCHEDULER=slurm [PARTITION=p] [ACCOUNT=a]; make slurm-local, slurm-stop
 #                                           (a one-node Slurm here; pipeline/slurm.mk)
+#   make fuzz [FUZZ_S=60], make sanitize   fuzzers, ASan+UBSan tests (tests/checks.mk)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -39,7 +40,7 @@ APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 all: build
 
 help:
-	@sed -n '2,11p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,12p' Makefile | sed 's/^# \{0,1\}//'
 
 # apt-get install of whichever of $(1) is missing (as root or via sudo).
 define apt_install
@@ -122,3 +123,4 @@ SHELL := /bin/bash
 include pipeline/session.mk
 include pipeline/nightly.mk
 include pipeline/slurm.mk
+include tests/checks.mk

@@ -10,6 +10,8 @@ target_include_directories(hm_formats PUBLIC ${HM_ROOT})
 target_link_libraries(hm_formats
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE hm_warnings OpenMP::OpenMP_CXX draco::draco ZLIB::ZLIB pugixml::pugixml)
+# LZF, the codec of PCD binary_compressed bodies (declared in pcd.h).
+target_sources(hm_formats PRIVATE lzf.cpp)
 
 # ROS 1 bags (ros1_bag.cpp) through Debian's librosbag-storage-dev. Its rosbag_storage.pc
 # requires a pluginlib.pc that Debian does not ship, and bag.h includes the ROS 2 pluginlib,
