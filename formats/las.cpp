@@ -140,7 +140,7 @@ LasWriter::LasWriter(const std::string& path, LasWriteOptions options)
     PutFixed(&rec, "LASzip layered chunked", 32);
     rec += laszip;
     file_->stream().write(rec.data(), static_cast<std::streamsize>(rec.size()));
-    laz_ = std::make_unique<internal::LazChunkWriter>(&file_->stream(), file_->temp_path(),
+    laz_ = std::make_unique<internal::LazChunkWriter>(&file_->stream(), path_,
                                                       options_.laz_chunk_points, kPdrf7Length);
   }
 }

@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 
 #include "formats/error.h"
 #include "formats/las_internal.h"
@@ -124,7 +126,11 @@ void LazChunkWriter::Flush(bool all) {
     chunk_bytes_.push_back(static_cast<uint32_t>(c.size()));
   }
   pending_.erase(0, std::min(pending_.size(), chunks * chunk_size));
-  if (!*out_) throw FormatError(path_, 0, "write failed");
+  if (!*out_) {  // the file the user asked for, and why (ENOSPC: a full disk)
+    throw FormatError(path_, 0,
+                      std::string("write failed: ") + std::strerror(errno) +
+                          " (disk full?); nothing was written under this name");
+  }
 }
 
 void LazChunkWriter::Finish() {
@@ -148,7 +154,11 @@ void LazChunkWriter::Finish() {
   Put<int64_t>(&off, static_cast<int64_t>(table_pos));
   out_->write(off.data(), 8);
   out_->seekp(0, std::ios::end);
-  if (!*out_) throw FormatError(path_, 0, "write failed");
+  if (!*out_) {  // the file the user asked for, and why (ENOSPC: a full disk)
+    throw FormatError(path_, 0,
+                      std::string("write failed: ") + std::strerror(errno) +
+                          " (disk full?); nothing was written under this name");
+  }
 }
 
 // --- reading -------------------------------------------------------------------------------

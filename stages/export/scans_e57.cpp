@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "formats/e57.h"
 
@@ -45,7 +46,24 @@ nlohmann::json WriteScansE57(const std::string& path, const ExportCloud& c, cons
     }
     ++counts[c.scan_id[i]];
   }
+  // Deliverables are reproducible (the same inputs give the same bytes): the guids come from a
+  // hash of the points (FNV-1a over positions and scan ids) instead of random UUIDs, and
+  // creationDateTime is the acquisition start (the earliest point time, session clock = Unix
+  // time) instead of the wall clock.
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  double t0 = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < c.size(); ++i) {
+    mix(c.xyz[i].data(), 3 * sizeof(double));
+    mix(&c.scan_id[i], sizeof(uint32_t));
+    if (std::isfinite(c.time[i])) t0 = std::min(t0, c.time[i]);
+  }
   formats::E57WriteOptions o;
+  o.guid = formats::GuidFromBits(h, h * 0x9E3779B97F4A7C15ull + 1);
+  if (std::isfinite(t0)) o.creation_gps_time = formats::GpsTimeFromUnix(t0);
   o.resolution_m = resolution_m;
   o.coordinate_metadata = crs.wkt;
   o.library_version = "hybridmap export";
@@ -58,6 +76,7 @@ nlohmann::json WriteScansE57(const std::string& path, const ExportCloud& c, cons
     d.sensor_model = "Mid-360 on a two-axis gimbal (hybridmap fine scan)";
     d.sensor_software = "hybridmap";
     d.file_from_scan = c.scans[s].output_from_scan;
+    d.guid = formats::GuidFromBits(h + s + 1, (h ^ 0xA5A5A5A5A5A5A5A5ull) + s);
     const Eigen::Isometry3d scan_from_output = d.file_from_scan.inverse();
     d.xyz.reserve(counts[s]);
     d.intensity.reserve(counts[s]);
