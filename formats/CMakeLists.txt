@@ -7,6 +7,10 @@ add_library(hm_formats STATIC
   draco_io.cpp ptx.cpp e57_pages.cpp e57_xml.cpp e57_reader.cpp e57_writer.cpp ros1_msgs.cpp
   cloud_fields.cpp)
 target_include_directories(hm_formats PUBLIC ${HM_ROOT})
+# The LAZ chunk coders keep each file's helpers in its own anonymous namespace under the same
+# names (layers, contexts): compiled on their own, never batched together.
+set_source_files_properties(laz_chunk.cpp laz_chunk_decode.cpp laz_items.cpp laz.cpp laz_coder.cpp
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_link_libraries(hm_formats
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE hm_warnings OpenMP::OpenMP_CXX draco::draco ZLIB::ZLIB pugixml::pugixml)
