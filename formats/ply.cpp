@@ -68,7 +68,9 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
     size_t nl = bytes.find('\n', pos);
     if (nl == std::string::npos) nl = bytes.size();
     std::string l = bytes.substr(pos, nl - pos);
-    pos = nl + 1;
+    // A header whose last line has no '\n' ends at the end of the file, not one past it
+    // (found by fuzzing: the body reader took pos as a substr offset).
+    pos = std::min(nl + 1, bytes.size());
     ++line_no;
     if (!l.empty() && l.back() == '\r') l.pop_back();
     return l;
@@ -118,6 +120,10 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
         if (!ScalarFromPlyName(ct, &p.count_type) || !ScalarFromPlyName(it, &p.type)) {
           throw FormatError(path, line_no, "unknown list types '" + ct + " " + it + "'");
         }
+        // A list length is an integer (PLY spec); a float one could be NaN (found by fuzzing).
+        if (p.count_type == ScalarType::kFloat32 || p.count_type == ScalarType::kFloat64) {
+          throw FormatError(path, line_no, "list length type '" + ct + "' is not an integer type");
+        }
       } else {
         in >> p.name;
         if (!ScalarFromPlyName(type, &p.type)) {
@@ -142,6 +148,13 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
     have_vertex = have_vertex || is_vertex;
     have_face = have_face || is_face;
     if (e.props.empty() && !is_vertex) continue;  // nothing to read, however many records
+    if (is_vertex) {  // before the count is trusted: a vertex without x, y, z has no size
+      int xyz_seen = 0;
+      for (const auto& p : e.props) {
+        xyz_seen += !p.is_list && (p.name == "x" || p.name == "y" || p.name == "z");
+      }
+      if (xyz_seen < 3) throw FormatError(path, 0, "vertex lacks x, y or z");
+    }
     // Bounded by what the body can hold before anything is allocated for the records (found by
     // fuzzing, docs/fuzzing.md): a record takes at least the bytes of its binary scalars and
     // list counts, or two ascii characters per value.
@@ -193,7 +206,7 @@ PlyData ParsePly(const std::string& bytes, const std::string& path) {
         const auto& p = e.props[k];
         if (p.is_list) {
           double cnt = reader.Next(p.count_type);
-          if (cnt < 0 || cnt > 1e6) throw FormatError(path, 0, "bad list length in " + e.name);
+          if (!(cnt >= 0 && cnt <= 1e6)) throw FormatError(path, 0, "bad list length in " + e.name);
           std::vector<double> idx;  // checked as read: a value beyond int is no index
           for (int j = 0; j < int(cnt); ++j) idx.push_back(reader.Next(p.type));
           if (is_face && int(k) == ilist) {

@@ -100,6 +100,30 @@ TEST(Ply, DeclaredCountsAndIndicesAreChecked) {
   EXPECT_THROW(ParsePly(big_index, "index.ply"), FormatError);
 }
 
+// Found by fuzzing: a header whose end_header has no newline ends the file; an element with
+// records but no body is a truncation error, not an out_of_range from the body reader.
+TEST(Ply, HeaderEndingTheFileIsATruncatedBody) {
+  const std::string no_newline =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nend_header";
+  try {
+    ParsePly(no_newline, "end.ply");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("end.ply"), std::string::npos) << e.what();
+  }
+  const PlyData empty = ParsePly(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+      "property float y\nproperty float z\nend_header",
+      "empty.ply");
+  EXPECT_EQ(empty.cloud.size(), 0u);
+  EXPECT_THROW(ParsePly("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+                        "property float y\nproperty float z\nelement face 1\n"
+                        "property list float int vertex_indices\nend_header\nnan 0 0 0\n",
+                        "float_count.ply"),
+               FormatError);
+}
+
 TEST(Ply, MalformedFilesAreErrors) {
   EXPECT_THROW(ParsePly("plx\n", "a.ply"), FormatError);
   EXPECT_THROW(ParsePly("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
