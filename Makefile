@@ -10,6 +10,7 @@
 #   make nightly ... SCHEDULER=slurm [PARTITION=p] [ACCOUNT=a]; make slurm-local, slurm-stop
 #                                           (a one-node Slurm here; pipeline/slurm.mk)
 #   make fuzz [FUZZ_S=60], make sanitize   fuzzers, ASan+UBSan tests (tests/checks.mk)
+#   make check-architecture   include layers, file lengths, clang-format (docs/architecture.md)
 
 BUILD ?= build
 HYBRIDMAP := $(abspath $(BUILD))/hybridmap
@@ -28,6 +29,8 @@ BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 # The tests' independent checkers: draco_decoder, Chromium for the report's browser test,
 # CloudCompare for C2C distances (153 MB more to fetch, 446 MB installed; make demo skips them).
 TEST_PACKAGES := draco chromium cloudcompare
+# tools/check_architecture's format check (make check-architecture) and its test.
+TEST_PACKAGES += clang-format python3
 # The nightly batch's Slurm test runs a one-node cluster (make slurm-local).
 TEST_PACKAGES += slurm-wlm munge
 # hybridmap import: ROS 1 bags through librosbag_storage (its ROS headers: libroscpp-core-dev);
@@ -40,7 +43,7 @@ APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 all: build
 
 help:
-	@sed -n '2,12p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,13p' Makefile | sed 's/^# \{0,1\}//'
 
 # apt-get install of whichever of $(1) is missing (as root or via sudo).
 define apt_install
@@ -118,6 +121,13 @@ demo: deps-build
 
 clean:
 	rm -rf $(BUILD)
+
+# The layout rules of docs/architecture.md: imports one way, stage adapters <= 150 lines, files
+# <= 400, clang-format clean (Debian 12's clang-format 14: another version formats differently).
+.PHONY: check-architecture
+check-architecture:
+	$(call apt_install,clang-format python3)
+	python3 tools/check_architecture
 
 SHELL := /bin/bash
 include pipeline/session.mk
