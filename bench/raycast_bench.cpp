@@ -11,13 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "sim/config.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::stoi(argv[1]) : 2000000;
   const int threads = argc > 2 ? std::stoi(argv[2]) : 2;
-  hm::sim::SceneOptions so;
+  hm::sim::SceneOptions so = hm::sim::DefaultSimOptions().scene;
   so.rooms_per_side = 3;
   const hm::sim::Scene scene = hm::sim::BuildScene(so);
   const auto t_build = std::chrono::steady_clock::now();

@@ -15,27 +15,27 @@
 namespace hm::sim {
 
 struct CameraOptions {
-  int rows = 2048;                             // image rows (u) [px]
-  int cols = 2448;                             // image columns (v) [px]
-  std::vector<double> a_px = {-230, 520, 10};  // r(θ) coefficients at 2048 rows, scaled by
-                                               // rows/2048 [px, px/rad, px/rad²]
-  double theta_min_deg = 58;   // inner edge of the ring mask, from the optical axis [deg]
-  double theta_max_deg = 122;  // outer edge [deg]
-  std::vector<double> from_lidar_rxyz_deg = {0, 0, 90};  // camera_from_lidar rotation,
-                                                         // R = Rz·Ry·Rx [deg]
-  std::vector<double> from_lidar_t_m = {0, 0, -0.10};    // camera_from_lidar translation [m]
-  double exposure_us = 4000;                             // exposure of the middle bracket [µs]
-  double saturation_us = 8000;  // exposure that saturates a white surface in full light [µs]
-  std::vector<double> bracket = {0.25, 1, 4};  // exposure factors of a bracket (3–5)
-  double period_s = 3;                         // image interval during the mobile run [s]
-  double ambient = 0.15;       // share of light that is ambient (no direction) [0, 1]
-  double light_falloff_m = 3;  // distance at which a ceiling light's power halves [m]
-  double light_power = 4;      // a ceiling light's irradiance at 0 m over the ambient's [-]
-  double vignetting = 0.35;    // brightness loss at the ring's edges [0, 1]
-  double read_noise_dn = 1.5;  // read noise 1σ [DN, 8-bit linear]
-  double shot_noise = 0.3;     // shot-noise variance per DN of signal [DN]
-  double gamma = 2.2;          // encoding gamma of the 8-bit output
-  bool mono = false;           // monochrome sensor: one channel, the luminance of the radiance
+  int rows;                  // image rows (u) [px]
+  int cols;                  // image columns (v) [px]
+  std::vector<double> a_px;  // r(θ) coefficients at 2048 rows, scaled by
+                             // rows/2048 [px, px/rad, px/rad²]
+  double theta_min_deg;      // inner edge of the ring mask, from the optical axis [deg]
+  double theta_max_deg;      // outer edge [deg]
+  std::vector<double> from_lidar_rxyz_deg;  // camera_from_lidar rotation,
+                                            // R = Rz·Ry·Rx [deg]
+  std::vector<double> from_lidar_t_m;       // camera_from_lidar translation [m]
+  double exposure_us;                       // exposure of the middle bracket [µs]
+  double saturation_us;         // exposure that saturates a white surface in full light [µs]
+  std::vector<double> bracket;  // exposure factors of a bracket (3–5)
+  double period_s;              // image interval during the mobile run [s]
+  double ambient;               // share of light that is ambient (no direction) [0, 1]
+  double light_falloff_m;       // distance at which a ceiling light's power halves [m]
+  double light_power;           // a ceiling light's irradiance at 0 m over the ambient's [-]
+  double vignetting;            // brightness loss at the ring's edges [0, 1]
+  double read_noise_dn;         // read noise 1σ [DN, 8-bit linear]
+  double shot_noise;            // shot-noise variance per DN of signal [DN]
+  double gamma;                 // encoding gamma of the 8-bit output
+  bool mono;                    // monochrome sensor: one channel, the luminance of the radiance
 };
 
 // Nominal (design) calibration of the rig for these options: intrinsics scaled to the image

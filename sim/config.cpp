@@ -40,6 +40,29 @@ void Overlay(YAML::Node dst, const YAML::Node& src, const std::string& where) {
   }
 }
 
+// --set sub.key=value (or simulate.sub.key=value) over the merged map; the value is YAML.
+void ApplySets(YAML::Node cfg, const std::vector<std::string>& sets) {
+  for (std::string kv : sets) {
+    const size_t eq = kv.find('=');
+    std::string key = kv.substr(0, eq);
+    if (key.rfind("simulate.", 0) == 0) key = key.substr(9);
+    const size_t dot = key.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= key.size()) {
+      throw ConfigError("--set '" + kv +
+                        "': expected sub.key=value, e.g. lidar.angle_sigma_deg=0.05");
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(kv.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw ConfigError("--set '" + kv + "': value is not valid YAML: " + e.what());
+    }
+    YAML::Node src;
+    src[key.substr(0, dot)][key.substr(dot + 1)] = value;
+    Overlay(cfg, src, "--set '" + kv + "'");
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> PresetNames() {
@@ -76,25 +99,7 @@ YAML::Node ResolveSimConfig(const std::string& preset, const std::vector<std::st
     }
     Overlay(cfg, file["simulate"], path + ": simulate");
   }
-  for (std::string kv : sets) {
-    const size_t eq = kv.find('=');
-    std::string key = kv.substr(0, eq);
-    if (key.rfind("simulate.", 0) == 0) key = key.substr(9);
-    const size_t dot = key.find('.');
-    if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 >= key.size()) {
-      throw ConfigError("--set '" + kv +
-                        "': expected sub.key=value, e.g. lidar.angle_sigma_deg=0.05");
-    }
-    YAML::Node value;
-    try {
-      value = YAML::Load(kv.substr(eq + 1));
-    } catch (const YAML::Exception& e) {
-      throw ConfigError("--set '" + kv + "': value is not valid YAML: " + e.what());
-    }
-    YAML::Node src;
-    src[key.substr(0, dot)][key.substr(dot + 1)] = value;
-    Overlay(cfg, src, "--set '" + kv + "'");
-  }
+  ApplySets(cfg, sets);
   return cfg;
 }
 
@@ -315,6 +320,13 @@ SimOptions PresetOptions(const std::string& preset, uint64_t seed,
   o.preset = preset;
   o.seed = seed;
   return o;
+}
+
+SimOptions DefaultSimOptions(const std::vector<std::string>& sets) {
+  YAML::Node cfg = YAML::Clone(Embedded("simulate.yaml")["simulate"]);
+  ApplySets(cfg, sets);
+  YAML::Node resolved;
+  return BindSimOptions(cfg, &resolved);
 }
 
 }  // namespace hm::sim

@@ -29,4 +29,8 @@ SimOptions BindSimOptions(const YAML::Node& simulate, YAML::Node* resolved,
 SimOptions PresetOptions(const std::string& preset, uint64_t seed,
                          const std::vector<std::string>& sets = {});
 
+// configs/simulate.yaml alone (no preset) with `sets` over it, bound and checked: the
+// simulator's defaults for tests and benches (the option structs carry none of their own).
+SimOptions DefaultSimOptions(const std::vector<std::string>& sets = {});
+
 }  // namespace hm::sim

@@ -13,15 +13,15 @@
 namespace hm::sim {
 
 struct ImuOptions {
-  double rate_hz = 200;        // sample rate [Hz]
-  double gyro_noise = 0.0017;  // gyro white-noise density [rad/s/√Hz]
-  double acc_noise = 0.012;    // accelerometer white-noise density [m/s²/√Hz]
-  double gyro_bias_rw = 2e-5;  // gyro bias random walk [rad/s²/√Hz]
-  double acc_bias_rw = 3e-4;   // accelerometer bias random walk [m/s³/√Hz]
-  double gyro_bias0 = 0.002;   // initial gyro bias 1σ per axis [rad/s]
-  double acc_bias0 = 0.03;     // initial accelerometer bias 1σ per axis [m/s²]
-  std::vector<double> lidar_from_imu_t_m = {0.011, 0.02329, -0.04412};  // IMU origin in the
-                                                                        // lidar frame [m]
+  double rate_hz;                          // sample rate [Hz]
+  double gyro_noise;                       // gyro white-noise density [rad/s/√Hz]
+  double acc_noise;                        // accelerometer white-noise density [m/s²/√Hz]
+  double gyro_bias_rw;                     // gyro bias random walk [rad/s²/√Hz]
+  double acc_bias_rw;                      // accelerometer bias random walk [m/s³/√Hz]
+  double gyro_bias0;                       // initial gyro bias 1σ per axis [rad/s]
+  double acc_bias0;                        // initial accelerometer bias 1σ per axis [m/s²]
+  std::vector<double> lidar_from_imu_t_m;  // IMU origin in the
+                                           // lidar frame [m]
 };
 
 constexpr double kStandardGravity = 9.80665;  // [m/s²] = 1 g, the unit the Mid-360 reports

@@ -15,24 +15,24 @@
 namespace hm::sim {
 
 struct LidarOptions {
-  double points_per_s = 200000;       // emitted pulses per second [1/s]
-  double frame_rate_hz = 10;          // mobile-run frames per second [Hz]
-  int channels = 4;                   // lasers sweeping in parallel, offset in azimuth
-  double revolutions_hz = 10;         // azimuth turns per second of the pattern [Hz]
-  double sweeps_per_rev = 17.618034;  // elevation sweeps (triangle wave) per turn; irrational
-                                      // so that the pattern never repeats
-  double fov_min_deg = -7;            // lowest elevation [deg]
-  double fov_max_deg = 52;            // highest elevation [deg]
-  double range_min_m = 0.1;           // blind zone [m]
-  double range_max_10_m = 40;         // detection range at 10 % reflectivity [m]
-  double range_max_80_m = 70;         // detection range at 80 % reflectivity [m]
-  double range_sigma_0_m = 0.01;      // range noise 1σ at 0 m [m]
-  double range_sigma_per_m = 0.001;   // growth of the range noise 1σ per metre [m/m]
-  double angle_sigma_deg = 0.1;       // beam direction noise 1σ per axis [deg]
-  double divergence_deg = 0.25;       // beam footprint (full angle) probed for mixed returns [deg]
-  double mixed_gap_m = 0.1;           // a footprint spanning a larger depth step may mix [m]
-  double mixed_prob = 0.5;       // probability that such a footprint gives a mixed range [0, 1]
-  double intensity_sigma = 2.0;  // reflectivity noise 1σ [0–255 units]
+  double points_per_s;       // emitted pulses per second [1/s]
+  double frame_rate_hz;      // mobile-run frames per second [Hz]
+  int channels;              // lasers sweeping in parallel, offset in azimuth
+  double revolutions_hz;     // azimuth turns per second of the pattern [Hz]
+  double sweeps_per_rev;     // elevation sweeps (triangle wave) per turn; irrational
+                             // so that the pattern never repeats
+  double fov_min_deg;        // lowest elevation [deg]
+  double fov_max_deg;        // highest elevation [deg]
+  double range_min_m;        // blind zone [m]
+  double range_max_10_m;     // detection range at 10 % reflectivity [m]
+  double range_max_80_m;     // detection range at 80 % reflectivity [m]
+  double range_sigma_0_m;    // range noise 1σ at 0 m [m]
+  double range_sigma_per_m;  // growth of the range noise 1σ per metre [m/m]
+  double angle_sigma_deg;    // beam direction noise 1σ per axis [deg]
+  double divergence_deg;     // beam footprint (full angle) probed for mixed returns [deg]
+  double mixed_gap_m;        // a footprint spanning a larger depth step may mix [m]
+  double mixed_prob;         // probability that such a footprint gives a mixed range [0, 1]
+  double intensity_sigma;    // reflectivity noise 1σ [0–255 units]
 };
 
 // Unit direction (lidar frame) of pulse k; pulse k fires at k / points_per_s after the

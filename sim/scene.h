@@ -32,16 +32,16 @@ struct Room {
 };
 
 struct SceneOptions {
-  int rooms_per_side = 0;          // rooms on each side of the corridor; 0 = one room only
-  double room_width_m = 6;         // room size along the corridor (x) [m]
-  double room_depth_m = 8;         // room size across the corridor (y) [m]
-  double corridor_width_m = 2.4;   // [m]
-  double height_m = 3;             // floor to ceiling [m]
-  double wall_thickness_m = 0.15;  // [m]
-  double door_width_m = 1.0;       // [m]
-  double door_height_m = 2.1;      // [m]
-  bool furniture = true;           // boxes, a column and a ramp in each room
-  int posters = 2;                 // colour-block posters per room (0–2; with furniture) [-]
+  int rooms_per_side;       // rooms on each side of the corridor; 0 = one room only
+  double room_width_m;      // room size along the corridor (x) [m]
+  double room_depth_m;      // room size across the corridor (y) [m]
+  double corridor_width_m;  // [m]
+  double height_m;          // floor to ceiling [m]
+  double wall_thickness_m;  // [m]
+  double door_width_m;      // [m]
+  double door_height_m;     // [m]
+  bool furniture;           // boxes, a column and a ramp in each room
+  int posters;              // colour-block posters per room (0–2; with furniture) [-]
 };
 
 struct Scene {

@@ -16,6 +16,7 @@
 #include "sim/mobile_reuse.h"
 #include "sim/session_sim.h"
 #include "sim/stations.h"
+#include "stages/common/cli.h"
 
 namespace hm::sim {
 namespace {
@@ -101,12 +102,7 @@ int RunSimulate(int argc, char** argv) {
     std::cerr << "simulate: broken embedded configuration: " << e.what() << "\n";
     return 1;
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   SimOptions o;
   YAML::Node resolved;
   std::vector<Viewpoint> vps;

@@ -12,14 +12,14 @@
 namespace hm::sim {
 
 struct RobotOptions {
-  double speed_m_s = 0.8;           // cruise speed [m/s]
-  double accel_m_s2 = 0.5;          // longitudinal acceleration limit [m/s²]
-  double lateral_accel_m_s2 = 0.6;  // lateral acceleration limit in turns [m/s²]
-  double path_length_m = 22;        // the run goes on (room after room, lap after lap) until
-                                    // the control polygon is at least this long [m]
-  double loop_inset_m = 1.3;        // distance of the in-room loop from the walls [m]
-  double spacing_m = 1.0;           // control-polygon subdivision: smaller = tighter corners [m]
-  double hold_s = 2.0;              // static time at the start and at the end [s]
+  double speed_m_s;           // cruise speed [m/s]
+  double accel_m_s2;          // longitudinal acceleration limit [m/s²]
+  double lateral_accel_m_s2;  // lateral acceleration limit in turns [m/s²]
+  double path_length_m;       // the run goes on (room after room, lap after lap) until
+                              // the control polygon is at least this long [m]
+  double loop_inset_m;        // distance of the in-room loop from the walls [m]
+  double spacing_m;           // control-polygon subdivision: smaller = tighter corners [m]
+  double hold_s;              // static time at the start and at the end [s]
 };
 
 // Control polygon (building frame, [m]) of the run for this scene.

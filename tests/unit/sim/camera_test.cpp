@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "sim/config.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
 #include "stages/common/camera_model.h"
@@ -17,9 +18,9 @@ namespace hm::sim {
 namespace {
 
 TEST(Camera, PixelsShowTheAlbedoOfTheSurfaceTheirRayHits) {
-  const Scene scene = BuildScene(SceneOptions());
+  const Scene scene = BuildScene(DefaultSimOptions().scene);
   const RayCaster caster(scene);
-  CameraOptions o;
+  CameraOptions o = DefaultSimOptions().camera;
   o.rows = 512;
   o.cols = 612;
   o.read_noise_dn = o.shot_noise = 0;  // noise-free so that colour ratios are exact up to 8 bits
@@ -73,7 +74,7 @@ TEST(Camera, PixelsShowTheAlbedoOfTheSurfaceTheirRayHits) {
 
 // Expose's gamma table gives the codes of the direct formula lround(255 · lin^(1/γ)).
 TEST(Camera, GammaTableMatchesTheDirectFormula) {
-  CameraOptions o;
+  CameraOptions o = DefaultSimOptions().camera;
   o.read_noise_dn = o.shot_noise = 0;
   Radiance r;
   r.rows = 1;
@@ -91,9 +92,9 @@ TEST(Camera, GammaTableMatchesTheDirectFormula) {
 }
 
 TEST(Camera, BracketsClipAtBothEnds) {
-  const Scene scene = BuildScene(SceneOptions());
+  const Scene scene = BuildScene(DefaultSimOptions().scene);
   const RayCaster caster(scene);
-  CameraOptions o;
+  CameraOptions o = DefaultSimOptions().camera;
   o.rows = 128;
   o.cols = 153;
   const formats::Calibration cal = NominalCalibration(o);
@@ -138,7 +139,7 @@ TEST(Camera, BracketsClipAtBothEnds) {
 // on top of the 1/12 DN² of 8-bit rounding; the mean stays the signal. Each channel of each
 // pixel draws its own sample, and masked pixels stay 0.
 TEST(Camera, ExposureNoiseHasTheModelledMeanAndSpread) {
-  CameraOptions o;
+  CameraOptions o = DefaultSimOptions().camera;
   o.gamma = 1.0;  // linear codes: DN = round(255 · value)
   o.read_noise_dn = 2.0;
   o.shot_noise = 0.5;

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "sim/config.h"
 #include "sim/scene.h"
 #include "sim/trajectory.h"
 #include "stages/common/geometry.h"
@@ -15,12 +16,13 @@ namespace {
 
 class ImuTest : public ::testing::Test {
  protected:
-  ImuTest() : scene_(BuildScene(SceneOptions())), traj_(PlanPath(scene_, Robot()), Robot()) {
+  ImuTest()
+      : scene_(BuildScene(DefaultSimOptions().scene)), traj_(PlanPath(scene_, Robot()), Robot()) {
     base_from_imu_ = Eigen::Isometry3d::Identity();
     base_from_imu_.translation() = Eigen::Vector3d(0.04, 0.023, 0.66);  // lever arm on purpose
   }
   static RobotOptions Robot() {
-    RobotOptions r;
+    RobotOptions r = DefaultSimOptions().robot;
     r.speed_m_s = 1.0;
     r.lateral_accel_m_s2 = 0.8;
     return r;
@@ -32,7 +34,7 @@ class ImuTest : public ::testing::Test {
 };
 
 TEST_F(ImuTest, IntegratingNoiseFreeSamplesReproducesTheTrajectory) {
-  ImuOptions o;
+  ImuOptions o = DefaultSimOptions().imu;
   o.gyro_noise = o.acc_noise = o.gyro_bias_rw = o.acc_bias_rw = o.gyro_bias0 = o.acc_bias0 = 0;
   const auto f = [&](double t) { return MapFromImu(t); };
   const auto s = SimulateImu(f, 0.0, traj_.duration(), o, 1);
@@ -63,7 +65,7 @@ TEST_F(ImuTest, IntegratingNoiseFreeSamplesReproducesTheTrajectory) {
 }
 
 TEST_F(ImuTest, AtRestReadsOneGWithTheConfiguredNoise) {
-  ImuOptions o;  // defaults: noise and biases on
+  ImuOptions o = DefaultSimOptions().imu;  // defaults: noise and biases on
   const auto f = [&](double t) { return MapFromImu(t); };
   const auto s = SimulateImu(f, 0.0, 1.9, o, 5);  // inside the static hold
   Eigen::Vector3d mean_acc = Eigen::Vector3d::Zero(), mean_gyro = Eigen::Vector3d::Zero();

@@ -39,7 +39,7 @@ double Quantile(std::vector<double> v, double q) {
 
 class LidarTest : public ::testing::Test {
  protected:
-  LidarTest() : scene_(BuildScene(SceneOptions())), caster_(scene_) {}
+  LidarTest() : scene_(BuildScene(DefaultSimOptions().scene)), caster_(scene_) {}
   std::vector<LidarPoint> Static(const LidarOptions& o, const Eigen::Isometry3d& pose, long long n,
                                  uint64_t seed = 3) {
     return SimulateLidar(
@@ -50,7 +50,7 @@ class LidarTest : public ::testing::Test {
 };
 
 TEST_F(LidarTest, PointsLieOnTheMeshWithinTheNoiseModel) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   o.mixed_prob = 0;  // mixed returns lie between surfaces by design; tested below
   const auto pose = At(3.0, 2.0, 0.7, 20);
   const auto pts = Static(o, pose, 100000);
@@ -73,7 +73,7 @@ TEST_F(LidarTest, PointsLieOnTheMeshWithinTheNoiseModel) {
 }
 
 TEST_F(LidarTest, RangeNoiseMatchesTheConfiguredSigma) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   o.angle_sigma_deg = 0;
   o.mixed_prob = 0;
   const auto pts = Static(o, At(1.5, 1.5, 1.0, 0), 200000);
@@ -105,7 +105,7 @@ TEST_F(LidarTest, RangeNoiseMatchesTheConfiguredSigma) {
 }
 
 TEST(LidarPattern, CoverageGrowsWithIntegrationTimeAsDocumented) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   // sim/README.md's table (0.5° cells): 0.1 s ≈ 0.19 (a 32-line LiDAR: 32/118 ≈ 0.27),
   // 1 s ≈ 0.81, 2 s ≈ 0.99.
   const double c01 = PatternCoverage(o, 0.1, 0.5), c02 = PatternCoverage(o, 0.2, 0.5);
@@ -128,7 +128,7 @@ TEST(LidarPattern, CoverageGrowsWithIntegrationTimeAsDocumented) {
 }
 
 TEST_F(LidarTest, RetroReflectorsAbove150AndDiffuseAtMost150) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   // Facing the sticker on the column's −x face from 1.2 m.
   const Room& r = scene_.rooms[0];
   const auto pose = At(0.5 * (r.x0 + r.x1) - 1.4, 0.5 * (r.y0 + r.y1), 1.3, 0);
@@ -169,7 +169,7 @@ TEST_F(LidarTest, RetroReflectorsAbove150AndDiffuseAtMost150) {
 }
 
 TEST_F(LidarTest, GlossyPanelDropsReturnsAtItsRate) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   o.angle_sigma_deg = 0;
   o.mixed_prob = 0;
   const Room& r = scene_.rooms[0];
@@ -192,7 +192,7 @@ TEST_F(LidarTest, GlossyPanelDropsReturnsAtItsRate) {
 }
 
 TEST_F(LidarTest, MixedReturnsOnlyAtDepthEdges) {
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   o.angle_sigma_deg = 0;
   const auto pts = Static(o, At(3.0, 2.0, 0.7, 0), 200000);
   std::vector<double> mixed_d, clean_d;  // |range error| in units of the noise σ
@@ -209,11 +209,11 @@ TEST_F(LidarTest, MixedReturnsOnlyAtDepthEdges) {
 }
 
 TEST_F(LidarTest, MotionDistortionFollowsTheTrueTrajectory) {
-  RobotOptions ro;
+  RobotOptions ro = DefaultSimOptions().robot;
   ro.speed_m_s = 1.0;
   ro.lateral_accel_m_s2 = 1.0;
   const Trajectory traj(PlanPath(scene_, ro), ro);
-  LidarOptions o;
+  LidarOptions o = DefaultSimOptions().lidar;
   o.mixed_prob = 0;
   Eigen::Isometry3d base_from_lidar = At(0, 0, 0.7);
   auto pose = [&](double t) { return traj.BuildingFromBase(t) * base_from_lidar; };

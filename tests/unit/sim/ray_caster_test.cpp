@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "sim/config.h"
 #include "sim/scene.h"
 
 namespace hm::sim {
@@ -47,18 +48,18 @@ void CompareOnRandomRays(const Scene& scene, int n, uint32_t seed) {
 }
 
 TEST(RayCaster, SameFirstHitAsCgalOnTheTinyScene) {
-  CompareOnRandomRays(BuildScene(SceneOptions()), 200000, 1);
+  CompareOnRandomRays(BuildScene(DefaultSimOptions().scene), 200000, 1);
 }
 
 TEST(RayCaster, SameFirstHitAsCgalOnTheDemoScene) {
-  SceneOptions o;
+  SceneOptions o = DefaultSimOptions().scene;
   o.rooms_per_side = 3;
   CompareOnRandomRays(BuildScene(o), 200000, 2);
 }
 
 // Rays along the axes from a face's plane (the slab test's 0 · inf case) still hit.
 TEST(RayCaster, AxisAlignedRaysFromInsideAFloorHit) {
-  const Scene scene = BuildScene(SceneOptions());
+  const Scene scene = BuildScene(DefaultSimOptions().scene);
   const RayCaster caster(scene);
   Eigen::Vector3d lo = scene.vertices[0], hi = lo;
   for (const auto& v : scene.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
