@@ -13,6 +13,7 @@
 #include "formats/pcd.h"
 #include "formats/ply.h"
 #include "formats/ptx.h"
+#include "stages/common/cli.h"
 
 namespace hm::pipeline {
 namespace {
@@ -273,14 +274,7 @@ int RunConvert(int argc, char** argv) {
       OptionsHelp("convert", &help_opts) +
       "\nPrints the point count and the bounding box.\n"
       "Exit codes: 0 ok, 1 unreadable input or write error (the file and the reason), 2 usage.\n");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   ConvertOptions opts;
   try {
     BindOptions("convert", ResolveSection("convert", config_files, sets), &opts);

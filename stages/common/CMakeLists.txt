@@ -10,7 +10,8 @@ add_custom_command(
   COMMENT "Embedding configs/")
 
 add_library(hm_common STATIC
-  camera_model.cpp cell_raster.cpp geometry.cpp options.cpp stage.cpp logging.cpp ${HM_EMBEDDED}
+  camera_model.cpp cell_raster.cpp cli.cpp geometry.cpp options.cpp stage.cpp logging.cpp
+  ${HM_EMBEDDED}
   gicp.cpp gicp_cloud.cpp kdtree.cpp)
 target_include_directories(hm_common PUBLIC ${HM_ROOT})
 target_compile_definitions(hm_common PUBLIC HM_VERSION="${PROJECT_VERSION}")

@@ -12,6 +12,7 @@
 #include "formats/error.h"
 #include "formats/manifest.h"
 #include "formats/sha256.h"
+#include "stages/common/cli.h"
 
 namespace hm {
 namespace fs = std::filesystem;
@@ -201,14 +202,7 @@ int RunStage(const StageDef& def, int argc, char** argv) {
   StageInvocation inv;
   AddCommonFlags(app, def, &inv);
   app.footer(Footer(def));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   return RunStageImpl(def, inv);
 }
 

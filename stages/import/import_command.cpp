@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "formats/error.h"
+#include "stages/common/cli.h"
 #include "stages/common/stage.h"
 #include "stages/import/import.h"
 
@@ -45,12 +46,7 @@ int RunImport(int argc, char** argv) {
   app.footer(footer +
              "\nExit codes: 0 ok, 1 bad recording (the error names the bag, topic and message) "
              "or write error; nothing is left at --out, 2 usage or config error.\n");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   for (const auto& s : stations) {
     const size_t eq = s.find('=');
     const std::string sid = s.substr(0, eq);

@@ -8,6 +8,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/yaml_util.h"
+#include "stages/common/cli.h"
 #include "stages/common/logging.h"
 #include "stages/common/stage.h"
 #include "stages/intrinsics/command_io.h"
@@ -47,14 +48,7 @@ int RunIntrinsicsCommand(int argc, char** argv) {
       "\nWrites FILE.yaml: intrinsics and image (docs/calibration-format.md), rms_px, "
       "mean_error_px, per_image_rms_px, used, rejected (with reasons).\n\n" +
       keys + "\nExit codes: 0 ok, 1 data or runtime error, 2 usage or config error.\n");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   BoardSpec board;
   std::smatch m;
   if (!std::regex_match(board_text, m, std::regex(R"((\d+)[xX](\d+))")) ||
