@@ -39,6 +39,20 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ec);
 }
 
+namespace {
+// "Suite_Test" of the running test, with the '/' of parameterised names replaced.
+std::string CurrentTestTag() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string tag = info ? std::string(info->test_suite_name()) + "_" + info->name() : "test";
+  for (char& c : tag) {
+    if (c == '/') c = '_';
+  }
+  return tag;
+}
+}  // namespace
+
+TempDirTest::TempDirTest() : temp_(CurrentTestTag()), dir_(temp_.path()) {}
+
 CommandResult RunCommand(const std::string& command_line) {
   CommandResult r;
   FILE* p = popen((command_line + " 2>&1").c_str(), "r");

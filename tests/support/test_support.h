@@ -2,6 +2,9 @@
 // and snapshots of a folder (to prove that nothing was written into a raw session).
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,6 +22,20 @@ class TempDir {
 
  private:
   std::string path_;
+};
+
+// A gtest fixture with a fresh folder per test, named after the test and removed after it
+// (unless HM_KEEP_TEST_DIRS is set): dir_ is the folder, Path("x.las") a file in it.
+class TempDirTest : public ::testing::Test {
+ protected:
+  TempDirTest();
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+ private:
+  TempDir temp_;
+
+ protected:
+  const std::filesystem::path dir_;
 };
 
 struct CommandResult {

@@ -1,7 +1,6 @@
 // Draco writer: the quantization helper, a round trip through the library, the Debian
 // draco_decoder CLI on our file, metadata, and bad input.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -12,25 +11,14 @@
 #include "formats/draco_io.h"
 #include "formats/error.h"
 #include "formats/ply.h"
+#include "tests/support/test_support.h"
 
 namespace hm::formats {
 namespace {
 
 namespace fs = std::filesystem;
 
-class DracoTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hm_draco_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class DracoTest : public test::TempDirTest {};
 
 // A 60 m x 25 m x 6 m map at UTM magnitudes (where float32 alone would be 0.5 m coarse), with
 // the attributes export writes and a point index to match points after Draco's reordering.

@@ -171,19 +171,7 @@ TEST(E57Read, CorruptedCopiesNeverCrash) {
   EXPECT_GE(errors, 100);  // at least every unsealed corruption is caught by its page's CRC
 }
 
-class E57Write : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hm_e57_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class E57Write : public test::TempDirTest {};
 
 E57ScanData MakeScan(int n, uint32_t seed, bool rich) {
   std::mt19937 rng(seed);

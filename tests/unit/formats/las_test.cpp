@@ -3,7 +3,6 @@
 #include "formats/las.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +15,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/error.h"
+#include "tests/support/test_support.h"
 
 namespace hm::formats {
 namespace {
@@ -30,19 +30,7 @@ const char kWkt[] =
     "\"central_meridian\",9],PARAMETER[\"scale_factor\",0.9996],PARAMETER[\"false_easting\","
     "500000],PARAMETER[\"false_northing\",0],UNIT[\"metre\",1],AUTHORITY[\"EPSG\",\"32632\"]]";
 
-class LasTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hm_las_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class LasTest : public test::TempDirTest {};
 
 // Points scattered in a 40 m x 30 m x 8 m room placed at UTM-like coordinates, with every
 // PDRF 7 attribute varied.

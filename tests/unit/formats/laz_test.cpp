@@ -4,7 +4,6 @@
 #include "formats/laz.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
@@ -15,25 +14,14 @@
 #include "formats/atomic_file.h"
 #include "formats/error.h"
 #include "formats/laz_coder.h"
+#include "tests/support/test_support.h"
 
 namespace hm::formats {
 namespace {
 
 namespace fs = std::filesystem;
 
-class LazTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hm_laz_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+class LazTest : public test::TempDirTest {};
 
 // A scan-like cloud with every PDRF 7 field varied: a sweeping line with noise, multiple
 // returns, four scanner channels switching in runs and at random, GPS time with repeats, steps,

@@ -3,7 +3,6 @@
 #include "formats/ptx.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -12,28 +11,19 @@
 
 #include "formats/atomic_file.h"
 #include "formats/error.h"
+#include "tests/support/test_support.h"
 
 namespace hm::formats {
 namespace {
 
 namespace fs = std::filesystem;
 
-class PtxTest : public ::testing::Test {
+class PtxTest : public test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("hm_ptx_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   std::string Write(const std::string& name, const std::string& text) const {
     WriteFileAtomic(Path(name), text);
     return Path(name);
   }
-  fs::path dir_;
 };
 
 // One 2 x 2 scan whose matrix turns +90 degrees about z (x onto y) and shifts by (10, 20, 30):
