@@ -19,13 +19,19 @@ target_compile_options(gicp_bench PRIVATE -Wno-array-bounds)
 add_executable(calibrate_bench calibrate_bench.cpp)
 target_link_libraries(calibrate_bench PRIVATE hm_stage_calibrate hm_warnings)
 
+# Benches compile no test sources: the fixtures they share with the tests are the tests'
+# libraries (hm_test_*, built with HYBRIDMAP_BUILD_TESTS=ON, the default).
 # Coarse LIO vs its LiDAR-only (constant-velocity) mode of the same code.
-add_executable(coarse_bench coarse_bench.cpp ${HM_ROOT}/tests/unit/coarse/synthetic.cpp)
-target_link_libraries(coarse_bench PRIVATE hm_stage_coarse hm_warnings)
+if(TARGET hm_test_coarse_synthetic)
+  add_executable(coarse_bench coarse_bench.cpp)
+  target_link_libraries(coarse_bench PRIVATE hm_test_coarse_synthetic hm_stage_coarse hm_warnings)
+endif()
 
 # plan on a truth-built coarse map (tests/stage/plan_fixture.cpp).
-add_executable(plan_bench plan_bench.cpp ${HM_ROOT}/tests/stage/plan_fixture.cpp)
-target_link_libraries(plan_bench PRIVATE hm_stage_plan hm_warnings)
+if(TARGET hm_test_plan_fixture)
+  add_executable(plan_bench plan_bench.cpp)
+  target_link_libraries(plan_bench PRIVATE hm_test_plan_fixture hm_stage_plan hm_warnings)
+endif()
 
 if(TARGET hm_test_scene)
   add_executable(export_bench export_bench.cpp)
@@ -34,20 +40,19 @@ if(TARGET hm_test_scene)
 endif()
 
 # The simulator's BVH ray caster vs CGAL's AABB tree, same rays.
-if(TARGET hm_sim)
-  add_executable(raycast_bench raycast_bench.cpp)
-  target_link_libraries(raycast_bench PRIVATE hm_sim OpenMP::OpenMP_CXX hm_warnings)
-endif()
+add_executable(raycast_bench raycast_bench.cpp)
+target_link_libraries(raycast_bench PRIVATE hm_sim OpenMP::OpenMP_CXX hm_warnings)
 
 # calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
-if(TARGET hm_sim)
-  add_executable(calibrate_probe calibrate_probe.cpp)
-  target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS} OpenMP::OpenMP_CXX
-                        hm_warnings)
-  target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-endif()
+add_executable(calibrate_probe calibrate_probe.cpp)
+target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS} OpenMP::OpenMP_CXX
+                      hm_warnings)
+target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # intrinsics: fisheye2 beside OpenCV's fisheye model; error vs number of rendered ring boards.
-add_executable(intrinsics_bench intrinsics_bench.cpp ${HM_ROOT}/tests/unit/intrinsics/board_render.cpp)
-target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(intrinsics_bench PRIVATE hm_stage_intrinsics ${OpenCV_LIBS} hm_warnings)
+if(TARGET hm_test_board_render)
+  add_executable(intrinsics_bench intrinsics_bench.cpp)
+  target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(intrinsics_bench PRIVATE hm_test_board_render hm_stage_intrinsics
+                        ${OpenCV_LIBS} hm_warnings)
+endif()

@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   const std::string work = fs::temp_directory_path() / "ingest_bench_work";
   fs::remove_all(work);
   t0 = std::chrono::steady_clock::now();
-  cmd = "'" + binary + "' ingest --session '" + session + "' --work '" + work + "' > /dev/null 2>&1";
+  cmd =
+      "'" + binary + "' ingest --session '" + session + "' --work '" + work + "' > /dev/null 2>&1";
   if (std::system(cmd.c_str()) != 0) return 1;
   const double ingest = Seconds(t0);
   fs::remove_all(work);

@@ -8,14 +8,15 @@ target_link_libraries(coarse_stage_test PRIVATE hm_formats hm_test_support GTest
 add_dependencies(coarse_stage_test hybridmap)
 gtest_discover_tests(coarse_stage_test DISCOVERY_TIMEOUT 60)
 
-if(TARGET hm_sim)
-  # plan on a simulated tiny session (the true mesh is the brute-force reference).
-  add_executable(plan_stage_test plan_test.cpp plan_fixture.cpp)
-  target_link_libraries(plan_stage_test PRIVATE hm_stage_plan hm_sim hm_test_support
-                        GTest::gtest_main hm_warnings)
-  add_dependencies(plan_stage_test hybridmap)
-  gtest_discover_tests(plan_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
-endif()
+# The truth-built coarse map of plan's tests, a library of its own: plan_bench links it too.
+add_library(hm_test_plan_fixture STATIC plan_fixture.cpp)
+target_link_libraries(hm_test_plan_fixture PUBLIC hm_formats hm_common PRIVATE hm_warnings)
+# plan on a simulated tiny session (the true mesh is the brute-force reference).
+add_executable(plan_stage_test plan_test.cpp)
+target_link_libraries(plan_stage_test PRIVATE hm_test_plan_fixture hm_stage_plan hm_sim hm_test_support
+                      GTest::gtest_main hm_warnings)
+add_dependencies(plan_stage_test hybridmap)
+gtest_discover_tests(plan_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
 add_executable(register_stage_test register_test.cpp)
 target_link_libraries(register_stage_test PRIVATE hm_stage_register hm_test_support
@@ -29,17 +30,15 @@ target_include_directories(export_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR
 add_dependencies(export_stage_test hybridmap)
 gtest_discover_tests(export_stage_test DISCOVERY_TIMEOUT 60)
 
-if(TARGET hm_sim)
-  add_executable(calibrate_stage_test calibrate_test.cpp)
-  target_link_libraries(calibrate_stage_test PRIVATE hm_test_support GTest::gtest_main hm_warnings)
-  add_dependencies(calibrate_stage_test hybridmap)
-  gtest_discover_tests(calibrate_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
-  add_executable(calibrate_mono_stage_test calibrate_mono_test.cpp)
-  target_link_libraries(calibrate_mono_stage_test PRIVATE hm_test_support GTest::gtest_main
-                        hm_warnings)
-  add_dependencies(calibrate_mono_stage_test hybridmap)
-  gtest_discover_tests(calibrate_mono_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
-endif()
+add_executable(calibrate_stage_test calibrate_test.cpp)
+target_link_libraries(calibrate_stage_test PRIVATE hm_test_support GTest::gtest_main hm_warnings)
+add_dependencies(calibrate_stage_test hybridmap)
+gtest_discover_tests(calibrate_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+add_executable(calibrate_mono_stage_test calibrate_mono_test.cpp)
+target_link_libraries(calibrate_mono_stage_test PRIVATE hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(calibrate_mono_stage_test hybridmap)
+gtest_discover_tests(calibrate_mono_stage_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
 
 # import on ROS 1 bags written at test time by python3-rosbag (tests/support/make_bags.py).
 add_executable(import_stage_test import_test.cpp)
