@@ -58,9 +58,7 @@ set(CMAKE_UNITY_BUILD_BATCH_SIZE ${HYBRIDMAP_UNITY_BATCH})
 add_subdirectory(formats)
 add_subdirectory(stages)
 add_subdirectory(reports)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
-  add_subdirectory(sim)
-endif()
+add_subdirectory(sim)
 add_subdirectory(pipeline)
 
 # Test files stay one per translation unit: each suite's helpers live in its own file.

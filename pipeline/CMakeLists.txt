@@ -4,10 +4,7 @@ target_link_libraries(hm_pipeline PUBLIC hm_stage_ingest hm_stage_calibrate hm_s
                       hm_stage_plan hm_stage_fine hm_stage_register hm_stage_metrics
                       hm_stage_export hm_stage_intrinsics hm_reports hm_common PRIVATE hm_warnings)
 target_link_libraries(hm_pipeline PUBLIC hm_stage_import)
-if(TARGET hm_sim)
-  target_link_libraries(hm_pipeline PUBLIC hm_sim)
-  target_compile_definitions(hm_pipeline PRIVATE HM_HAVE_SIM=1)
-endif()
+target_link_libraries(hm_pipeline PUBLIC hm_sim)
 
 add_executable(hybridmap main.cpp)
 target_link_libraries(hybridmap PRIVATE hm_pipeline hm_warnings)

@@ -10,8 +10,10 @@
 #include "pipeline/slurm_options.h"
 #include "reports/batch.h"
 #include "reports/report.h"
+#include "sim/simulate.h"
 #include "stages/calibrate/calibrate.h"
 #include "stages/coarse/coarse.h"
+#include "stages/common/cli.h"
 #include "stages/export/export.h"
 #include "stages/fine/fine.h"
 #include "stages/import/import.h"
@@ -20,9 +22,6 @@
 #include "stages/metrics/metrics.h"
 #include "stages/plan/plan.h"
 #include "stages/register/register.h"
-#if HM_HAVE_SIM
-#include "sim/simulate.h"
-#endif
 
 namespace hm::pipeline {
 namespace {
@@ -48,14 +47,7 @@ int RunConfig(int argc, char** argv) {
   app.add_option("--out", out,
                  "Write here, only when the content changed (for Make); default: print");
   app.footer("\nExit codes: 0 ok, 1 write error, 2 usage or config error.\n");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   const StageDef* def = FindStage(stage);
   if (!def && stage == SlurmSection().info.name) def = &SlurmSection();  // not a stage
   if (!def) {
@@ -85,14 +77,7 @@ int RunReport(int argc, char** argv) {
       "\nWrites OUT/status.json (per session: stage reached, pass/fail, error) and "
       "OUT/index.html.\nExit codes: 0 all sessions passed, 1 a session failed or a write "
       "error, 2 usage error.\n");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = ParseCommandLine(app, argc, argv); rc >= 0) return rc;
   if (out.empty()) {
     std::cerr << "report: --batch needs --out\n";
     return 2;
@@ -163,10 +148,8 @@ const std::vector<Command>& Commands() {
       v.push_back({s->info.name, s->info.summary,
                    [s](int argc, char** argv) { return RunStage(*s, argc, argv); }});
     }
-#if HM_HAVE_SIM
     v.push_back(
         {"simulate", "Make a complete session with ground truth (truth/)", sim::RunSimulate});
-#endif
     v.push_back({"convert", "Convert a point cloud by extension (E57, PTX, LAS, PLY, PCD, Draco)",
                  RunConvert});
     v.push_back({"import", "Turn ROS bags (mobile run, one per station) into a session folder",

@@ -6,13 +6,11 @@ add_dependencies(cli_test hybridmap)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60)
 
 # export on a simulated session; needs the simulator's scene for the truth albedo.
-if(TARGET hm_sim)
-  add_executable(simulate_export_test simulate_export_test.cpp)
-  target_link_libraries(simulate_export_test PRIVATE hm_sim hm_test_scene hm_test_support
-                        GTest::gtest_main hm_warnings)
-  add_dependencies(simulate_export_test hybridmap)
-  gtest_discover_tests(simulate_export_test DISCOVERY_TIMEOUT 60)
-endif()
+add_executable(simulate_export_test simulate_export_test.cpp)
+target_link_libraries(simulate_export_test PRIVATE hm_sim hm_test_scene hm_test_support
+                      GTest::gtest_main hm_warnings)
+add_dependencies(simulate_export_test hybridmap)
+gtest_discover_tests(simulate_export_test DISCOVERY_TIMEOUT 60)
 
 # The whole chain on a simulated tiny session (issue 10). Two ctest fixtures run once per ctest
 # run: e2e_tiny simulates the session, e2e_chain runs `make run` over every stage; the tests of

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 TEST(ReportBrowser, OpensCleanlyWithEverySection) {
   test::TempDir d("report-browser");
   test::WriteValidSession(d / "S");
-  ASSERT_EQ(test::RunHybridmap("ingest --session " + (d / "S") + " --work " + (d / "W")).exit_code, 0);
+  ASSERT_EQ(test::RunHybridmap("ingest --session " + (d / "S") + " --work " + (d / "W")).exit_code,
+            0);
   auto r = test::RunHybridmap("report --work " + (d / "W"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string support = test::SourceDir() + "/tests/support";
@@ -24,8 +25,9 @@ TEST(ReportBrowser, OpensCleanlyWithEverySection) {
   const std::string out_dir = fs::current_path().string() + "/report-browser-output";
   fs::create_directories(out_dir);
   const std::string shot = out_dir + "/report.png";
-  r = test::RunCommand("node '" + support + "/report_check.mjs' '" + (d / "W/report/index.html") +
-                       "' '" + shot + "' summary calibration coarse plan fine precision accuracy deliverables run");
+  r = test::RunCommand(
+      "node '" + support + "/report_check.mjs' '" + (d / "W/report/index.html") + "' '" + shot +
+      "' summary calibration coarse plan fine precision accuracy deliverables run");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('{')));
   EXPECT_TRUE(j["console_errors"].empty()) << j.dump(2);

@@ -1,6 +1,5 @@
 // Acceptance on the simulator's tiny preset (issue 5): simulate → ingest → coarse, ATE and RPE
-// against the session's truth from the manifest. Skipped (loudly) while the binary has no
-// `simulate` command.
+// against the session's truth from the manifest. A failing simulate fails the test.
 #include <gtest/gtest.h>
 
 #include "formats/manifest.h"
@@ -10,9 +9,6 @@ namespace hm {
 namespace {
 
 TEST(CoarseOnSimulatedTiny, MeetsTheAccuracyTarget) {
-  if (test::RunHybridmap("simulate --help").exit_code != 0) {
-    GTEST_SKIP() << "this build has no `hybridmap simulate` (sim/ not merged yet)";
-  }
   test::TempDir d("coarse-sim-tiny");
   auto r = test::RunHybridmap("simulate --preset tiny --seed 1 --out " + (d / "S"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
