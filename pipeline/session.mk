@@ -12,7 +12,8 @@
 # order-only prerequisite: rebuilding hybridmap does not rerun finished stages.
 # `make configs` refreshes W/.config/ alone; after it, `make -q run HM_CONFIG_REFRESH=` asks
 # whether any stage would run (exit 0: the session is done; the Slurm submitter's check).
-# Paths with spaces are not supported (Make's limitation).
+# SESSION and WORK may contain spaces (targets escape them, recipes quote them); not single
+# quotes. HM and CONFIG may contain neither.
 
 HM ?= $(HYBRIDMAP)
 # Idle OpenMP threads sleep instead of spinning: sessions of a nightly batch share the cores,
@@ -23,62 +24,68 @@ ALL_STAGES := ingest calibrate coarse plan fine register metrics export report
 STAGES ?= $(ALL_STAGES)
 HM_CONFIG_ARGS = $(if $(CONFIG),--config $(abspath $(CONFIG))) $(foreach s,$(SET),--set $(s))
 
+# HM_W: $(WORK) with its spaces escaped, for target and prerequisite names (recipes quote
+# '$(WORK)' instead).
+hm_empty :=
+hm_space := $(hm_empty) $(hm_empty)
+HM_W := $(subst $(hm_space),\$(hm_space),$(WORK))
+
 .DELETE_ON_ERROR:
 .PHONY: run configs FORCE
 FORCE:
 HM_CONFIG_REFRESH ?= FORCE
 
 ifneq ($(WORK),)
-run: $(foreach s,$(STAGES),$(WORK)/$(s)/manifest.json)
-configs: $(foreach s,$(STAGES),$(WORK)/.config/$(s).yaml)
+run: $(foreach s,$(STAGES),$(HM_W)/$(s)/manifest.json)
+configs: $(foreach s,$(STAGES),$(HM_W)/.config/$(s).yaml)
 
-$(WORK)/.config/%.yaml: $(HM_CONFIG_REFRESH) | $(HM)
-	@mkdir -p $(dir $@)
-	@$(HM) config $* $(HM_CONFIG_ARGS) --out $@
+$(HM_W)/.config/%.yaml: $(HM_CONFIG_REFRESH) | $(HM)
+	@mkdir -p '$(WORK)/.config'
+	@$(HM) config $* $(HM_CONFIG_ARGS) --out '$@'
 
-SESSION_FILES = $(if $(SESSION),$(shell find $(SESSION) \( -type f -o -type l \) 2>/dev/null | sort))
+SESSION_FILES = $(if $(SESSION),$(shell find '$(SESSION)' \( -type f -o -type l \) 2>/dev/null | \
+  sort | sed 's/ /\\ /g'))
 
-$(WORK)/ingest/manifest.json: $(WORK)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
+$(HM_W)/ingest/manifest.json: $(HM_W)/.config/ingest.yaml $(SESSION_FILES) | $(HM)
 	@test -n "$(SESSION)" || { echo "make run: SESSION=<raw session folder> is required"; exit 2; }
-	$(HM) ingest --session $(SESSION) --work $(WORK) $(HM_CONFIG_ARGS)
-# export colours the fine map when fine is in the chain, else the coarse map.
-$(WORK)/export/manifest.json: $(WORK)/.config/export.yaml $(WORK)/ingest/manifest.json \
-    $(WORK)/calibrate/manifest.json $(WORK)/coarse/manifest.json \
-    $(foreach s,$(filter fine,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
-	$(HM) export --work $(WORK) $(HM_CONFIG_ARGS)
+	$(HM) ingest --session '$(SESSION)' --work '$(WORK)' $(HM_CONFIG_ARGS)
 
+$(HM_W)/calibrate/manifest.json: $(HM_W)/.config/calibrate.yaml $(HM_W)/ingest/manifest.json | $(HM)
+	$(HM) calibrate --work '$(WORK)' $(HM_CONFIG_ARGS)
 
-$(WORK)/calibrate/manifest.json: $(WORK)/.config/calibrate.yaml $(WORK)/ingest/manifest.json | $(HM)
-	$(HM) calibrate --work $(WORK) $(HM_CONFIG_ARGS)
+$(HM_W)/coarse/manifest.json: $(HM_W)/.config/coarse.yaml $(HM_W)/ingest/manifest.json | $(HM)
+	$(HM) coarse --work '$(WORK)' $(HM_CONFIG_ARGS)
 
-$(WORK)/coarse/manifest.json: $(WORK)/.config/coarse.yaml $(WORK)/ingest/manifest.json | $(HM)
-	$(HM) coarse --work $(WORK) $(HM_CONFIG_ARGS)
-
-$(WORK)/fine/manifest.json: $(WORK)/.config/fine.yaml $(WORK)/ingest/manifest.json \
-    $(WORK)/coarse/manifest.json | $(HM)
-	$(HM) fine --work $(WORK) $(HM_CONFIG_ARGS)
 # plan reads the coarse map and trajectory (and W/ingest/session.yaml through coarse's inputs).
-$(WORK)/plan/manifest.json: $(WORK)/.config/plan.yaml $(WORK)/coarse/manifest.json | $(HM)
-	$(HM) plan --work $(WORK) $(HM_CONFIG_ARGS)
+$(HM_W)/plan/manifest.json: $(HM_W)/.config/plan.yaml $(HM_W)/coarse/manifest.json | $(HM)
+	$(HM) plan --work '$(WORK)' $(HM_CONFIG_ARGS)
+
+$(HM_W)/fine/manifest.json: $(HM_W)/.config/fine.yaml $(HM_W)/ingest/manifest.json \
+    $(HM_W)/coarse/manifest.json | $(HM)
+	$(HM) fine --work '$(WORK)' $(HM_CONFIG_ARGS)
 
 # register aligns the best map there is (fine, else coarse; register.map_path overrides) to the
-# TLS scans; metrics measures the maps against the registered TLS. Their maps come from coarse
-# and fine, whose rules add the manifests as prerequisites once those stages are in the chain.
-MAP_MANIFESTS = $(foreach s,$(filter coarse fine,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json)
+# TLS scans; metrics measures the maps against the registered TLS.
+MAP_MANIFESTS = $(HM_W)/coarse/manifest.json $(HM_W)/fine/manifest.json
 
-$(WORK)/register/manifest.json: $(WORK)/.config/register.yaml $(WORK)/ingest/manifest.json \
+$(HM_W)/register/manifest.json: $(HM_W)/.config/register.yaml $(HM_W)/ingest/manifest.json \
     $(MAP_MANIFESTS) | $(HM)
-	$(HM) register --work $(WORK) $(HM_CONFIG_ARGS)
+	$(HM) register --work '$(WORK)' $(HM_CONFIG_ARGS)
 
-$(WORK)/metrics/manifest.json: $(WORK)/.config/metrics.yaml $(WORK)/register/manifest.json \
-    $(MAP_MANIFESTS) $(foreach s,$(filter calibrate,$(ALL_STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
-	$(HM) metrics --work $(WORK) $(HM_CONFIG_ARGS)
+$(HM_W)/metrics/manifest.json: $(HM_W)/.config/metrics.yaml $(HM_W)/register/manifest.json \
+    $(MAP_MANIFESTS) $(HM_W)/calibrate/manifest.json | $(HM)
+	$(HM) metrics --work '$(WORK)' $(HM_CONFIG_ARGS)
+
+# export colours the fine map (W/fine/), so it runs after fine.
+$(HM_W)/export/manifest.json: $(HM_W)/.config/export.yaml $(HM_W)/ingest/manifest.json \
+    $(HM_W)/calibrate/manifest.json $(HM_W)/coarse/manifest.json $(HM_W)/fine/manifest.json | $(HM)
+	$(HM) export --work '$(WORK)' $(HM_CONFIG_ARGS)
 
 # The report reads the manifests of the stages of this run (STAGES; all of them by default).
-$(WORK)/report/manifest.json: $(WORK)/.config/report.yaml \
-    $(foreach s,$(filter-out report,$(STAGES)),$(WORK)/$(s)/manifest.json) | $(HM)
-	$(HM) report --work $(WORK) $(HM_CONFIG_ARGS)
-	@echo "report: $(abspath $(WORK))/report/index.html"
+$(HM_W)/report/manifest.json: $(HM_W)/.config/report.yaml \
+    $(foreach s,$(filter-out report,$(STAGES)),$(HM_W)/$(s)/manifest.json) | $(HM)
+	$(HM) report --work '$(WORK)' $(HM_CONFIG_ARGS)
+	@echo "report: $$(cd '$(WORK)' && pwd)/report/index.html"
 else
 run:
 	@echo "usage: make run SESSION=<raw session folder> WORK=<work dir> [STAGES=...] [CONFIG=...] [SET=...]"; exit 2
