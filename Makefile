@@ -18,6 +18,11 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 ifeq ($(CI),true)
   CMAKE_FLAGS += -DHYBRIDMAP_WERROR=ON
+  # CI's make test compiles file by file and builds the benches, so that a header that is not
+  # self-contained or a bench that no longer compiles fails CI (.ci/run checks the unity build
+  # apart, with CI_FLAGS=); docs/BENCHMARKS.md, "Build", has the cost.
+  CI_FLAGS ?= -DHYBRIDMAP_UNITY_BUILD=OFF -DHYBRIDMAP_BUILD_BENCH=ON
+  CMAKE_FLAGS += $(CI_FLAGS)
 endif
 
 # What the build and the demo need, as Debian 12 packages (GoogleTest too: the build configures
