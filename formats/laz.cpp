@@ -20,6 +20,15 @@ constexpr uint16_t kCompressorLayeredChunked = 3;  // LASzip compressor for PDRF
 constexpr uint16_t kItemPoint14 = 10, kItemRgb14 = 11;
 constexpr uint16_t kItemVersion3 = 3;
 constexpr uint32_t kVariableChunks = 0xFFFFFFFFu;
+// The most points a chunk can hold per compressed byte beyond its raw first point. Every such
+// point codes at least three symbols in the channel/returns/XY layer: the "changed values"
+// symbol of a 128-symbol model and the k of dx and of dy (33-symbol models), with k = 0 a bit.
+// The models' counts never fall below 1 per symbol and are halved beyond 2^15 (symbols) and
+// 2^13 (bits), so the likeliest symbol costs at least -log2(1 - 127/2^15) = 0.0056 bits, the
+// k's 0.0014 each, a bit 0.00017: at least 0.0088 bits a point, at most ~910 points a byte.
+// Checked against the file before anything is allocated for the points, so a header that
+// declares billions of points in a small file is refused instead of exhausting memory.
+constexpr uint64_t kMaxPointsPerChunkByte = 1024;
 
 size_t BatchChunks() { return 2 * static_cast<size_t>(std::max(1, omp_get_max_threads())); }
 
@@ -190,11 +199,20 @@ LazChunkReader::LazChunkReader(const std::string& path, uint64_t offset_to_point
   if (!in_) fail("read error in the chunk table");
   const uint32_t version = Get<uint32_t>(b.data()), chunks = Get<uint32_t>(b.data() + 4);
   if (version != 0) fail("wrong chunk table: version " + std::to_string(version) + ", not 0");
-  const uint64_t expected = (point_count + info.chunk_points - 1) / info.chunk_points;
+  // Not (count + size - 1) / size: that wraps for a count near 2^64 and expects 0 chunks.
+  const uint64_t expected =
+      point_count / info.chunk_points + (point_count % info.chunk_points != 0 ? 1 : 0);
   if (chunks != expected) {
     fail("wrong chunk table: " + std::to_string(chunks) + " chunks for " +
          std::to_string(point_count) + " points in chunks of " + std::to_string(info.chunk_points) +
          " (expected " + std::to_string(expected) + ")");
+  }
+  // Each chunk holds at least its first record raw: more chunks than that would fit are a lie
+  // (and would make offsets_ large before the table's decoding fails).
+  if (uint64_t(chunks) * info.record_size > uint64_t(table) - first) {
+    fail("wrong chunk table: " + std::to_string(chunks) + " chunks of at least " +
+         std::to_string(info.record_size) + " bytes cannot fit in the " +
+         std::to_string(uint64_t(table) - first) + " bytes of point data");
   }
   offsets_.push_back(first);
   if (chunks == 0) return;
@@ -214,6 +232,18 @@ LazChunkReader::LazChunkReader(const std::string& path, uint64_t offset_to_point
     }
   } catch (const laz::CorruptData& e) {
     fail(std::string("wrong chunk table: ") + e.what());
+  }
+  for (uint32_t i = 0; i < chunks; ++i) {
+    const uint64_t p0 = uint64_t(i) * info.chunk_points;
+    const uint64_t n = std::min<uint64_t>(info.chunk_points, point_count - p0);
+    const uint64_t bytes = offsets_[i + 1] - offsets_[i];
+    if (n > 1 + bytes * kMaxPointsPerChunkByte) {
+      fail("the header declares " + std::to_string(point_count) + " points, but LAZ chunk " +
+           std::to_string(i) + " would hold " + std::to_string(n) + " of them in " +
+           std::to_string(bytes) + " bytes (at most " +
+           std::to_string(1 + bytes * kMaxPointsPerChunkByte) +
+           " fit; a wrong point count or chunk size?)");
+    }
   }
 }
 

@@ -2,6 +2,7 @@
 #include "stages/ingest/reader_util.h"
 
 #include <cmath>
+#include <limits>
 
 #include "formats/atomic_file.h"
 #include "formats/cloud_fields.h"
@@ -19,6 +20,12 @@ std::string SafePath(const Ctx& c, const std::string& dir, const std::string& re
                      const std::string& where, int line) {
   if (rel.empty()) {
     c.rep->Add(where, line, "empty file name");
+    return "";
+  }
+  if (rel.find('\0') != std::string::npos) {
+    // The OS would read the name only up to the NUL: a different file than the cell says.
+    c.rep->Add(where, line,
+               "file name contains a NUL byte (at byte " + std::to_string(rel.find('\0')) + ")");
     return "";
   }
   fs::path p(rel);
@@ -92,12 +99,37 @@ double Cell(const Ctx& c, const formats::CsvTable& t, size_t row, int col, const
   return v;
 }
 
+long long Int64Cell(const Ctx& c, const formats::CsvTable& t, size_t row, int col,
+                    const std::string& where, bool* ok) {
+  long long v = 0;
+  const std::string& cell = t.rows[row][col];
+  if (!formats::ParseInt64(cell, &v)) {
+    // "3.7" or "1e20" parse as numbers but are no integers: refused, never truncated.
+    double d = 0;
+    const bool number = formats::ParseDouble(cell, &d);
+    c.rep->Add(where, t.lines[row],
+               t.header[col] + ": not an integer '" + cell + "'" +
+                   (number ? " (a whole number within 64 bits is expected)" : ""));
+    *ok = false;
+    return 0;
+  }
+  return v;
+}
+
 int IntCell(const Ctx& c, const formats::CsvTable& t, size_t row, int col, const std::string& where,
             bool* ok) {
-  long long v = 0;
-  if (!formats::ParseInt64(t.rows[row][col], &v)) {
-    c.rep->Add(where, t.lines[row], t.header[col] + ": not an integer '" + t.rows[row][col] + "'");
+  bool parsed = true;
+  const long long v = Int64Cell(c, t, row, col, where, &parsed);
+  if (!parsed) {
     *ok = false;
+    return 0;
+  }
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+    c.rep->Add(where, t.lines[row],
+               t.header[col] + ": integer '" + t.rows[row][col] + "' out of range (at most " +
+                   std::to_string(std::numeric_limits<int>::max()) + " in magnitude)");
+    *ok = false;
+    return 0;
   }
   return int(v);
 }

@@ -46,11 +46,14 @@ bool CheckHeader(const Ctx& c, const formats::CsvTable& t, const std::string& wh
                  const std::vector<std::string>& want);
 // Loads root/rel; a missing file is a problem only when required.
 bool LoadCsv(const Ctx& c, const std::string& rel, bool required, formats::CsvTable* t);
-// Finite number / integer in a cell; reports and clears *ok otherwise.
+// Finite number / integer in a cell; reports and clears *ok otherwise (an integer cell holding
+// "3.7", "1e20" or a value outside the type's range is refused, never truncated).
 double Cell(const Ctx& c, const formats::CsvTable& t, size_t row, int col, const std::string& where,
             bool* ok);
 int IntCell(const Ctx& c, const formats::CsvTable& t, size_t row, int col, const std::string& where,
             bool* ok);
+long long Int64Cell(const Ctx& c, const formats::CsvTable& t, size_t row, int col,
+                    const std::string& where, bool* ok);
 // Reports row problems; rows maps the checked vector's index to the table row.
 void ReportRowProblems(const Ctx& c, const formats::CsvTable& t, const std::string& where,
                        const std::vector<size_t>& rows, const std::vector<RowProblem>& probs);

@@ -56,7 +56,7 @@ void ReadFrames(const Ctx& c, SessionReadResult* r, spdlog::logger* log) {
   std::vector<CloudJob> jobs;
   for (size_t i = 0; i < t.rows.size(); ++i) {
     bool ok = true;
-    long long id = IntCell(c, t, i, 0, where, &ok);
+    long long id = Int64Cell(c, t, i, 0, where, &ok);
     double stamp = Cell(c, t, i, 1, where, &ok);
     if (ok && !ids.insert(id).second) {
       c.rep->Add(where, t.lines[i], "duplicate frame id " + std::to_string(id));

@@ -139,6 +139,24 @@ std::vector<BrokenCase> Cases() {
       {"DuplicateFrameId",
        [](const std::string& s) { Replace(s, "lidar/frames.csv", "\n3,", "\n2,"); },
        {"lidar/frames.csv:5", "duplicate frame id 2"}},
+      // Integer cells are never truncated: not "3.7", "1e20", nor one beyond the type.
+      {"FractionalFrameId",
+       [](const std::string& s) { Replace(s, "lidar/frames.csv", "\n3,", "\n3.7,"); },
+       {"lidar/frames.csv:5", "id: not an integer '3.7'"}},
+      {"ExponentFrameId",
+       [](const std::string& s) { Replace(s, "lidar/frames.csv", "\n3,", "\n1e20,"); },
+       {"lidar/frames.csv:5", "id: not an integer '1e20'"}},
+      {"StateBeyondInt",
+       [](const std::string& s) {
+         Replace(s, "stations/S01/scans.csv", "\n1,45,", "\n4294967297,45,");
+       },
+       {"stations/S01/scans.csv:3", "state: integer '4294967297' out of range"}},
+      // The OS would open "000002.pcd" for "000002.pcd\0x": a file the cell does not name.
+      {"NulInFramePath",
+       [](const std::string& s) {
+         Replace(s, "lidar/frames.csv", "000002.pcd", std::string("000002.pcd\0x", 12));
+       },
+       {"lidar/frames.csv:4", "file name contains a NUL byte"}},
       {"TlsUnknownFormat",
        [](const std::string& s) { Replace(s, "tls/tls.yaml", "format: ply", "format: xyz"); },
        {"tls/tls.yaml", "unknown format 'xyz'"}},

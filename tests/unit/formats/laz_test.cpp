@@ -327,6 +327,39 @@ TEST_F(LazTest, BrokenFilesFailNamingTheFileAndTheReason) {
   }
 }
 
+// A header declaring far more points than the file can hold is refused before the points are
+// allocated (it was a std::bad_alloc: 12 billion points are 1.7 TB of cloud).
+TEST_F(LazTest, HugeDeclaredPointCountIsRefusedBeforeAllocating) {
+  WriteLaz(Path("good.laz"), MakeCloud(25000, 2), Options(), 10000);
+  const std::string raw = ReadFile(Path("good.laz"));
+  const Layout l = Locate(raw);
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<char*>(&v), 4); };
+  auto u64 = [](uint64_t v) { return std::string(reinterpret_cast<char*>(&v), 8); };
+  auto variant = [&](const std::string& name, uint32_t chunk_points, uint64_t count) {
+    std::string b = raw;
+    b.replace(l.vlr_payload + 12, 4, u32(chunk_points));
+    b.replace(247, 8, u64(count));
+    WriteFileAtomic(Path(name), b);
+    return Path(name);
+  };
+  // Three chunks of 4e9 points, as the chunk table says: each chunk has a few kB.
+  ExpectError(variant("huge.laz", 4000000000u, 3 * 4000000000ull - 1),
+              "the header declares 11999999999 points, but LAZ chunk 0 would hold 4000000000");
+  // A count near 2^64 once wrapped the expected chunk count to 0.
+  ExpectError(variant("wrap.laz", 2, ~uint64_t(0)), "wrong chunk table: 3 chunks for");
+  ExpectError(variant("many.laz", 10000, 1000000000000ull), "wrong chunk table: 3 chunks for");
+  // What the bound allows still reads: 30000 points in the same three chunks is a lie the
+  // decoder finds in the data (chunk 2 says it holds 5000).
+  ExpectError(variant("more.laz", 10000, 30000), "chunk 2");
+  // Identical points compress best; they are far within the bound.
+  PointCloud same = MakeCloud(200000, 3);
+  for (auto& p : same.xyz) p = same.xyz[0];
+  for (ScalarField& f : same.fields) std::fill(f.values.begin(), f.values.end(), f.values[0]);
+  WriteLaz(Path("same.laz"), same, Options(), 200000);
+  EXPECT_EQ(ReadLaz(Path("same.laz")).cloud.size(), same.size());
+  RecordProperty("same_laz_bytes", std::to_string(fs::file_size(Path("same.laz"))));
+}
+
 // laz-perf, the reference decoder. Node and tests/support/node_modules (npm ci) are required:
 // CI installs them, so their absence is a failure, not a skip.
 TEST_F(LazTest, LazPerfDecodesEveryPointAsTheLasFileHoldsIt) {
