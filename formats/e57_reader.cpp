@@ -207,6 +207,16 @@ void ReadPoints(e57::PagedReader& r, const ScanDesc& d, const Section& s, size_t
   std::vector<uint8_t> packet;
   uint64_t pos = s.data, done = 0;
   const uint64_t count = d.info.record_count;
+  // Values of 0 bits (an Integer with minimum = maximum) take no bytes: with every field so,
+  // nothing in the file bounds the records, and a small file could declare 10^15 of them.
+  const bool all_constant = std::all_of(d.fields.begin(), d.fields.end(),
+                                        [](const e57::FieldDesc& fd) { return fd.bits == 0; });
+  if (all_constant && count > 1) {
+    throw FormatError(f, 0,
+                      scan + ": recordCount " + std::to_string(count) +
+                          " but every prototype field is constant (minimum = maximum, 0 bits): "
+                          "the data cannot hold or confirm more than one record");
+  }
   while (done < count) {
     const std::string at = scan + ": packet at logical offset " + std::to_string(pos);
     if (pos + 4 > s.end) {

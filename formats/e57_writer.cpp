@@ -143,6 +143,12 @@ void E57Writer::AddScan(const E57ScanData& scan) {
   int bits[3];
   int record_bits = 0;
   for (int k = 0; k < 3; ++k) record_bits += bits[k] = e57::BitsForRange(s.min[k], s.max[k]);
+  if (record_bits == 0 && n > 1) {
+    // Identical points and no other field: readers (ours) refuse a record count no data
+    // confirms, so x gets a range of two values (1 bit a point, all 0).
+    s.max[0] = s.min[0] + 1;
+    record_bits = bits[0] = e57::BitsForRange(s.min[0], s.max[0]);
+  }
   const size_t nf = 3 + (s.intensity ? 1 : 0) + (s.rgb ? 3 : 0) + (s.time ? 1 : 0);
   record_bits += (s.intensity ? 32 : 0) + (s.rgb ? 24 : 0) + (s.time ? 64 : 0);
   // Records per packet: a multiple of 64, so that every bytestream holds whole bytes of whole

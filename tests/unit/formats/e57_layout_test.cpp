@@ -210,5 +210,53 @@ TEST(E57Layout, IntegerCoordinatesAndCartesianInvalidState) {
   fs::remove(bad);
 }
 
+// Every field constant (0 bits): nothing in the file bounds the record count, so a tiny file
+// could declare 10^15 identical points (found by reading the reader before fuzzing it). One
+// record is fine; more are refused naming the scan, before anything is allocated.
+TEST(E57Layout, EveryFieldConstantIsRefusedBeyondOneRecord) {
+  std::string xml = kSphericalXml;
+  const size_t a = xml.find("<sphericalRange"), b = xml.find("</prototype>");
+  xml.replace(a, b - a, R"(<cartesianX type="Integer" minimum="7" maximum="7"/>
+          <cartesianY type="Integer" minimum="5" maximum="5"/>
+          <cartesianZ type="Integer" minimum="0" maximum="0"/>
+          )");
+  const size_t rc = xml.find("recordCount=\"1000\"");
+  std::string one = xml;
+  one.replace(rc, 18, "recordCount=\"1\"");
+  const std::string ok = Save("const1.e57", BuildFile(one, {Packet(1, {"", "", ""})}));
+  const E57Data d = ReadE57(ok);
+  fs::remove(ok);
+  ASSERT_EQ(d.cloud.size(), 1u);
+  std::string many = xml;
+  many.replace(rc, 18, "recordCount=\"1000000000000000\"");
+  const std::string bad = Save("constN.e57", BuildFile(many, {Packet(1, {"", "", ""})}));
+  try {
+    ReadE57(bad);
+    ADD_FAILURE() << "accepted";
+  } catch (const FormatError& e) {
+    EXPECT_EQ(e.file(), bad);
+    EXPECT_NE(std::string(e.what()).find("data3D[0]: recordCount 1000000000000000 but every "
+                                         "prototype field is constant"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove(bad);
+  // Our writer never writes such a scan: identical points without other fields read back.
+  const std::string same =
+      (fs::temp_directory_path() / ("hm_e57_layout_" + std::to_string(::getpid()) + "same.e57"))
+          .string();
+  E57WriteOptions o;
+  o.resolution_m = 1e-3;
+  E57Writer w(same, o);
+  E57ScanData scan;
+  scan.xyz.assign(5, Eigen::Vector3d(1, 2, 3));
+  w.AddScan(scan);
+  w.Close();
+  const E57Data r = ReadE57(same);
+  fs::remove(same);
+  ASSERT_EQ(r.cloud.size(), 5u);
+  EXPECT_LT((r.cloud.xyz[4] - Eigen::Vector3d(1, 2, 3)).norm(), 1e-9);
+}
+
 }  // namespace
 }  // namespace hm::formats
