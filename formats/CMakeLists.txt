@@ -33,6 +33,6 @@ foreach(lib rosbag_storage roslz4 rostime cpp_common roscpp_serialization consol
   find_library(HM_ROS1_LIB_${lib} ${lib} REQUIRED)
   list(APPEND HM_ROS1_LIBS ${HM_ROS1_LIB_${lib}})
 endforeach()
-add_library(hm_formats_ros1 STATIC ros1_bag.cpp)
+add_library(hm_formats_ros1 STATIC ros1_bag.cpp ros1_bag_check.cpp)
 target_include_directories(hm_formats_ros1 SYSTEM PRIVATE ${HM_ROS1_INCLUDES})
 target_link_libraries(hm_formats_ros1 PUBLIC hm_formats PRIVATE hm_warnings ${HM_ROS1_LIBS})

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "formats/error.h"
+#include "formats/ros1_bag_check.h"
 
 namespace hm::formats {
 
@@ -33,6 +34,7 @@ Ros1BagReader::Ros1BagReader(const std::string& path) : path_(path), impl_(new I
     throw FormatError(path, 0, "no such file");
   }
   file_bytes_ = std::filesystem::file_size(path, ec);
+  CheckRos1BagRecords(path, file_bytes_);  // rosbag trusts every length it reads
   try {
     impl_->bag.open(path, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
