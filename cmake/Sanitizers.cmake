@@ -11,6 +11,11 @@ if(HYBRIDMAP_SANITIZE OR HYBRIDMAP_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # g++ 12's flow analysis of instrumented code reports maybe-uninitialized in libstdc++'s
+    # <regex> (std::function in _NFA); not a finding of ours, and it fails -Werror builds.
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 if(HYBRIDMAP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -25,9 +25,12 @@ fuzz-build:
 fuzz: fuzz-build
 	tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) $(FUZZ_S) $(FUZZERS)
 
+# Not -Werror (the last -D wins over CI's): g++ 12 with -fsanitize at -O3 warns
+# maybe-uninitialized inside libstdc++'s <regex> (false positives of the instrumented code);
+# the warnings are checked by make test's ordinary build.
 sanitize: deps
 	[ -f $(SANITIZE_BUILD)/CMakeCache.txt ] || cmake -S . -B $(SANITIZE_BUILD) \
-	  -DCMAKE_BUILD_TYPE=Release -DHYBRIDMAP_SANITIZE=ON $(CMAKE_FLAGS)
+	  -DCMAKE_BUILD_TYPE=Release -DHYBRIDMAP_SANITIZE=ON $(CMAKE_FLAGS) -DHYBRIDMAP_WERROR=OFF
 	cmake --build $(SANITIZE_BUILD) -j$(JOBS)
 	@status=0; for d in unit stage fuzz; do \
 	  (cd $(SANITIZE_BUILD)/tests/$$d && $(SANITIZE_ENV) ctest --output-on-failure -j$(JOBS) \
