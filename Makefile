@@ -30,6 +30,8 @@ BUILD_PACKAGES := cmake g++ make pkg-config git ca-certificates \
 TEST_PACKAGES := draco chromium cloudcompare
 # The nightly batch's Slurm test runs a one-node cluster (make slurm-local).
 TEST_PACKAGES += slurm-wlm munge
+# with accounting storage (sacct) in one of those tests: slurmdbd on a MariaDB server.
+TEST_PACKAGES += slurmdbd mariadb-server
 # hybridmap import: ROS 1 bags through librosbag_storage (its ROS headers: libroscpp-core-dev);
 # the tests write bags with the ROS reference implementation and genpy from Debian's .msg files.
 BUILD_PACKAGES += librosbag-storage-dev libroscpp-core-dev

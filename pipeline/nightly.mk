@@ -11,7 +11,8 @@
 # chain only redoes what changed, so a rerun over an unchanged inbox runs no stage.
 #
 #   make nightly INBOX=... OUT=... SCHEDULER=slurm [PARTITION=...] [ACCOUNT=...]
-#                [SBATCH_ARGS="..."] [WAIT=1] [STAGES=...] [CONFIG=...] [SET=...]
+#                [SBATCH_ARGS="..."] [WAIT=1] [RETRY_FAILED=1] [STAGES=...] [CONFIG=...]
+#                [SET=...]
 #
 # submits the same chains to Slurm instead: a job array, one task per session that has work
 # to do, then a summary job (pipeline/slurm/submit.sh, docs/batch.md).
@@ -40,7 +41,7 @@ else ifeq ($(SCHEDULER),slurm)
 nightly: | $(HM)
 	@HM='$(abspath $(HM))' INBOX='$(INBOX)' OUT='$(OUT)' STAGES='$(STAGES)' \
 	  CONFIG='$(CONFIG)' SET='$(SET)' PARTITION='$(PARTITION)' ACCOUNT='$(ACCOUNT)' \
-	  SBATCH_ARGS='$(SBATCH_ARGS)' WAIT='$(WAIT)' \
+	  SBATCH_ARGS='$(SBATCH_ARGS)' WAIT='$(WAIT)' RETRY_FAILED='$(RETRY_FAILED)' \
 	  SESSION_MK='$(abspath $(NIGHTLY_MK_DIR)session.mk)' bash $(NIGHTLY_MK_DIR)slurm/submit.sh
 else ifneq ($(SCHEDULER),)
 nightly:

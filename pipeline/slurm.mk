@@ -2,6 +2,7 @@
 # (included by the top-level Makefile; pipeline/slurm/local.sh, docs/batch.md):
 #
 #   make slurm-local [SLURM_LOCAL_DIR=/tmp/hybridmap-slurm] [SLURM_LOCAL_PORT=6817]
+#                    [SLURM_LOCAL_ACCOUNTING=1]   (slurmdbd + MariaDB: sacct works)
 #   make slurm-stop  [SLURM_LOCAL_DIR=...]
 #
 # then `export SLURM_CONF=$(SLURM_LOCAL_DIR)/slurm.conf` and
@@ -13,7 +14,8 @@ SLURM_LOCAL_PORT ?= 6817
 
 .PHONY: slurm-local slurm-stop
 slurm-local:
-	@bash $(SLURM_MK_DIR)slurm/local.sh start $(SLURM_LOCAL_DIR) $(SLURM_LOCAL_PORT)
+	@bash $(SLURM_MK_DIR)slurm/local.sh start $(SLURM_LOCAL_DIR) $(SLURM_LOCAL_PORT) \
+	  $(if $(filter 1,$(SLURM_LOCAL_ACCOUNTING)),accounting)
 
 slurm-stop:
 	@bash $(SLURM_MK_DIR)slurm/local.sh stop $(SLURM_LOCAL_DIR)

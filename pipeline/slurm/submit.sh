@@ -7,12 +7,17 @@
 #     PARTITION ACCOUNT         sbatch --partition / --account when not empty
 #     SBATCH_ARGS               further sbatch options for every job (word-split)
 #     WAIT                      1: wait for the summary job and exit with its exit code
+#     RETRY_FAILED              1: resubmit failed sessions whose inputs did not change
 #
 # Every sub-folder of INBOX is a session. A session whose chain has nothing to do (make -q
 # after refreshing its W/.config/; pipeline/session.mk) is not submitted; the others become
 # one job array, a task per session (task.sh) with the resources of the config's slurm:
 # section, then one summary job (summary.sh) that starts when every task has ended in any way
-# (afterany). A failing task does not stop the others. Slurm's own logs go to
+# (afterany). A failing task does not stop the others. A session whose last task failed (its
+# chain exited non-zero: task.sh's record says FAILED) is not submitted again while its inputs
+# are those that job ran with (OUT/<session>/.slurm-inputs: the raw files' names, sizes and
+# times, the resolved configs, STAGES and the binary): the same chain would fail the same way.
+# A changed input or RETRY_FAILED=1 resubmits it; a cancelled or lost task is always resubmitted. Slurm's own logs go to
 # OUT/.slurm/logs/<array job>_<task>.out and summary_<job>.out; the chain's log of a session to
 # OUT/<session>/.chain.log. Paths must be on a filesystem the compute nodes share.
 set -euo pipefail
@@ -57,7 +62,21 @@ chain_vars() {  # chain_vars <session>: the variables of pipeline/session.mk for
   return 0
 }
 
-sessions=() todo=()
+# The inputs of a session's chain, as one hash (Make compares the raw files by time, so do we).
+hm_hash=$(sha256sum "$HM" | cut -d ' ' -f 1)
+inputs_of() {
+  {
+    printf 'stages=%s\nbinary=%s\n' "${STAGES:-}" "$hm_hash"
+    (cd "$inbox" && find "$1" \( -type f -o -type l \) -printf '%p %s %T@\n' | LC_ALL=C sort)
+    for f in "$out/$1"/.config/*.yaml; do
+      [ -f "$f" ] && printf '%s %s\n' "${f##*/}" "$(sha256sum <"$f" | cut -d ' ' -f 1)"
+    done
+  } | sha256sum | cut -d ' ' -f 1
+}
+field() { sed -n "s/^$1=//p" "$2" 2>/dev/null | head -n 1; }
+
+sessions=() todo=() held=()
+declare -A inputs
 for d in "$inbox"/*/; do
   [ -d "$d" ] || continue
   s=$(basename "$d")
@@ -69,13 +88,30 @@ for d in "$inbox"/*/; do
   if make -q --no-print-directory -f "$SESSION_MK" run "${vars[@]}" HM_CONFIG_REFRESH= \
     2>/dev/null; then
     echo "nightly: session $s up to date"
+    continue
+  fi
+  inputs[$s]=$(inputs_of "$s")
+  rec=$out/$s/.slurm-task sub=$out/$s/.slurm-inputs
+  if [ "${RETRY_FAILED:-0}" != 1 ] && [ "$(field state "$rec")" = FAILED ] &&
+    [ "$(field array_job "$sub")" = "$(field array_job_id "$rec")" ] &&
+    [ "$(field inputs "$sub")" = "${inputs[$s]}" ]; then
+    echo "nightly: session $s failed in job $(field job_id "$rec") and its inputs have not" \
+      "changed: not resubmitted (RETRY_FAILED=1 resubmits it; see $out/$s/.chain.log)"
+    held+=("$s")
   else
     todo+=("$s")
   fi
 done
 [ ${#sessions[@]} -gt 0 ] || die "INBOX '$inbox' has no session folders"
 if [ ${#todo[@]} -eq 0 ]; then
-  echo "nightly: all ${#sessions[@]} sessions up to date; nothing submitted"
+  if [ ${#held[@]} -eq 0 ]; then
+    echo "nightly: all ${#sessions[@]} sessions up to date; nothing submitted"
+    exit 0
+  fi
+  echo "nightly: nothing submitted: $((${#sessions[@]} - ${#held[@]})) sessions up to date," \
+    "${#held[@]} failed with unchanged inputs (${held[*]}); the summary is $out/index.html"
+  # As the summary job would: with WAIT=1 the exit code says a session of the batch failed.
+  [ "${WAIT:-0}" = 1 ] && exit 1
   exit 0
 fi
 
@@ -95,6 +131,10 @@ array=$(sbatch --parsable --job-name=hm-nightly --array=0-$((${#todo[@]} - 1)) \
   "$here/task.sh" "$list" "$HM" "$SESSION_MK" "$inbox" "$out" "${STAGES:-}" "$config" \
   "${SET:-}") || die "sbatch refused the job array (see its message above)"
 array=${array%%;*}  # "<id>;<cluster>" on multi-cluster setups
+for s in "${todo[@]}"; do  # what each task runs with, for the next submission's check
+  printf 'array_job=%s\ninputs=%s\n' "$array" "${inputs[$s]}" >"$out/$s/.slurm-inputs.tmp"
+  mv "$out/$s/.slurm-inputs.tmp" "$out/$s/.slurm-inputs"
+done
 echo "nightly: submitted job array $array: ${#todo[@]} of ${#sessions[@]} sessions" \
   "(${cpus} CPUs, ${mem} MiB, ${minutes} min each): ${todo[*]}"
 

@@ -39,8 +39,20 @@ field() { sed -n "s/^$1=//p" "$2" 2>/dev/null | head -n 1; }
 # sacct works where accounting storage is on; elsewhere it says it is disabled.
 sacct_rows=""
 fmt=JobID,State,NodeList,ElapsedRaw,MaxRSS
-if sacct_rows=$(sacct -n -P -j "$array" --format=$fmt 2>/dev/null) &&
-  [ -n "$sacct_rows" ]; then
+# slurmctld sends a task's end to slurmdbd asynchronously: for a few seconds after the tasks
+# ended sacct may still show one running; wait for the database to catch up (at most 30 s).
+query_sacct() {
+  local rows tries=0
+  while rows=$(sacct -n -P -j "$array" --format=$fmt 2>/dev/null) && [ -n "$rows" ]; do
+    cut -d '|' -f 1,2 <<<"$rows" | grep -v '^[^|]*\.' | grep -qE '\|(PENDING|RUNNING|COMPLETING)' ||
+      break
+    tries=$((tries + 1))
+    [ "$tries" -lt 30 ] || break
+    sleep 1
+  done
+  printf '%s' "$rows"
+}
+if sacct_rows=$(query_sacct) && [ -n "$sacct_rows" ]; then
   echo "summary: job figures from sacct"
 else
   sacct_rows=""

@@ -1,7 +1,8 @@
 // The nightly batch through a real one-node Slurm cluster (make slurm-local, pipeline/slurm/):
-// each test starts its own cluster in a temporary folder and stops it at the end. Without the
-// Debian packages slurm-wlm and munge the tests skip, except in CI (CI=true), where make test
-// installs them and a missing package is a failure.
+// each test starts its own cluster in a temporary folder and stops it at the end, one of them
+// with accounting storage (slurmdbd on a MariaDB server). Without the Debian packages
+// slurm-wlm and munge (and slurmdbd, mariadb-server) the tests skip, except in CI (CI=true),
+// where make test installs them and a missing package is a failure.
 // The fixture sessions' flat images have no edges for calibrate: like nightly_test.cpp, this
 // tests the batch over a part of the chain (ingest coarse report).
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
@@ -24,26 +26,29 @@ bool InCi() {
   return ci && std::string(ci) == "true";
 }
 
-std::string MissingSlurmTools() {
+std::string MissingTools(std::initializer_list<const char*> tools) {
   std::string missing;
-  for (const char* t : {"munged", "mungekey", "slurmctld", "slurmd", "sbatch", "scancel"}) {
+  for (const char* t : tools) {
     if (test::RunCommand(std::string("command -v ") + t).exit_code != 0)
       missing += std::string(" ") + t;
   }
   return missing;
 }
+std::string MissingSlurmTools() {
+  return MissingTools({"munged", "mungekey", "slurmctld", "slurmd", "sbatch", "scancel"});
+}
 
-// A cluster of its own (folder, ports) per test; stopped on every exit from the test.
+// A cluster of its own (folder, four ports) per test; stopped on every exit from the test.
 class LocalSlurm {
  public:
-  explicit LocalSlurm(const std::string& dir)
-      : dir_(dir), port_(std::to_string(20000 + 2 * (getpid() % 6000))) {}
+  explicit LocalSlurm(const std::string& dir, bool accounting = false)
+      : dir_(dir), port_(std::to_string(20000 + 4 * (getpid() % 3000))), accounting_(accounting) {}
   ~LocalSlurm() {
     if (started_) test::RunCommand(Make("slurm-stop"));
   }
   test::CommandResult Start() {
     started_ = true;
-    return test::RunCommand(Make("slurm-local"));
+    return test::RunCommand(Make("slurm-local") + (accounting_ ? " SLURM_LOCAL_ACCOUNTING=1" : ""));
   }
   // Runs a command line with SLURM_CONF pointing at this cluster.
   test::CommandResult Run(const std::string& cmd) const {
@@ -56,6 +61,7 @@ class LocalSlurm {
            " SLURM_LOCAL_DIR='" + dir_ + "' SLURM_LOCAL_PORT=" + port_;
   }
   std::string dir_, port_;
+  bool accounting_;
   bool started_ = false;
 };
 
@@ -82,7 +88,7 @@ nlohmann::json Session(const nlohmann::json& status, const std::string& name) {
   return {};
 }
 
-TEST(SlurmNightly, TwoGoodOneBrokenThenNothingToDo) {
+TEST(SlurmNightly, TwoGoodOneBrokenThenOnlyWhatChanged) {
   const std::string missing = MissingSlurmTools();
   if (!missing.empty()) {
     ASSERT_FALSE(InCi()) << "Slurm tools missing in CI:" << missing << " (make deps)";
@@ -94,6 +100,7 @@ TEST(SlurmNightly, TwoGoodOneBrokenThenNothingToDo) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string inbox = d / "inbox", out = d / "out";
   for (const char* s : {"site_a", "site_b", "site_c"}) test::WriteValidSession(inbox + "/" + s);
+  fs::copy_file(inbox + "/site_b/imu.csv", d / "imu.csv");
   fs::remove(inbox + "/site_b/imu.csv");  // broken
   const std::string cmd = NightlyCommand(inbox, out, test::HybridmapPath(), "WAIT=1");
   r = slurm.Run(cmd);
@@ -137,29 +144,107 @@ TEST(SlurmNightly, TwoGoodOneBrokenThenNothingToDo) {
   EXPECT_EQ(logs, 4);
 
   // The second submission: the two done sessions are not submitted and run nothing; the broken
-  // one is retried (its chain is not done) and fails again.
+  // one failed with the same inputs it has now, so it is not resubmitted either.
   const auto t = fs::last_write_time(out + "/site_a/ingest/manifest.json");
   const std::string log_a = test::ReadText(out + "/site_a/.chain.log");
+  const std::string last = test::ReadText(out + "/.slurm/last-submission");
   r = slurm.Run(cmd);
-  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.exit_code, 0) << r.output;  // WAIT=1: a session of the batch has failed
   EXPECT_NE(r.output.find("session site_a up to date"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("session site_c up to date"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("session site_b failed in job"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing submitted: 2 sessions up to date, 1 failed"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(test::ReadText(out + "/.slurm/last-submission"), last);
+  EXPECT_EQ(fs::last_write_time(out + "/site_a/ingest/manifest.json"), t);
+  EXPECT_EQ(test::ReadText(out + "/site_a/.chain.log"), log_a);
+
+  // Asked to, it resubmits the failed session alone, which fails again.
+  r = slurm.Run(cmd + " RETRY_FAILED=1");
+  EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("1 of 3 sessions"), std::string::npos) << r.output;
+  EXPECT_NE(test::ReadText(out + "/.slurm/last-submission"), last);
   EXPECT_EQ(fs::last_write_time(out + "/site_a/ingest/manifest.json"), t);
   EXPECT_EQ(test::ReadText(out + "/site_a/.chain.log"), log_a);
   j = nlohmann::json::parse(test::ReadText(out + "/status.json"));
   EXPECT_EQ(Session(j, "site_a")["job_state"], "COMPLETED");  // the first run's job
   EXPECT_EQ(Session(j, "site_b")["job_state"], "FAILED");
+  EXPECT_NE(Session(j, "site_b")["job_id"], b["job_id"]);  // a new job
 
-  // Without the broken session every chain is done: nothing is submitted at all.
-  fs::remove_all(inbox + "/site_b");
-  const std::string last = test::ReadText(out + "/.slurm/last-submission");
+  // Its input repaired, it is resubmitted without asking and completes; then every chain is
+  // done and nothing is submitted at all.
+  fs::copy_file(d / "imu.csv", inbox + "/site_b/imu.csv");
   r = slurm.Run(cmd);
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("all 2 sessions up to date; nothing submitted"), std::string::npos)
+  EXPECT_NE(r.output.find("1 of 3 sessions"), std::string::npos) << r.output;
+  j = nlohmann::json::parse(test::ReadText(out + "/status.json"));
+  EXPECT_EQ(Session(j, "site_b")["job_state"], "COMPLETED");
+  EXPECT_EQ(j["failed"], 0);
+  const std::string done = test::ReadText(out + "/.slurm/last-submission");
+  r = slurm.Run(cmd);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("all 3 sessions up to date; nothing submitted"), std::string::npos)
       << r.output;
-  EXPECT_EQ(test::ReadText(out + "/.slurm/last-submission"), last);
+  EXPECT_EQ(test::ReadText(out + "/.slurm/last-submission"), done);
   EXPECT_EQ(fs::last_write_time(out + "/site_a/ingest/manifest.json"), t);
+}
+
+// With accounting storage on (slurmdbd, MariaDB), the summary takes each task's state, node,
+// elapsed time and MaxRSS from sacct, and they are what sacct itself reports for the tasks.
+TEST(SlurmNightly, AccountingStatesComeFromSacct) {
+  const std::string missing =
+      MissingSlurmTools() + MissingTools({"slurmdbd", "sacctmgr", "mariadbd", "mariadb"});
+  if (!missing.empty()) {
+    ASSERT_FALSE(InCi()) << "Slurm tools missing in CI:" << missing << " (make deps)";
+    GTEST_SKIP() << "Slurm tools missing:" << missing
+                 << " (apt-get install slurm-wlm munge slurmdbd mariadb-server)";
+  }
+  test::TempDir d("slurm-acct");
+  LocalSlurm slurm(d / "cluster", /*accounting=*/true);
+  auto r = slurm.Start();
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("accounting on"), std::string::npos) << r.output;
+  const std::string inbox = d / "inbox", out = d / "out";
+  for (const char* s : {"site_a", "site_b"}) test::WriteValidSession(inbox + "/" + s);
+  fs::remove(inbox + "/site_b/imu.csv");  // broken
+  r = slurm.Run(NightlyCommand(inbox, out, test::HybridmapPath(), "WAIT=1"));
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  const std::string sub = test::ReadText(out + "/.slurm/last-submission");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(sub, m, std::regex("array_job=([0-9]+)"))) << sub;
+  const std::string array = m[1];
+  // sacct's own answer, one line per task (-X: the allocations, not their steps).
+  r = slurm.Run("sacct -n -P -X -j " + array + " --format=JobID,State,NodeList");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(array + "_0|COMPLETED|" + ShortHostname()), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find(array + "_1|FAILED|" + ShortHostname()), std::string::npos) << r.output;
+  int summaries = 0;
+  for (const auto& e : fs::directory_iterator(out + "/.slurm/logs")) {
+    if (e.path().filename().string().rfind("summary_", 0) != 0) continue;
+    ++summaries;
+    const std::string log = test::ReadText(e.path());
+    EXPECT_NE(log.find("job figures from sacct"), std::string::npos) << log;
+  }
+  EXPECT_EQ(summaries, 1);
+  nlohmann::json j = nlohmann::json::parse(test::ReadText(out + "/status.json"));
+  const char* states[] = {"COMPLETED", "FAILED"};
+  for (int i = 0; i < 2; ++i) {
+    const std::string name = i == 0 ? "site_a" : "site_b";
+    nlohmann::json job = nlohmann::json::parse(test::ReadText(out + "/" + name + "/.job.json"));
+    EXPECT_EQ(job["source"], "sacct") << job.dump();
+    EXPECT_EQ(job["job_id"], array + "_" + std::to_string(i)) << job.dump();
+    EXPECT_EQ(job["state"], states[i]) << job.dump();
+    EXPECT_EQ(job["node"], ShortHostname()) << job.dump();
+    EXPECT_TRUE(job["wall_s"].is_number()) << job.dump();
+    EXPECT_EQ(Session(j, name)["job_state"], states[i]);
+    EXPECT_EQ(Session(j, name)["job_id"], job["job_id"]);
+  }
+  // MaxRSS of the completed task's steps (jobacct_gather samples every 2 s; the chain runs
+  // longer than that).
+  nlohmann::json a = nlohmann::json::parse(test::ReadText(out + "/site_a/.job.json"));
+  EXPECT_EQ(a["rss_source"], "sacct") << a.dump();
+  EXPECT_GT(a["peak_rss_mb"].get<double>(), 1.0) << a.dump();
 }
 
 // scancel while a stage is running: make removes the stage's target, so the chain is not done
