@@ -51,3 +51,8 @@ endif()
 add_executable(intrinsics_bench intrinsics_bench.cpp ${HM_ROOT}/tests/unit/intrinsics/board_render.cpp)
 target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(intrinsics_bench PRIVATE hm_stage_intrinsics ${OpenCV_LIBS} hm_warnings)
+
+# LAZ: PointCloud <-> file and the chunk codec alone, on a real cloud (issue 24).
+add_executable(laz_bench laz_bench.cpp)
+target_link_libraries(laz_bench PRIVATE hm_formats OpenMP::OpenMP_CXX hm_warnings)
+target_compile_definitions(laz_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")

@@ -43,7 +43,11 @@ std::string WktRecord(const std::string& wkt) {
 long long IntField(const ScalarField* f, size_t i, long long lo, long long hi, long long fallback,
                    const std::string& path, uint64_t base) {
   if (f == nullptr) return fallback;
-  double v = f->values[i];
+  const double v = f->values[i];
+  // Fields hold whole numbers almost always: a truncating conversion is exact for them and far
+  // cheaper than llround (a libm call per field of every point).
+  const long long t = v >= lo && v <= hi ? static_cast<long long>(v) : lo - 1;
+  if (t >= lo && static_cast<double>(t) == v) return t;
   if (!std::isfinite(v) || v < lo - 0.5 || v > hi + 0.5) {
     throw FormatError(path, 0,
                       "field '" + f->name + "' of point " + std::to_string(base + i) + " is " +

@@ -1,8 +1,13 @@
 // LAS reader: versions 1.0-1.4, point data record formats 0-3 and 6-8 (what mobile mappers and
 // TLS exports produce). Byte offsets are those of ASPRS LAS 1.4 R15.
+#include <sys/mman.h>
+
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <memory>
+#include <new>
+#include <stdexcept>
 #include <vector>
 
 #include "formats/error.h"
@@ -54,6 +59,26 @@ int RgbOffset(int f) {
     default:
       return -1;
   }
+}
+
+// Asks the kernel to back [p, p + bytes) with transparent huge pages (Debian's default THP mode
+// is "madvise": only on request). Filling a cloud's fields touches ~160 bytes per point of
+// fresh memory; with 4 KiB pages the page faults cost as much as decoding LAZ.
+void PreferHugePages(void* p, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+}
+
+// Adds a field of n values (zero) and returns them for the reader to fill.
+double* NewField(PointCloud* c, const char* name, ScalarType type, size_t n) {
+  c->fields.push_back(ScalarField{name, type, {}});
+  std::vector<double>& v = c->fields.back().values;
+  v.reserve(n);
+  PreferHugePages(v.data(), n * sizeof(double));
+  v.resize(n);
+  return v.data();
 }
 
 class Input {
@@ -150,9 +175,12 @@ LasHeader ParseHeader(Input* in, const std::string& path) {
   }
   const int min_len = MinRecordLength(h.point_format);
   if (min_len == 0) {
+    const int pf = h.point_format;
     throw FormatError(path, 0,
-                      "unsupported point data record format " + std::to_string(h.point_format) +
-                          " (supported: 0-3, 6-8)");
+                      "unsupported point data record format " + std::to_string(pf) +
+                          (pf > 10 ? " (not defined by LAS 1.4, whose formats are 0-10)"
+                                   : " (waveform packets)") +
+                          " (supported: 0-3, 6-8" + (h.laz ? "; in LAZ: 6-7)" : ")"));
   }
   if (h.record_length < min_len) {
     throw FormatError(path, 0,
@@ -223,7 +251,27 @@ LasHeader ReadLasHeader(const std::string& path) {
   return ParseHeader(&in, path);
 }
 
+namespace {
+LasData ReadLasPoints(const std::string& path);
+}  // namespace
+
 LasData ReadLas(const std::string& path) {
+  try {
+    return ReadLasPoints(path);
+  } catch (const std::bad_alloc&) {  // a count the file's size allows but memory does not
+    throw FormatError(path, 0,
+                      "not enough memory for the " +
+                          std::to_string(ReadLasHeader(path).point_count) +
+                          " points the header declares");
+  } catch (const std::length_error&) {
+    throw FormatError(path, 0,
+                      "the header's " + std::to_string(ReadLasHeader(path).point_count) +
+                          " points exceed what this machine can address");
+  }
+}
+
+namespace {
+LasData ReadLasPoints(const std::string& path) {
   Input in(path);
   LasData d;
   d.header = ParseHeader(&in, path);
@@ -245,29 +293,31 @@ LasData ReadLas(const std::string& path) {
   }
   PointCloud& c = d.cloud;
   c.position_type = ScalarType::kFloat64;
-  c.xyz.resize(n);
+  c.xyz.reserve(n);
+  PreferHugePages(c.xyz.data(), n * sizeof(Eigen::Vector3d));
+  c.xyz.resize(n);  // not initialised (Eigen): first written by the parallel loop below
   using T = ScalarType;
   // The raw pointers below stay valid because no field is added after this reserve.
   c.fields.reserve(17);
-  double* intensity = c.AddField("intensity", T::kUInt16).values.data();
-  double* ret = c.AddField("return_number", T::kUInt8).values.data();
-  double* nret = c.AddField("number_of_returns", T::kUInt8).values.data();
-  double* cls = c.AddField("classification", T::kUInt8).values.data();
-  double* flags = c.AddField("classification_flags", T::kUInt8).values.data();
-  double* dir = c.AddField("scan_direction", T::kUInt8).values.data();
-  double* edge = c.AddField("edge_of_flight_line", T::kUInt8).values.data();
-  double* user = c.AddField("user_data", T::kUInt8).values.data();
-  double* angle = c.AddField("scan_angle_deg", T::kFloat32).values.data();
-  double* src = c.AddField("point_source_id", T::kUInt16).values.data();
-  double* chan = extended ? c.AddField("scanner_channel", T::kUInt8).values.data() : nullptr;
-  double* gps = HasGpsTime(f) ? c.AddField("gps_time", T::kFloat64).values.data() : nullptr;
+  double* intensity = NewField(&c, "intensity", T::kUInt16, n);
+  double* ret = NewField(&c, "return_number", T::kUInt8, n);
+  double* nret = NewField(&c, "number_of_returns", T::kUInt8, n);
+  double* cls = NewField(&c, "classification", T::kUInt8, n);
+  double* flags = NewField(&c, "classification_flags", T::kUInt8, n);
+  double* dir = NewField(&c, "scan_direction", T::kUInt8, n);
+  double* edge = NewField(&c, "edge_of_flight_line", T::kUInt8, n);
+  double* user = NewField(&c, "user_data", T::kUInt8, n);
+  double* angle = NewField(&c, "scan_angle_deg", T::kFloat32, n);
+  double* src = NewField(&c, "point_source_id", T::kUInt16, n);
+  double* chan = extended ? NewField(&c, "scanner_channel", T::kUInt8, n) : nullptr;
+  double* gps = HasGpsTime(f) ? NewField(&c, "gps_time", T::kFloat64, n) : nullptr;
   double* rgb[3] = {nullptr, nullptr, nullptr};
   if (RgbOffset(f) >= 0) {
-    rgb[0] = c.AddField("red", T::kUInt16).values.data();
-    rgb[1] = c.AddField("green", T::kUInt16).values.data();
-    rgb[2] = c.AddField("blue", T::kUInt16).values.data();
+    rgb[0] = NewField(&c, "red", T::kUInt16, n);
+    rgb[1] = NewField(&c, "green", T::kUInt16, n);
+    rgb[2] = NewField(&c, "blue", T::kUInt16, n);
   }
-  double* nir = f == 8 ? c.AddField("nir", T::kUInt16).values.data() : nullptr;
+  double* nir = f == 8 ? NewField(&c, "nir", T::kUInt16, n) : nullptr;
   std::vector<char> buf;
   for (uint64_t begin = 0, count = 0; begin < n; begin += count) {
     if (laz) {
@@ -326,4 +376,5 @@ LasData ReadLas(const std::string& path) {
   return d;
 }
 
+}  // namespace
 }  // namespace hm::formats

@@ -21,6 +21,38 @@ constexpr uint16_t kItemPoint14 = 10, kItemRgb14 = 11;
 constexpr uint16_t kItemVersion3 = 3;
 constexpr uint32_t kVariableChunks = 0xFFFFFFFFu;
 
+// LASzip's compressor and item names (LAZ specification 1.4, "LASzip VLR"), for the messages.
+std::string CompressorName(uint16_t c) {
+  switch (c) {
+    case 0:
+      return "0 (none)";
+    case 1:
+      return "1 (pointwise, LAS 1.0-1.3 point formats 0-5)";
+    case 2:
+      return "2 (pointwise chunked, LAS 1.0-1.3 point formats 0-5)";
+    default:
+      return std::to_string(c) + " (unknown)";
+  }
+}
+std::string ItemName(uint16_t type) {
+  static const char* const kNames[] = {"BYTE",
+                                       "SHORT",
+                                       "INT",
+                                       "LONG",
+                                       "FLOAT",
+                                       "DOUBLE",
+                                       "POINT10",
+                                       "GPSTIME11",
+                                       "RGB12",
+                                       "WAVEPACKET13",
+                                       "POINT14",
+                                       "RGB14",
+                                       "RGBNIR14 (NIR)",
+                                       "WAVEPACKET14 (waveform)",
+                                       "BYTE14 (extra bytes)"};
+  return type < sizeof(kNames) / sizeof(kNames[0]) ? kNames[type] : "unknown";
+}
+
 size_t BatchChunks() { return 2 * static_cast<size_t>(std::max(1, omp_get_max_threads())); }
 
 }  // namespace
@@ -57,8 +89,10 @@ LaszipInfo ParseLaszipVlr(const std::string& p, int point_format, uint16_t recor
   const uint16_t compressor = Get<uint16_t>(p.data());
   const uint16_t coder = Get<uint16_t>(p.data() + 2);
   if (compressor != kCompressorLayeredChunked) {
-    fail("unsupported compressor version " + std::to_string(compressor) +
-         " (supported: 3, layered chunked, for point formats 6-7)");
+    fail("unsupported compressor version " + CompressorName(compressor) + " for point format " +
+         std::to_string(point_format) +
+         "; only compressor 3 (layered chunked) for point formats 6 and 7 is supported: "
+         "decompress the file first (laszip, PDAL) or write it as LAZ of point format 6/7");
   }
   if (coder != 0) fail("unsupported coder " + std::to_string(coder) + " (supported: 0)");
   LaszipInfo info;
@@ -73,14 +107,22 @@ LaszipInfo ParseLaszipVlr(const std::string& p, int point_format, uint16_t recor
     const char* it = p.data() + 34 + 6 * i;
     const uint16_t type = Get<uint16_t>(it), size = Get<uint16_t>(it + 2);
     const uint16_t version = Get<uint16_t>(it + 4);
-    list += (i ? ", " : "") + std::to_string(type) + "/" + std::to_string(size) + "/v" +
-            std::to_string(version);
+    list += (i ? ", " : "") + ItemName(type) + " " + std::to_string(type) + "/" +
+            std::to_string(size) + "/v" + std::to_string(version);
     info.record_size += size;
   }
-  const std::string want = point_format == 7 ? "10/30/v3, 11/6/v3" : "10/30/v3";
-  if ((point_format != 6 && point_format != 7) || list != want) {
+  if (point_format != 6 && point_format != 7) {
+    fail("LAZ of point format " + std::to_string(point_format) +
+         (point_format == 8  ? " (RGB + NIR)"
+          : point_format > 8 ? " (waveform)"
+                             : "") +
+         " is not supported, only of formats 6 and 7 (items " + list + ")");
+  }
+  const std::string want =
+      point_format == 7 ? "POINT14 10/30/v3, RGB14 11/6/v3" : "POINT14 10/30/v3";
+  if (list != want) {
     fail("items (type/size/version) " + list + " for point format " + std::to_string(point_format) +
-         " are not supported (supported: POINT14 v3 for format 6, plus RGB14 v3 for 7)");
+         " are not supported (supported: " + want + "; no extra bytes)");
   }
   if (info.record_size != record_length) {
     fail("items total " + std::to_string(info.record_size) + " bytes, the header's records " +
@@ -214,6 +256,23 @@ LazChunkReader::LazChunkReader(const std::string& path, uint64_t offset_to_point
     }
   } catch (const laz::CorruptData& e) {
     fail(std::string("wrong chunk table: ") + e.what());
+  }
+  // The header's point count must fit in the chunks' bytes before anything is allocated for
+  // it: a chunk stores its first point raw, and every further point codes at least one symbol
+  // of a 128-symbol adaptive model, whose likeliest symbol costs at least 0.0027 bits (its
+  // counts keep every other symbol at >= 1): at most ~2 900 points per byte.
+  constexpr uint64_t kMaxPointsPerByte = 4096;
+  for (uint32_t i = 0; i < chunks; ++i) {
+    const uint64_t n =
+        std::min<uint64_t>(info.chunk_points, point_count - uint64_t(i) * info.chunk_points);
+    const uint64_t bytes = offsets_[i + 1] - offsets_[i];
+    if (bytes < info.record_size || n - 1 > kMaxPointsPerByte * bytes) {
+      fail("the header's " + std::to_string(point_count) +
+           " points cannot be in this file: chunk " + std::to_string(i) + " would hold " +
+           std::to_string(n) + " points in " + std::to_string(bytes) +
+           " bytes (a LAZ chunk holds its first point's " + std::to_string(info.record_size) +
+           " bytes, then at most " + std::to_string(kMaxPointsPerByte) + " points per byte)");
+    }
   }
 }
 

@@ -11,6 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "formats/atomic_file.h"
 #include "formats/error.h"
@@ -325,6 +327,51 @@ TEST_F(LazTest, BrokenFilesFailNamingTheFileAndTheReason) {
     } catch (const FormatError&) {
     }
   }
+}
+
+// The LAZ flavours we do not decode are refused by name, and a header whose point count the
+// file cannot hold is refused before any memory is taken for the points.
+TEST_F(LazTest, OtherFlavoursAndImpossibleCountsAreFormatErrors) {
+  WriteLaz(Path("good.laz"), MakeCloud(25000, 2), Options(), 10000);
+  const std::string raw = ReadFile(Path("good.laz"));
+  const Layout l = Locate(raw);
+  auto variant = [&](const std::string& name, std::vector<std::pair<size_t, std::string>> edits) {
+    std::string b = raw;
+    for (const auto& [at, bytes] : edits) b.replace(at, bytes.size(), bytes);
+    WriteFileAtomic(Path(name), b);
+    return Path(name);
+  };
+  auto u16 = [](uint16_t v) { return std::string(reinterpret_cast<char*>(&v), 2); };
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<char*>(&v), 4); };
+  auto u64 = [](uint64_t v) { return std::string(reinterpret_cast<char*>(&v), 8); };
+  // LASzip's compressor 2 (LAS 1.0-1.3 point formats 0-5), here on a format 3 header.
+  ExpectError(variant("compressor2.laz",
+                      {{104, std::string(1, char(0x83))}, {105, u16(34)}, {l.vlr_payload, u16(2)}}),
+              "unsupported compressor version 2 (pointwise chunked, LAS 1.0-1.3 point formats "
+              "0-5) for point format 3; only compressor 3");
+  // Point format 8: POINT14 + RGBNIR14 (the NIR channel).
+  ExpectError(variant("nir.laz", {{104, std::string(1, char(0x88))},
+                                  {105, u16(38)},
+                                  {l.vlr_payload + 34 + 6, u16(12) + u16(8)}}),
+              "LAZ of point format 8 (RGB + NIR) is not supported, only of formats 6 and 7 "
+              "(items POINT14 10/30/v3, RGBNIR14 (NIR) 12/8/v3)");
+  // Extra bytes after the items.
+  ExpectError(variant("extra.laz", {{l.vlr_payload + 34 + 6, u16(14) + u16(6)}}),
+              "BYTE14 (extra bytes) 14/6/v3 for point format 7 are not supported");
+  // Formats beyond LAS 1.4's 0-10.
+  ExpectError(variant("pdrf14.laz", {{104, std::string(1, char(0x80 | 14))}}),
+              "unsupported point data record format 14 (not defined by LAS 1.4");
+  // 12.9 billion points in three chunks of 2^32 - 2: the chunk table agrees, the bytes cannot.
+  const uint32_t big = 0xFFFFFFFEu;
+  ExpectError(variant("huge.laz", {{247, u64(3ull * big)}, {l.vlr_payload + 12, u32(big)}}),
+              "the header's 12884901882 points cannot be in this file: chunk 0 would hold "
+              "4294967294 points in");
+  // A plain LAS header declaring 2^60 points: the file's size says it is truncated.
+  WriteLas(Path("good.las"), MakeCloud(1000, 2), Options());
+  std::string las = ReadFile(Path("good.las"));
+  las.replace(247, 8, u64(1ull << 60));
+  WriteFileAtomic(Path("huge.las"), las);
+  ExpectError(Path("huge.las"), "truncated point data: the header declares 1152921504606846976");
 }
 
 // laz-perf, the reference decoder. Node and tests/support/node_modules (npm ci) are required:
