@@ -62,8 +62,8 @@ int main(int argc, char** argv) {
   const hm::formats::PointCloud cloud = std::move(in.cloud);
   const size_t n = cloud.size();
   const double mp = static_cast<double>(n) / 1e6;
-  std::printf("%s: %zu points, %d threads, best of %d\n\n", input.c_str(), n,
-              omp_get_max_threads(), repeats);
+  std::printf("%s: %zu points, %d threads, best of %d\n\n", input.c_str(), n, omp_get_max_threads(),
+              repeats);
 
   const std::string laz = dir + "/map.laz", las = dir + "/map.las";
   hm::formats::WriteLas(las, cloud, opt);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,28 +47,19 @@ PointCloud MakeCloud(size_t n, unsigned seed) {
   PointCloud c;
   c.position_type = ScalarType::kFloat64;
   c.fields.reserve(16);
-  const char* names[] = {"intensity",
-                         "return_number",
-                         "number_of_returns",
-                         "classification",
-                         "classification_flags",
-                         "scanner_channel",
-                         "scan_direction",
-                         "edge_of_flight_line",
-                         "user_data",
-                         "scan_angle_deg",
-                         "point_source_id",
-                         "gps_time",
-                         "red",
-                         "green",
-                         "blue"};
+  // The 15 fields of PDRF 7 beside xyz, in this order.
+  std::istringstream names(
+      "intensity return_number number_of_returns classification classification_flags "
+      "scanner_channel scan_direction edge_of_flight_line user_data scan_angle_deg "
+      "point_source_id gps_time red green blue");
   const ScalarType types[] = {ScalarType::kUInt16,  ScalarType::kUInt8,  ScalarType::kUInt8,
                               ScalarType::kUInt8,   ScalarType::kUInt8,  ScalarType::kUInt8,
                               ScalarType::kUInt8,   ScalarType::kUInt8,  ScalarType::kUInt8,
                               ScalarType::kFloat32, ScalarType::kUInt16, ScalarType::kFloat64,
                               ScalarType::kUInt16,  ScalarType::kUInt16, ScalarType::kUInt16};
   c.xyz.resize(n);
-  for (int f = 0; f < 15; ++f) c.AddField(names[f], types[f]);
+  std::string name;
+  for (int f = 0; names >> name; ++f) c.AddField(name, types[f]);
   auto v = [&](int f) -> std::vector<double>& { return c.fields[f].values; };
   double t = 250000.0;
   for (size_t i = 0; i < n; ++i) {
