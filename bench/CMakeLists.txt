@@ -56,3 +56,8 @@ if(TARGET hm_test_board_render)
   target_link_libraries(intrinsics_bench PRIVATE hm_test_board_render hm_stage_intrinsics
                         ${OpenCV_LIBS} hm_warnings)
 endif()
+
+# LAZ: PointCloud <-> file and the chunk codec alone, on a real cloud (issue 24).
+add_executable(laz_bench laz_bench.cpp)
+target_link_libraries(laz_bench PRIVATE hm_formats OpenMP::OpenMP_CXX hm_warnings)
+target_compile_definitions(laz_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")
