@@ -675,6 +675,10 @@ import:
   yaw_joint: yaw
   # JointState name of the pitch axis; its position is the pitch angle [rad] [-].
   pitch_joint: pitch
+  # Robot base pose in the map frame at a station, geometry_msgs/PoseStamped (map_from_base;
+  # the last message of the station bag) → stations/<sid>/station.yaml, the prior fine needs;
+  # "" = no station.yaml [-].
+  pose_topic: ""
   # A gimbal state: both angles stay within this of the state's first sample [deg].
   gimbal_tolerance_deg: 0.05
   # A gimbal state lasts at least this long; shorter still runs are motion and dropped [s].

@@ -4,7 +4,7 @@ add_library(hm_formats STATIC
   atomic_file.cpp calibration.cpp csv.cpp image_header.cpp manifest.cpp pcd.cpp ply.cpp
   png.cpp point_cloud.cpp session.cpp session_index.cpp sha256.cpp tum.cpp yaml_util.cpp
   las.cpp las_reader.cpp laz.cpp laz_chunk.cpp laz_chunk_decode.cpp laz_coder.cpp laz_items.cpp
-  draco_io.cpp ptx.cpp e57_pages.cpp e57_xml.cpp e57_reader.cpp e57_writer.cpp ros1_msgs.cpp
+  draco_io.cpp ptx.cpp e57_pages.cpp e57_xml.cpp e57_reader.cpp e57_writer.cpp ros1_msgs.cpp ros1_msgs_write.cpp
   cloud_fields.cpp)
 target_include_directories(hm_formats PUBLIC ${HM_ROOT})
 # The LAZ chunk coders keep each file's helpers in its own anonymous namespace under the same
@@ -33,6 +33,6 @@ foreach(lib rosbag_storage roslz4 rostime cpp_common roscpp_serialization consol
   find_library(HM_ROS1_LIB_${lib} ${lib} REQUIRED)
   list(APPEND HM_ROS1_LIBS ${HM_ROS1_LIB_${lib}})
 endforeach()
-add_library(hm_formats_ros1 STATIC ros1_bag.cpp)
+add_library(hm_formats_ros1 STATIC ros1_bag.cpp ros1_bag_writer.cpp)
 target_include_directories(hm_formats_ros1 SYSTEM PRIVATE ${HM_ROS1_INCLUDES})
 target_link_libraries(hm_formats_ros1 PUBLIC hm_formats PRIVATE hm_warnings ${HM_ROS1_LIBS})

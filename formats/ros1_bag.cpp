@@ -125,6 +125,7 @@ void Ros1BagReader::ForEach(const std::vector<std::string>& topics,
     msg.datatype = &m.getDataType();
     msg.index = last_index;
     msg.bag_time_s = m.getTime().toSec();
+    msg.bag_time_ns = int64_t(m.getTime().toNSec());
     msg.data = buf.data();
     msg.size = buf.size();
     fn(msg);

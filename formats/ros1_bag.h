@@ -23,8 +23,9 @@ struct RosTopicInfo {
 struct RosBagMessage {
   const std::string* topic = nullptr;
   const std::string* datatype = nullptr;
-  size_t index = 0;       // 0-based count of this message within its topic
-  double bag_time_s = 0;  // receive time recorded by the bag [s]
+  size_t index = 0;         // 0-based count of this message within its topic
+  double bag_time_s = 0;    // receive time recorded by the bag [s]
+  int64_t bag_time_ns = 0;  // the same, exact [ns since the epoch]
   const uint8_t* data = nullptr;
   size_t size = 0;
 };

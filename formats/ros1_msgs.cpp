@@ -98,7 +98,8 @@ std::string RosKnownMd5(const std::string& datatype) {
       {"sensor_msgs/Image", kMd5Image},
       {"sensor_msgs/JointState", kMd5JointState},
       {"std_msgs/Float64", kMd5Float64},
-      {"std_msgs/Float32", kMd5Float32}};
+      {"std_msgs/Float32", kMd5Float32},
+      {"geometry_msgs/PoseStamped", kMd5PoseStamped}};
   auto it = kMd5.find(datatype);
   return it == kMd5.end() ? "" : it->second;
 }
@@ -296,6 +297,16 @@ JointStateMsg DecodeJointState(const uint8_t* data, size_t size) {
   m.velocity = c.Float64Array("velocity");
   m.effort = c.Float64Array("effort");
   c.End("sensor_msgs/JointState");
+  return m;
+}
+
+PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size) {
+  Cursor c(data, size);
+  PoseStampedMsg m;
+  m.header = c.Header();
+  for (double& v : m.position) v = c.Get<double>("pose.position");
+  for (double& v : m.orientation) v = c.Get<double>("pose.orientation");
+  c.End("geometry_msgs/PoseStamped");
   return m;
 }
 

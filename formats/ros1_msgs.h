@@ -25,6 +25,7 @@ inline constexpr const char* kMd5Image = "060021388200f6f0f447d0fcd9c64743";
 inline constexpr const char* kMd5JointState = "3066dcd76a6cfaef579bd0f34173e9fd";
 inline constexpr const char* kMd5Float64 = "fdb28210bfa9d7c91146260178d9a584";
 inline constexpr const char* kMd5Float32 = "73fcbf46b49191e672908e50842a83d4";
+inline constexpr const char* kMd5PoseStamped = "d3812c3cbc69362b77dc0b19b345f8f5";
 
 // The md5 a known type must carry ("" for a type this decoder does not know). livox_ros_driver
 // (v1) and livox_ros_driver2 share the CustomMsg layout and md5.
@@ -123,6 +124,14 @@ struct JointStateMsg {
   std::vector<double> position, velocity, effort;
 };
 
+// geometry_msgs/PoseStamped: a pose in header.frame_id (import: the robot's believed pose at a
+// station, map_from_base).
+struct PoseStampedMsg {
+  RosHeader header;
+  double position[3] = {0, 0, 0};        // [m]
+  double orientation[4] = {0, 0, 0, 1};  // quaternion x y z w
+};
+
 // Decoders; each throws RosDecodeError naming the field where the bytes ran out, or trailing
 // bytes left over (a layout that is not the one the md5 promised).
 LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size);
@@ -131,6 +140,7 @@ ImuMsg DecodeImu(const uint8_t* data, size_t size);
 CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size);
 ImageMsg DecodeImage(const uint8_t* data, size_t size);
 JointStateMsg DecodeJointState(const uint8_t* data, size_t size);
+PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size);
 // std_msgs/Float64 or Float32 (by datatype) as double.
 double DecodeStdFloat(const std::string& datatype, const uint8_t* data, size_t size);
 

@@ -14,6 +14,7 @@
 #include "sim/config.h"
 #include "sim/lidar.h"
 #include "sim/mobile_reuse.h"
+#include "sim/session_bags.h"
 #include "sim/session_sim.h"
 #include "sim/stations.h"
 
@@ -92,6 +93,15 @@ int RunSimulate(int argc, char** argv) {
                  "it must have the same --seed, --preset and options apart from station.* and "
                  "tls.*, and no stations (station.count=0 tls.count=0); the files are the same "
                  "bytes a full simulation would write");
+  std::string bag_dir, bag_lidar = "custom";
+  app.add_option("--bag", bag_dir,
+                 "also write the raw recordings as ROS 1 bags into this folder (must not exist "
+                 "or be empty): run.bag, station_<sid>.bag, rig.yaml, import.yaml for "
+                 "`hybridmap import` (docs/import.md)");
+  app.add_option("--bag-lidar", bag_lidar,
+                 "LiDAR messages of --bag: custom (livox_ros_driver2/CustomMsg) | pointcloud2")
+      ->check(CLI::IsMember({"custom", "pointcloud2"}))
+      ->capture_default_str();
   app.add_option("--threads", threads,
                  "OpenMP threads; 0 = all cores (results do not depend on it)")
       ->capture_default_str();
@@ -142,6 +152,10 @@ int RunSimulate(int argc, char** argv) {
     return 2;
   }
   const fs::path dest(out);
+  if (!bag_dir.empty() && !EmptyOrAbsent(bag_dir)) {
+    spdlog::error("simulate: --bag {}: exists and is not an empty folder", bag_dir);
+    return 2;
+  }
   if (!EmptyOrAbsent(dest)) {
     spdlog::error("simulate: --out {}: exists and is not an empty folder; refusing to overwrite",
                   out);
@@ -163,6 +177,10 @@ int RunSimulate(int argc, char** argv) {
     const SimSummary sum = SimulateSession(
         o, stations_file.empty() ? nullptr : &vps, resolved, tmp.string(),
         [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); }, mobile_from);
+    if (!bag_dir.empty()) {
+      WriteBagFolder(tmp.string(), bag_dir, bag_lidar,
+                     [&](const std::string& m) { spdlog::info("[{:7.1f} s] {}", elapsed(), m); });
+    }
     if (fs::exists(dest)) fs::remove(dest);  // an empty folder
     fs::rename(tmp, dest);
     spdlog::info("simulate: done in {:.1f} s: {} frames, {} stations, {} TLS points -> {}",

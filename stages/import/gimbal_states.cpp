@@ -26,15 +26,17 @@ std::vector<GimbalState> SplitGimbalStates(const std::vector<JointSample>& sampl
       GimbalState s;
       s.stamp_start = first.stamp;
       s.stamp_end = last.stamp;
+      s.first = i;
       s.samples = j - i;
-      // Means about the first sample, so a yaw near ±π does not average to 0.
-      double dyaw = 0, pitch = 0;
+      // Means about the first sample, so a yaw near ±π does not average to 0 and a constant
+      // reading comes back bit for bit.
+      double dyaw = 0, dpitch = 0;
       for (size_t k = i; k < j; ++k) {
         dyaw += WrapPi(samples[k].yaw_rad - first.yaw_rad);
-        pitch += samples[k].pitch_rad;
+        dpitch += samples[k].pitch_rad - first.pitch_rad;
       }
       s.yaw_deg = WrapPi(first.yaw_rad + dyaw / double(s.samples)) * 180 / M_PI;
-      s.pitch_deg = pitch / double(s.samples) * 180 / M_PI;
+      s.pitch_deg = (first.pitch_rad + dpitch / double(s.samples)) * 180 / M_PI;
       out.push_back(s);
     }
     i = j;

@@ -15,7 +15,8 @@ struct JointSample {
 struct GimbalState {
   double stamp_start = 0, stamp_end = 0;  // first and last sample of the state [s]
   double yaw_deg = 0, pitch_deg = 0;      // mean encoder angles over the state [deg]
-  size_t samples = 0;
+  size_t first = 0;                       // index of the state's first sample in the input
+  size_t samples = 0;                     // samples first … first + samples − 1
 };
 
 // A state is a maximal run of consecutive samples whose yaw and pitch both stay within

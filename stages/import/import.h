@@ -23,6 +23,7 @@ struct ImportOptions : StageOptions {
   std::string joint_topic;      // sensor_msgs/JointState of the gimbal, station bags [-]
   std::string yaw_joint;        // JointState name of the yaw axis (position in rad) [-]
   std::string pitch_joint;      // JointState name of the pitch axis (position in rad) [-]
+  std::string pose_topic;       // geometry_msgs/PoseStamped map_from_base, stations; "" = none [-]
   double gimbal_tolerance_deg;  // both angles within this of the state's first sample [deg]
   double gimbal_min_state_s;    // a stable state lasts at least this long [s]
   std::string drop_noise;       // Livox tag noise to drop: none | high | moderate | low [-]

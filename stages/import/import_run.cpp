@@ -3,6 +3,7 @@
 // renamed onto it at the end.
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +30,10 @@ const std::vector<std::string> kLidarTypes = {
 const std::vector<std::string> kCameraTypes = {"sensor_msgs/CompressedImage", "sensor_msgs/Image"};
 const std::vector<std::string> kExposureTypes = {"std_msgs/Float64", "std_msgs/Float32"};
 
+// One rounding from the exact ns (a double of the whole stamp in ns would round twice): the
+// CSV's 9 decimals then read back to the stamp the recorder wrote.
+double NsToSeconds(int64_t ns) { return double(ns / 1000000000) + double(ns % 1000000000) * 1e-9; }
+
 std::string Numbered(const char* fmt, size_t i) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), fmt, i);
@@ -46,6 +51,10 @@ class BagWalk {
     if (station) {
       CheckTopic(bag_, opt.joint_topic, {"sensor_msgs/JointState"}, "joint_topic");
       topics_.push_back(opt.joint_topic);
+      if (!opt.pose_topic.empty()) {
+        CheckTopic(bag_, opt.pose_topic, {"geometry_msgs/PoseStamped"}, "pose_topic");
+        topics_.push_back(opt.pose_topic);
+      }
     } else {
       CheckTopic(bag_, opt.imu_topic, {"sensor_msgs/Imu"}, "imu_topic");
       topics_.push_back(opt.imu_topic);
@@ -113,7 +122,7 @@ class BagWalk {
   // Returns true when m was an exposure message (recorded).
   bool TakeExposure(const RosBagMessage& m) {
     if (opt_.exposure_topic.empty() || *m.topic != opt_.exposure_topic) return false;
-    exposures_[int64_t(m.bag_time_s * 1e9)] = formats::DecodeStdFloat(*m.datatype, m.data, m.size);
+    exposures_[m.bag_time_ns] = formats::DecodeStdFloat(*m.datatype, m.data, m.size);
     return true;
   }
 
@@ -157,7 +166,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       AppendPoints(f, f.stamp_ns, INT64_MIN, INT64_MAX, &c);
       const std::string file = Numbered("%06zu.pcd", frames.size());
       WritePayload((root / "lidar/frames" / file).string(), formats::EncodePcd(c, enc));
-      frames.push_back({static_cast<long long>(frames.size()), double(f.stamp_ns) * 1e-9, file, 0});
+      frames.push_back({static_cast<long long>(frames.size()), NsToSeconds(f.stamp_ns), file, 0});
       res->points += c.size();
     } else if (*m.topic == opt.imu_topic) {
       formats::ImuMsg u = formats::DecodeImu(m.data, m.size);
@@ -174,14 +183,14 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       walk.camera_order.Next(path, m, p.stamp_ns);
       p.file = Numbered("%06zu.", images.size()) + ext;
       p.where = MessageWhere(m);
-      p.bag_ns = int64_t(m.bag_time_s * 1e9);
+      p.bag_ns = m.bag_time_ns;
       WritePayload((root / "camera" / p.file).string(), bytes);
       images.push_back(p);
     }
   });
   std::vector<formats::ImageRow> rows;
   for (const auto& p : images) {
-    rows.push_back({double(p.stamp_ns) * 1e-9, p.file, walk.Exposure(p.bag_ns, p.where), 0});
+    rows.push_back({NsToSeconds(p.stamp_ns), p.file, walk.Exposure(p.bag_ns, p.where), 0});
   }
   formats::WriteFramesCsv((root / "lidar/frames.csv").string(), frames);
   formats::WriteImuCsv((root / "imu.csv").string(), imu);
@@ -199,11 +208,14 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
   BagWalk walk(path, opt, true, log);
   std::vector<LidarFrame> frames;
   std::vector<JointSample> joints;
+  std::vector<int64_t> joint_ns;  // their header stamps, exact [ns]
   struct Img {
     int64_t stamp_ns, bag_ns;  // header stamp, bag receive time (exposure lookup) [ns]
     std::string bytes, ext, where;
   };
   std::vector<Img> images;
+  formats::PoseStampedMsg pose;  // the last one of pose_topic
+  bool have_pose = false;
   walk.Walk([&](const RosBagMessage& m) {
     if (walk.TakeExposure(m)) return;
     if (*m.topic == opt.lidar_topic) {
@@ -228,12 +240,16 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
                               std::to_string(j.position.size()) + " positions");
       }
       joints.push_back({j.header.stamp.Seconds(), j.position[iy], j.position[ip]});
+      joint_ns.push_back(j.header.stamp.Ns());
+    } else if (*m.topic == opt.pose_topic) {
+      pose = formats::DecodePoseStamped(m.data, m.size);
+      have_pose = true;
     } else {
       Img im;
       im.bytes = ImageBytes(*m.datatype, m.data, m.size, &im.stamp_ns, &im.ext);
       walk.camera_order.Next(path, m, im.stamp_ns);
       im.where = MessageWhere(m);
-      im.bag_ns = int64_t(m.bag_time_s * 1e9);
+      im.bag_ns = m.bag_time_ns;
       images.push_back(std::move(im));
     }
   });
@@ -255,7 +271,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
   std::vector<formats::StationImageRow> simages;
   for (size_t k = 0; k < states.size(); ++k) {
     const GimbalState& s = states[k];
-    const int64_t t0 = std::llround(s.stamp_start * 1e9), t1 = std::llround(s.stamp_end * 1e9);
+    const int64_t t0 = joint_ns[s.first], t1 = joint_ns[s.first + s.samples - 1];
     bool with_time = true;
     for (const auto& f : frames) with_time = with_time && !f.t_ns.empty();
     formats::PointCloud c = EmptyCloud(with_time);
@@ -268,7 +284,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
     }
     const std::string file = Numbered("%03zu.pcd", k);
     WritePayload((dir / "scans" / file).string(), formats::EncodePcd(c, enc));
-    scans.push_back({int(k), s.pitch_deg, s.yaw_deg, s.stamp_start, s.stamp_end, file, 0});
+    scans.push_back({int(k), s.pitch_deg, s.yaw_deg, NsToSeconds(t0), NsToSeconds(t1), file, 0});
     res->points += c.size();
     size_t n = 0;
     for (const auto& im : images) {
@@ -277,6 +293,14 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
       WritePayload((dir / "images" / name).string(), im.bytes);
       simages.push_back({int(k), name, walk.Exposure(im.bag_ns, im.where), 0});
     }
+  }
+  if (have_pose) {
+    formats::Station st;
+    st.id = sid;
+    const double* q = pose.orientation;
+    st.map_from_base.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().matrix();
+    st.map_from_base.translation() = Eigen::Vector3d(pose.position);
+    formats::WriteStationYaml((dir / "station.yaml").string(), st);
   }
   formats::WriteScansCsv((dir / "scans.csv").string(), scans);
   if (!opt.camera_topic.empty())

@@ -19,6 +19,9 @@ void ImportOptions::Bind(OptionBinder& b) {
   b.String("joint_topic", &joint_topic, "Gimbal encoder topic (sensor_msgs/JointState), stations");
   b.String("yaw_joint", &yaw_joint, "JointState name of the yaw axis (position in rad)");
   b.String("pitch_joint", &pitch_joint, "JointState name of the pitch axis (position in rad)");
+  b.String("pose_topic", &pose_topic,
+           "Robot base pose in the map frame at a station (geometry_msgs/PoseStamped, "
+           "map_from_base; the last message) -> station.yaml; \"\" = no station.yaml");
   b.Double("gimbal_tolerance_deg", &gimbal_tolerance_deg, "deg",
            "A gimbal state: yaw and pitch stay within this of the state's first sample", 1e-6, 10);
   b.Double("gimbal_min_state_s", &gimbal_min_state_s, "s",
