@@ -104,16 +104,28 @@ DEMO_DIR ?= demo
 DEMO_PRESET ?= demo
 DEMO_SEED ?= 1
 DEMO_SET ?= plan.target_coverage=0.93
+# DEMO_INPUT=bag: the session also goes through ROS 1 bags (simulate --bag, then hybridmap
+# import into $(DEMO_DIR)/session-bag, with the TLS reference and truth linked beside) and the
+# chain runs on the imported session (docs/import.md, "Simulated bags").
+DEMO_INPUT ?= folder
+DEMO_BAG = $(filter bag,$(DEMO_INPUT))
 demo: deps-build
 	$(MAKE) bin
-	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work
+	rm -rf $(DEMO_DIR)/mobile $(DEMO_DIR)/mobile-work $(DEMO_DIR)/session $(DEMO_DIR)/work \
+	  $(DEMO_DIR)/bags $(DEMO_DIR)/session-bag
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/mobile \
 	  --set station.count=0 --set tls.count=0
 	$(MAKE) run SESSION=$(DEMO_DIR)/mobile WORK=$(DEMO_DIR)/mobile-work STAGES="ingest coarse plan" \
 	  SET="$(DEMO_SET)"
 	$(HYBRIDMAP) simulate --preset $(DEMO_PRESET) --seed $(DEMO_SEED) --out $(DEMO_DIR)/session \
-	  --stations $(DEMO_DIR)/mobile-work/plan/viewpoints.yaml --mobile-from $(DEMO_DIR)/mobile
-	$(MAKE) -j$(JOBS) run SESSION=$(DEMO_DIR)/session WORK=$(DEMO_DIR)/work SET="$(DEMO_SET)"
+	  --stations $(DEMO_DIR)/mobile-work/plan/viewpoints.yaml --mobile-from $(DEMO_DIR)/mobile \
+	  $(if $(DEMO_BAG),--bag $(DEMO_DIR)/bags)
+	$(if $(DEMO_BAG),$(HYBRIDMAP) import --bag $(DEMO_DIR)/bags/run.bag \
+	  $$(for b in $(DEMO_DIR)/bags/station_*.bag; do s=$${b##*/station_}; echo --station $${s%.bag}=$$b; done) \
+	  --rig $(DEMO_DIR)/bags/rig.yaml --config $(DEMO_DIR)/bags/import.yaml --out $(DEMO_DIR)/session-bag)
+	$(if $(DEMO_BAG),cp -al $(DEMO_DIR)/session/tls $(DEMO_DIR)/session/truth $(DEMO_DIR)/session-bag/)
+	$(MAKE) -j$(JOBS) run SESSION=$(DEMO_DIR)/session$(if $(DEMO_BAG),-bag) WORK=$(DEMO_DIR)/work \
+	  SET="$(DEMO_SET)"
 	@echo "demo: work dir $(abspath $(DEMO_DIR))/work; report: $(abspath $(DEMO_DIR))/work/report/index.html"
 
 clean:

@@ -80,3 +80,18 @@ target_link_libraries(robustness_test PRIVATE hm_formats hm_test_support GTest::
                       hm_warnings)
 add_dependencies(robustness_test hybridmap)
 gtest_discover_tests(robustness_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+# simulate --bag → import → the same session (issue 22); python3-rosbag reads the bags. The
+# fixture e2e_bags simulates and imports once (e2e-data/bags3).
+if(TARGET hm_sim)
+  add_test(NAME E2ESetup.SimulateBags
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/setup_bags.sh $<TARGET_FILE:hybridmap>
+                   ${HM_E2E_DIR}/bags3)
+  set_tests_properties(E2ESetup.SimulateBags PROPERTIES FIXTURES_SETUP e2e_bags TIMEOUT 900)
+  add_executable(bag_roundtrip_test bag_roundtrip_test.cpp)
+  target_link_libraries(bag_roundtrip_test PRIVATE hm_sim hm_test_support GTest::gtest_main
+                        hm_warnings)
+  add_dependencies(bag_roundtrip_test hybridmap)
+  gtest_discover_tests(bag_roundtrip_test DISCOVERY_TIMEOUT 60
+                       PROPERTIES FIXTURES_REQUIRED e2e_bags
+                                  ENVIRONMENT "HM_E2E_DIR=${HM_E2E_DIR}" TIMEOUT 900)
+endif()
