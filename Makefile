@@ -33,6 +33,8 @@ TEST_PACKAGES += slurm-wlm munge
 # hybridmap import: ROS 1 bags through librosbag_storage (its ROS headers: libroscpp-core-dev);
 # the tests write bags with the ROS reference implementation and genpy from Debian's .msg files.
 BUILD_PACKAGES += librosbag-storage-dev libroscpp-core-dev
+# ROS 2 bags (rosbag2's sqlite3 storage): libsqlite3.
+BUILD_PACKAGES += libsqlite3-dev
 TEST_PACKAGES += python3-rosbag python3-genpy ros-sensor-msgs ros-std-msgs
 APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 

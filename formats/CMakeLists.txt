@@ -33,6 +33,9 @@ foreach(lib rosbag_storage roslz4 rostime cpp_common roscpp_serialization consol
   find_library(HM_ROS1_LIB_${lib} ${lib} REQUIRED)
   list(APPEND HM_ROS1_LIBS ${HM_ROS1_LIB_${lib}})
 endforeach()
-add_library(hm_formats_ros1 STATIC ros1_bag.cpp ros1_bag_writer.cpp)
+add_library(hm_formats_ros1 STATIC ros1_bag.cpp ros1_bag_writer.cpp ros2_bag.cpp)
 target_include_directories(hm_formats_ros1 SYSTEM PRIVATE ${HM_ROS1_INCLUDES})
-target_link_libraries(hm_formats_ros1 PUBLIC hm_formats PRIVATE hm_warnings ${HM_ROS1_LIBS})
+# ROS 2 bags (ros2_bag.cpp, rosbag2's sqlite3 storage) through Debian's libsqlite3-dev.
+find_library(HM_SQLITE3_LIB sqlite3 REQUIRED)
+target_link_libraries(hm_formats_ros1 PUBLIC hm_formats PRIVATE hm_warnings ${HM_ROS1_LIBS}
+                      ${HM_SQLITE3_LIB} yaml-cpp)

@@ -70,13 +70,6 @@ Ros1BagReader::Ros1BagReader(const std::string& path) : path_(path), impl_(new I
 
 Ros1BagReader::~Ros1BagReader() = default;
 
-const RosTopicInfo* Ros1BagReader::Find(const std::string& topic) const {
-  for (const auto& t : topics_) {
-    if (t.topic == topic) return &t;
-  }
-  return nullptr;
-}
-
 void Ros1BagReader::ForEach(const std::vector<std::string>& topics,
                             const std::function<void(const RosBagMessage&)>& fn) const {
   std::map<std::string, size_t> counts;

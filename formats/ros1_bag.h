@@ -10,49 +10,32 @@
 #include <string>
 #include <vector>
 
+#include "formats/ros_bag.h"
+
 namespace hm::formats {
 
-// One topic of the bag (all its connections must agree on type and md5).
-struct RosTopicInfo {
-  std::string topic;
-  std::string datatype;  // e.g. "sensor_msgs/Imu"
-  std::string md5sum;
-  size_t messages = 0;
-};
-
-struct RosBagMessage {
-  const std::string* topic = nullptr;
-  const std::string* datatype = nullptr;
-  size_t index = 0;         // 0-based count of this message within its topic
-  double bag_time_s = 0;    // receive time recorded by the bag [s]
-  int64_t bag_time_ns = 0;  // the same, exact [ns since the epoch]
-  const uint8_t* data = nullptr;
-  size_t size = 0;
-};
-
-class Ros1BagReader {
+class Ros1BagReader : public RosBag {
  public:
   // Opens and indexes the bag. Throws FormatError(path, 0, ...) for a file that is not a ROS 1
   // bag (or an unindexed / truncated one).
   explicit Ros1BagReader(const std::string& path);
-  ~Ros1BagReader();
+  ~Ros1BagReader() override;
   Ros1BagReader(const Ros1BagReader&) = delete;
   Ros1BagReader& operator=(const Ros1BagReader&) = delete;
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const override { return path_; }
   // Every topic, sorted by name. Throws FormatError when connections of one topic disagree.
-  const std::vector<RosTopicInfo>& topics() const { return topics_; }
-  // nullptr when the bag has no such topic.
-  const RosTopicInfo* Find(const std::string& topic) const;
-  double start_time_s() const { return start_s_; }
+  const std::vector<RosTopicInfo>& topics() const override { return topics_; }
+  double start_time_s() const override { return start_s_; }
   double end_time_s() const { return end_s_; }
-  uint64_t file_bytes() const { return file_bytes_; }
+  uint64_t file_bytes() const override { return file_bytes_; }
+  bool has_md5() const override { return true; }
 
   // Calls fn for every message of `topics`, in bag time order. A container problem met on
   // the way (a corrupt or truncated chunk) throws FormatError naming the bag, the topic and
   // the message index; exceptions thrown by fn pass through unchanged.
   void ForEach(const std::vector<std::string>& topics,
-               const std::function<void(const RosBagMessage&)>& fn) const;
+               const std::function<void(const RosBagMessage&)>& fn) const override;
 
  private:
   struct Impl;

@@ -7,13 +7,33 @@
 namespace hm::formats {
 namespace {
 
-// A bounds-checked cursor over a serialized ROS 1 message.
+// A bounds-checked cursor over a serialized message: ROS 1 (packed) or CDR (ROS 2: a 4-byte
+// encapsulation header, then every primitive aligned to its size from the header's end,
+// strings with their NUL counted, header without seq and with int32 sec).
 class Cursor {
  public:
-  Cursor(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  Cursor(const uint8_t* p, size_t n, RosWire wire) : p_(p), n_(n), cdr_(wire == RosWire::kCdr) {
+    if (cdr_) {
+      Need(4, "CDR encapsulation header");
+      if (p[0] != 0 || (p[1] != 1 && p[1] != 0)) {
+        throw RosDecodeError("CDR encapsulation " + std::to_string(p[0]) + " " +
+                             std::to_string(p[1]) + " is not CDR (0 0 / 0 1)");
+      }
+      if (p[1] == 0) throw RosDecodeError("big-endian CDR is not supported (only CDR_LE)");
+      pos_ = origin_ = 4;
+    }
+  }
+  bool cdr() const { return cdr_; }
 
+  // CDR: skips the padding before a primitive of `size` bytes.
+  void Align(size_t size) {
+    if (!cdr_ || size <= 1) return;
+    const size_t mis = (pos_ - origin_) % size;
+    if (mis) pos_ = std::min(n_, pos_ + size - mis);
+  }
   template <typename T>
   T Get(const char* field) {
+    Align(sizeof(T));
     Need(sizeof(T), field);
     T v;
     std::memcpy(&v, p_ + pos_, sizeof(T));
@@ -29,6 +49,12 @@ class Cursor {
   std::string String(const char* field) {
     const uint32_t len = Get<uint32_t>(field);
     const uint8_t* q = Bytes(len, field);
+    if (cdr_) {  // the length counts the terminating NUL
+      if (len == 0 || q[len - 1] != 0) {
+        throw RosDecodeError(std::string("field '") + field + "': CDR string without its NUL");
+      }
+      return std::string(reinterpret_cast<const char*>(q), len - 1);
+    }
     return std::string(reinterpret_cast<const char*>(q), len);
   }
   // Length of a variable array whose elements take at least elem_size bytes each.
@@ -48,6 +74,7 @@ class Cursor {
   }
   std::vector<double> Float64Array(const char* field) {
     const uint32_t n = Count(8, field);
+    if (n) Align(8);
     std::vector<double> v(n);
     if (n) std::memcpy(v.data(), Bytes(8 * size_t(n), field), 8 * size_t(n));
     return v;
@@ -60,6 +87,14 @@ class Cursor {
   }
   RosHeader Header() {
     RosHeader h;
+    if (cdr_) {  // builtin_interfaces/Time: int32 sec, uint32 nanosec; no seq
+      const int32_t sec = Get<int32_t>("header.stamp.sec");
+      if (sec < 0) throw RosDecodeError("header.stamp.sec " + std::to_string(sec) + " < 0");
+      h.stamp.sec = uint32_t(sec);
+      h.stamp.nsec = Get<uint32_t>("header.stamp.nanosec");
+      h.frame_id = String("header.frame_id");
+      return h;
+    }
     h.seq = Get<uint32_t>("header.seq");
     h.stamp = Time("header.stamp");
     h.frame_id = String("header.frame_id");
@@ -67,7 +102,9 @@ class Cursor {
   }
   // Every byte must be consumed: leftovers mean a different layout under the same md5.
   void End(const char* type) const {
-    if (pos_ != n_) {
+    // CDR writers may pad the message to a multiple of 4 bytes.
+    const bool padding = cdr_ && n_ - pos_ < 4 && (n_ - origin_) % 4 == 0;
+    if (pos_ != n_ && !padding) {
       throw RosDecodeError(std::string(type) + ": " + std::to_string(n_ - pos_) +
                            " bytes left after the last field (message of " + std::to_string(n_) +
                            " bytes)");
@@ -83,7 +120,8 @@ class Cursor {
   }
   const uint8_t* p_;
   size_t n_;
-  size_t pos_ = 0;
+  bool cdr_;
+  size_t pos_ = 0, origin_ = 0;
 };
 
 }  // namespace
@@ -177,8 +215,8 @@ double PointCloud2Value(const PointCloud2Msg& m, const RosPointField& f, size_t 
   }
 }
 
-LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   LivoxCustomMsg m;
   m.header = c.Header();
   m.timebase = c.Get<uint64_t>("timebase");
@@ -186,6 +224,21 @@ LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size) {
   m.lidar_id = c.Get<uint8_t>("lidar_id");
   c.Bytes(3, "rsvd");
   constexpr size_t kPoint = 4 + 3 * 4 + 3;  // offset_time, x y z, reflectivity tag line
+  if (c.cdr()) {  // each point's offset_time aligned to 4: one padding byte between points
+    const uint32_t n = c.Count(kPoint, "points");
+    m.points.resize(n);
+    for (auto& q : m.points) {
+      q.offset_time = c.Get<uint32_t>("points.offset_time");
+      q.x = c.Get<float>("points.x");
+      q.y = c.Get<float>("points.y");
+      q.z = c.Get<float>("points.z");
+      q.reflectivity = c.Get<uint8_t>("points.reflectivity");
+      q.tag = c.Get<uint8_t>("points.tag");
+      q.line = c.Get<uint8_t>("points.line");
+    }
+    c.End("livox_ros_driver2/CustomMsg");
+    return m;
+  }
   const uint32_t n = c.Count(kPoint, "points");
   const uint8_t* p = c.Bytes(kPoint * n, "points");
   m.points.resize(n);
@@ -203,8 +256,8 @@ LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size) {
   return m;
 }
 
-PointCloud2Msg DecodePointCloud2(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+PointCloud2Msg DecodePointCloud2(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   PointCloud2Msg m;
   m.header = c.Header();
   m.height = c.Get<uint32_t>("height");
@@ -243,8 +296,8 @@ PointCloud2Msg DecodePointCloud2(const uint8_t* data, size_t size) {
   return m;
 }
 
-ImuMsg DecodeImu(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+ImuMsg DecodeImu(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   ImuMsg m;
   m.header = c.Header();
   for (double& v : m.orientation) v = c.Get<double>("orientation");
@@ -257,8 +310,8 @@ ImuMsg DecodeImu(const uint8_t* data, size_t size) {
   return m;
 }
 
-CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   CompressedImageMsg m;
   m.header = c.Header();
   m.format = c.String("format");
@@ -267,8 +320,8 @@ CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size) {
   return m;
 }
 
-ImageMsg DecodeImage(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+ImageMsg DecodeImage(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   ImageMsg m;
   m.header = c.Header();
   m.height = c.Get<uint32_t>("height");
@@ -286,8 +339,8 @@ ImageMsg DecodeImage(const uint8_t* data, size_t size) {
   return m;
 }
 
-JointStateMsg DecodeJointState(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+JointStateMsg DecodeJointState(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   JointStateMsg m;
   m.header = c.Header();
   const uint32_t n = c.Count(4, "name");
@@ -300,8 +353,8 @@ JointStateMsg DecodeJointState(const uint8_t* data, size_t size) {
   return m;
 }
 
-PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   PoseStampedMsg m;
   m.header = c.Header();
   for (double& v : m.position) v = c.Get<double>("pose.position");
@@ -310,8 +363,8 @@ PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size) {
   return m;
 }
 
-double DecodeStdFloat(const std::string& datatype, const uint8_t* data, size_t size) {
-  Cursor c(data, size);
+double DecodeStdFloat(const std::string& datatype, const uint8_t* data, size_t size, RosWire wire) {
+  Cursor c(data, size, wire);
   double v = 0;
   if (datatype == "std_msgs/Float64") {
     v = c.Get<double>("data");

@@ -132,16 +132,24 @@ struct PoseStampedMsg {
   double orientation[4] = {0, 0, 0, 1};  // quaternion x y z w
 };
 
+// The wire format of a body: ROS 1 serialization, or CDR little-endian as ROS 2 bags store it
+// (rmw's default; docs/import.md "ROS 2").
+enum class RosWire : uint8_t { kRos1, kCdr };
+
 // Decoders; each throws RosDecodeError naming the field where the bytes ran out, or trailing
-// bytes left over (a layout that is not the one the md5 promised).
-LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size);
-PointCloud2Msg DecodePointCloud2(const uint8_t* data, size_t size);
-ImuMsg DecodeImu(const uint8_t* data, size_t size);
-CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size);
-ImageMsg DecodeImage(const uint8_t* data, size_t size);
-JointStateMsg DecodeJointState(const uint8_t* data, size_t size);
-PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size);
+// bytes left over (a layout that is not the one the md5 promised). The same structs for both
+// wires; from CDR header.seq stays 0.
+LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size,
+                                    RosWire wire = RosWire::kRos1);
+PointCloud2Msg DecodePointCloud2(const uint8_t* data, size_t size, RosWire wire = RosWire::kRos1);
+ImuMsg DecodeImu(const uint8_t* data, size_t size, RosWire wire = RosWire::kRos1);
+CompressedImageMsg DecodeCompressedImage(const uint8_t* data, size_t size,
+                                         RosWire wire = RosWire::kRos1);
+ImageMsg DecodeImage(const uint8_t* data, size_t size, RosWire wire = RosWire::kRos1);
+JointStateMsg DecodeJointState(const uint8_t* data, size_t size, RosWire wire = RosWire::kRos1);
+PoseStampedMsg DecodePoseStamped(const uint8_t* data, size_t size, RosWire wire = RosWire::kRos1);
 // std_msgs/Float64 or Float32 (by datatype) as double.
-double DecodeStdFloat(const std::string& datatype, const uint8_t* data, size_t size);
+double DecodeStdFloat(const std::string& datatype, const uint8_t* data, size_t size,
+                      RosWire wire = RosWire::kRos1);
 
 }  // namespace hm::formats

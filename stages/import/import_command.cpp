@@ -13,14 +13,16 @@ namespace hm::importer {
 
 int RunImport(int argc, char** argv) {
   CLI::App app(
-      "Turn field recordings (ROS 1 bags from livox_ros_driver2, a gimbal's JointState, a "
+      "Turn field recordings (ROS 1 or ROS 2 bags from livox_ros_driver2, a gimbal's JointState, a "
       "camera) into a raw session folder v1 that ingest accepts (docs/import.md)",
       "hybridmap import");
   ImportRequest req;
   std::vector<std::string> stations, configs, sets;
-  app.add_option("--bag", req.run_bag, "ROS 1 bag of the mobile run (LiDAR, IMU, camera)")
+  app.add_option("--bag", req.run_bag,
+                 "Bag of the mobile run (LiDAR, IMU, camera): a ROS 1 .bag, or a ROS 2 bag "
+                 "directory (metadata.yaml + .db3) or .db3 file")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingPath);
   app.add_option("--station", stations,
                  "SID=STATION.bag: one bag per station (LiDAR, gimbal JointState, camera); "
                  "repeatable");

@@ -45,44 +45,44 @@ std::string Numbered(const char* fmt, size_t i) {
 class BagWalk {
  public:
   BagWalk(const std::string& path, const ImportOptions& opt, bool station, spdlog::logger* log)
-      : bag_(path), opt_(opt), log_(log) {
-    lidar_type_ = CheckTopic(bag_, opt.lidar_topic, kLidarTypes, "lidar_topic");
+      : bag_(formats::OpenRosBag(path)), opt_(opt), log_(log) {
+    lidar_type_ = CheckTopic(*bag_, opt.lidar_topic, kLidarTypes, "lidar_topic");
     topics_ = {opt.lidar_topic};
     if (station) {
-      CheckTopic(bag_, opt.joint_topic, {"sensor_msgs/JointState"}, "joint_topic");
+      CheckTopic(*bag_, opt.joint_topic, {"sensor_msgs/JointState"}, "joint_topic");
       topics_.push_back(opt.joint_topic);
       if (!opt.pose_topic.empty()) {
-        CheckTopic(bag_, opt.pose_topic, {"geometry_msgs/PoseStamped"}, "pose_topic");
+        CheckTopic(*bag_, opt.pose_topic, {"geometry_msgs/PoseStamped"}, "pose_topic");
         topics_.push_back(opt.pose_topic);
       }
     } else {
-      CheckTopic(bag_, opt.imu_topic, {"sensor_msgs/Imu"}, "imu_topic");
+      CheckTopic(*bag_, opt.imu_topic, {"sensor_msgs/Imu"}, "imu_topic");
       topics_.push_back(opt.imu_topic);
     }
     if (!opt.camera_topic.empty()) {
-      CheckTopic(bag_, opt.camera_topic, kCameraTypes, "camera_topic");
+      CheckTopic(*bag_, opt.camera_topic, kCameraTypes, "camera_topic");
       topics_.push_back(opt.camera_topic);
     }
     if (!opt.exposure_topic.empty()) {
-      CheckTopic(bag_, opt.exposure_topic, kExposureTypes, "exposure_topic");
+      CheckTopic(*bag_, opt.exposure_topic, kExposureTypes, "exposure_topic");
       topics_.push_back(opt.exposure_topic);
     }
     noise_level_ = NoiseLevelFromName(opt.drop_noise);
   }
-  const formats::Ros1BagReader& bag() const { return bag_; }
+  const formats::RosBag& bag() const { return *bag_; }
 
   // Calls the handler of each message's topic; RosDecodeError becomes a FormatError that
   // names the bag, topic and message index.
   template <typename Fn>
   void Walk(Fn&& fn) {
     size_t total = 0;
-    for (const auto& t : topics_) total += bag_.Find(t)->messages;
-    Progress progress(log_, fs::path(bag_.path()).filename().string(), total);
-    bag_.ForEach(topics_, [&](const RosBagMessage& m) {
+    for (const auto& t : topics_) total += bag_->Find(t)->messages;
+    Progress progress(log_, fs::path(bag_->path()).filename().string(), total);
+    bag_->ForEach(topics_, [&](const RosBagMessage& m) {
       try {
         fn(m);
       } catch (const formats::RosDecodeError& e) {
-        throw FormatError(bag_.path(), 0, MessageWhere(m) + ": " + e.what());
+        throw FormatError(bag_->path(), 0, MessageWhere(m) + ": " + e.what());
       }
       progress.Tick();
     });
@@ -93,17 +93,17 @@ class BagWalk {
     LidarFrame f;
     if (lidar_type_ == "sensor_msgs/PointCloud2") {
       std::string rule;
-      f = FrameFromPointCloud2(formats::DecodePointCloud2(m.data, m.size), &rule);
+      f = FrameFromPointCloud2(formats::DecodePointCloud2(m.data, m.size, m.wire), &rule);
       if (rule != time_rule_) {
         log_->info(
-            "{}: {}: per-point time from {}", bag_.path(), *m.topic,
+            "{}: {}: per-point time from {}", bag_->path(), *m.topic,
             rule.empty() ? "no field (none of offset_time timestamp t time curvature)" : rule);
         time_rule_ = rule;
       }
     } else {
-      f = FrameFromCustomMsg(formats::DecodeLivoxCustomMsg(m.data, m.size));
+      f = FrameFromCustomMsg(formats::DecodeLivoxCustomMsg(m.data, m.size, m.wire));
     }
-    lidar_order_.Next(bag_.path(), m, f.stamp_ns);
+    lidar_order_.Next(bag_->path(), m, f.stamp_ns);
     *dropped += DropNoise(&f, noise_level_);
     return f;
   }
@@ -114,7 +114,7 @@ class BagWalk {
     if (opt_.exposure_topic.empty()) return opt_.exposure_us;
     auto it = exposures_.upper_bound(bag_ns);
     if (it == exposures_.begin()) {
-      throw FormatError(bag_.path(), 0,
+      throw FormatError(bag_->path(), 0,
                         where + ": no " + opt_.exposure_topic + " message at or before it");
     }
     return std::prev(it)->second * opt_.exposure_scale_us;
@@ -122,14 +122,14 @@ class BagWalk {
   // Returns true when m was an exposure message (recorded).
   bool TakeExposure(const RosBagMessage& m) {
     if (opt_.exposure_topic.empty() || *m.topic != opt_.exposure_topic) return false;
-    exposures_[m.bag_time_ns] = formats::DecodeStdFloat(*m.datatype, m.data, m.size);
+    exposures_[m.bag_time_ns] = formats::DecodeStdFloat(*m.datatype, m.data, m.size, m.wire);
     return true;
   }
 
   StampOrder camera_order, other_order;
 
  private:
-  formats::Ros1BagReader bag_;
+  std::unique_ptr<formats::RosBag> bag_;
   const ImportOptions& opt_;
   spdlog::logger* log_;
   std::string lidar_type_, time_rule_ = "(unset)";
@@ -169,7 +169,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       frames.push_back({static_cast<long long>(frames.size()), NsToSeconds(f.stamp_ns), file, 0});
       res->points += c.size();
     } else if (*m.topic == opt.imu_topic) {
-      formats::ImuMsg u = formats::DecodeImu(m.data, m.size);
+      formats::ImuMsg u = formats::DecodeImu(m.data, m.size, m.wire);
       walk.other_order.Next(path, m, u.header.stamp.Ns());
       formats::ImuSample s;
       s.stamp = u.header.stamp.Seconds();
@@ -179,7 +179,7 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
     } else {
       PendingImage p;
       std::string ext;
-      const std::string bytes = ImageBytes(*m.datatype, m.data, m.size, &p.stamp_ns, &ext);
+      const std::string bytes = ImageBytes(*m.datatype, m.data, m.size, m.wire, &p.stamp_ns, &ext);
       walk.camera_order.Next(path, m, p.stamp_ns);
       p.file = Numbered("%06zu.", images.size()) + ext;
       p.where = MessageWhere(m);
@@ -221,7 +221,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
     if (*m.topic == opt.lidar_topic) {
       frames.push_back(walk.Lidar(m, &res->dropped_noise));
     } else if (*m.topic == opt.joint_topic) {
-      formats::JointStateMsg j = formats::DecodeJointState(m.data, m.size);
+      formats::JointStateMsg j = formats::DecodeJointState(m.data, m.size, m.wire);
       walk.other_order.Next(path, m, j.header.stamp.Ns());
       int iy = -1, ip = -1;
       std::string names;
@@ -242,11 +242,11 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
       joints.push_back({j.header.stamp.Seconds(), j.position[iy], j.position[ip]});
       joint_ns.push_back(j.header.stamp.Ns());
     } else if (*m.topic == opt.pose_topic) {
-      pose = formats::DecodePoseStamped(m.data, m.size);
+      pose = formats::DecodePoseStamped(m.data, m.size, m.wire);
       have_pose = true;
     } else {
       Img im;
-      im.bytes = ImageBytes(*m.datatype, m.data, m.size, &im.stamp_ns, &im.ext);
+      im.bytes = ImageBytes(*m.datatype, m.data, m.size, m.wire, &im.stamp_ns, &im.ext);
       walk.camera_order.Next(path, m, im.stamp_ns);
       im.where = MessageWhere(m);
       im.bag_ns = m.bag_time_ns;
@@ -324,7 +324,7 @@ ImportResult ImportSession(const ImportRequest& req, const ImportOptions& opt,
   }
   // The rig file is checked right after the run bag's index is read, before any message: a
   // missing key fails in a second.
-  const double start = formats::Ros1BagReader(req.run_bag).start_time_s();
+  const double start = formats::OpenRosBag(req.run_bag)->start_time_s();
   formats::SessionMeta meta = ReadRig(req.rig_yaml, start);
   const fs::path tmp = dest.parent_path() /
                        ("." + dest.filename().string() + ".import-" + std::to_string(::getpid()));

@@ -43,7 +43,7 @@ formats::SessionMeta ReadRig(const std::string& path, double bag_start_s) {
   return meta;
 }
 
-std::string CheckTopic(const formats::Ros1BagReader& bag, const std::string& topic,
+std::string CheckTopic(const formats::RosBag& bag, const std::string& topic,
                        const std::vector<std::string>& types, const std::string& option) {
   const formats::RosTopicInfo* t = bag.Find(topic);
   if (!t || t->messages == 0) {
@@ -66,7 +66,7 @@ std::string CheckTopic(const formats::Ros1BagReader& bag, const std::string& top
                                    " (import." + option + " takes " + list + ")");
   }
   const std::string want = formats::RosKnownMd5(t->datatype);
-  if (t->md5sum != want) {
+  if (bag.has_md5() && t->md5sum != want) {
     throw formats::FormatError(bag.path(), 0,
                                "topic " + topic + ": md5 mismatch for " + t->datatype +
                                    ": the bag says " + t->md5sum + ", the definition gives " +
@@ -133,9 +133,9 @@ void AppendPoints(const LidarFrame& f, int64_t t0_ns, int64_t t_min_ns, int64_t 
 }
 
 std::string ImageBytes(const std::string& datatype, const uint8_t* data, size_t size,
-                       int64_t* stamp_ns, std::string* ext) {
+                       formats::RosWire wire, int64_t* stamp_ns, std::string* ext) {
   if (datatype == "sensor_msgs/CompressedImage") {
-    formats::CompressedImageMsg m = formats::DecodeCompressedImage(data, size);
+    formats::CompressedImageMsg m = formats::DecodeCompressedImage(data, size, wire);
     *stamp_ns = m.header.stamp.Ns();
     const auto& d = m.data;
     if (d.size() >= 3 && d[0] == 0xFF && d[1] == 0xD8 && d[2] == 0xFF) {
@@ -148,7 +148,7 @@ std::string ImageBytes(const std::string& datatype, const uint8_t* data, size_t 
     }
     return std::string(d.begin(), d.end());
   }
-  formats::ImageMsg m = formats::DecodeImage(data, size);
+  formats::ImageMsg m = formats::DecodeImage(data, size, wire);
   *stamp_ns = m.header.stamp.Ns();
   int channels = 0;
   if (m.encoding == "rgb8" || m.encoding == "bgr8") channels = 3;

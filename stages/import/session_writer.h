@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "formats/pcd.h"
-#include "formats/ros1_bag.h"
+#include "formats/ros_bag.h"
 #include "formats/session.h"
 #include "stages/import/lidar_points.h"
 
@@ -20,9 +20,9 @@ namespace hm::importer {
 formats::SessionMeta ReadRig(const std::string& path, double bag_start_s);
 
 // Checks that `topic` has messages of one of `types` with the md5 ROS computes for that type;
-// returns the type. Throws formats::FormatError naming the bag and topic ("empty topic",
-// "unsupported type", "md5 mismatch").
-std::string CheckTopic(const formats::Ros1BagReader& bag, const std::string& topic,
+// returns the type (ROS 2 bags record no md5: their type name alone). Throws formats::FormatError
+// naming the bag and topic ("empty topic", "unsupported type", "md5 mismatch").
+std::string CheckTopic(const formats::RosBag& bag, const std::string& topic,
                        const std::vector<std::string>& types, const std::string& option);
 
 // A payload file (cloud, image) inside the hidden output folder: a plain write, no fsync per
@@ -55,6 +55,6 @@ formats::PointCloud EmptyCloud(bool with_time);
 // Image rgb8/bgr8/mono8 as PNG. *ext is "jpg" or "png". Throws formats::RosDecodeError for
 // another encoding or format.
 std::string ImageBytes(const std::string& datatype, const uint8_t* data, size_t size,
-                       int64_t* stamp_ns, std::string* ext);
+                       formats::RosWire wire, int64_t* stamp_ns, std::string* ext);
 
 }  // namespace hm::importer
