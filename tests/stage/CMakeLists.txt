@@ -48,6 +48,12 @@ target_link_libraries(import_stage_test PRIVATE hm_formats hm_test_support ${Ope
 target_include_directories(import_stage_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(import_stage_test hybridmap)
 gtest_discover_tests(import_stage_test DISCOVERY_TIMEOUT 60)
+# import on ROS 2 bags (sqlite3 + CDR) written at test time by tests/support/make_ros2_bag.py.
+add_executable(import_ros2_stage_test import_ros2_test.cpp)
+target_link_libraries(import_ros2_stage_test PRIVATE hm_formats hm_test_support GTest::gtest_main
+                      hm_warnings)
+add_dependencies(import_ros2_stage_test hybridmap)
+gtest_discover_tests(import_ros2_stage_test DISCOVERY_TIMEOUT 60)
 
 # ingest on clouds in other tools' field layouts (PCL ASCII, Livox, FAST-LIO).
 add_executable(foreign_clouds_test foreign_clouds_test.cpp)
