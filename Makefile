@@ -36,6 +36,8 @@ BUILD_PACKAGES += librosbag-storage-dev libroscpp-core-dev
 # ROS 2 bags (rosbag2's sqlite3 storage): libsqlite3.
 BUILD_PACKAGES += libsqlite3-dev
 TEST_PACKAGES += python3-rosbag python3-genpy ros-sensor-msgs ros-std-msgs
+# ROS 2: the CDR decoders are checked against eProsima Fast CDR, ROS 2's serializer.
+TEST_PACKAGES += libfastcdr-dev
 APT_PACKAGES := $(BUILD_PACKAGES) $(TEST_PACKAGES)
 
 .PHONY: all build bin deps deps-build test demo clean help
