@@ -653,8 +653,8 @@ slurm:
   summary_time_limit_min: 10
 
 import:
-  # `hybridmap import`: ROS 1 bags → a raw session folder (docs/import.md). Topic names are
-  # the livox_ros_driver2 defaults; "" switches an optional topic off.
+  # `hybridmap import`: ROS 1 or ROS 2 bags → a raw session folder (docs/import.md). Topic
+  # names are the livox_ros_driver2 defaults; "" switches an optional topic off.
   # LiDAR topic: livox_ros_driver2/CustomMsg or sensor_msgs/PointCloud2 (Livox layout) [-].
   lidar_topic: /livox/lidar
   # IMU topic of the mobile run, sensor_msgs/Imu (unit of the accelerations: rig.imu.acc_unit) [-].

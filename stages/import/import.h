@@ -1,6 +1,6 @@
-// import: field recordings (ROS 1 bags from livox_ros_driver2, a gimbal's JointState, a ring
-// camera) → a raw session folder v1 (docs/session-format.md) that ingest accepts. Not a stage
-// of the chain: it makes the chain's input. Reference: docs/import.md.
+// import: field recordings (ROS 1 or ROS 2 bags from livox_ros_driver2, a gimbal's JointState,
+// a ring camera) → a raw session folder v1 (docs/session-format.md) that ingest accepts. Not a
+// stage of the chain: it makes the chain's input. Reference: docs/import.md.
 #pragma once
 
 #include <spdlog/spdlog.h>

@@ -145,7 +145,8 @@ def write_bag(folder, msgs):
         f.write("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
                 "  duration:\n    nanoseconds: %d\n  starting_time:\n"
                 "    nanoseconds_since_epoch: %d\n  message_count: %d\n"
-                "  topics_with_message_count:\n" % (msgs[-1][1] - msgs[0][1], msgs[0][1], len(msgs)))
+                "  topics_with_message_count:\n"
+                % (msgs[-1][1] - msgs[0][1], msgs[0][1], len(msgs)))
         for t in topics:
             f.write("    - topic_metadata:\n        name: %s\n        type: %s\n"
                     "        serialization_format: cdr\n        offered_qos_profiles: ''\n"
