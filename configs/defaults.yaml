@@ -653,8 +653,8 @@ slurm:
   summary_time_limit_min: 10
 
 import:
-  # `hybridmap import`: ROS 1 bags → a raw session folder (docs/import.md). Topic names are
-  # the livox_ros_driver2 defaults; "" switches an optional topic off.
+  # `hybridmap import`: ROS 1 or ROS 2 bags → a raw session folder (docs/import.md). Topic
+  # names are the livox_ros_driver2 defaults; "" switches an optional topic off.
   # LiDAR topic: livox_ros_driver2/CustomMsg or sensor_msgs/PointCloud2 (Livox layout) [-].
   lidar_topic: /livox/lidar
   # IMU topic of the mobile run, sensor_msgs/Imu (unit of the accelerations: rig.imu.acc_unit) [-].
@@ -675,6 +675,10 @@ import:
   yaw_joint: yaw
   # JointState name of the pitch axis; its position is the pitch angle [rad] [-].
   pitch_joint: pitch
+  # Robot base pose in the map frame at a station, geometry_msgs/PoseStamped (map_from_base;
+  # the last message of the station bag) → stations/<sid>/station.yaml, the prior fine needs;
+  # "" = no station.yaml [-].
+  pose_topic: ""
   # A gimbal state: both angles stay within this of the state's first sample [deg].
   gimbal_tolerance_deg: 0.05
   # A gimbal state lasts at least this long; shorter still runs are motion and dropped [s].

@@ -1,6 +1,6 @@
-// import: field recordings (ROS 1 bags from livox_ros_driver2, a gimbal's JointState, a ring
-// camera) → a raw session folder v1 (docs/session-format.md) that ingest accepts. Not a stage
-// of the chain: it makes the chain's input. Reference: docs/import.md.
+// import: field recordings (ROS 1 or ROS 2 bags from livox_ros_driver2, a gimbal's JointState,
+// a ring camera) → a raw session folder v1 (docs/session-format.md) that ingest accepts. Not a
+// stage of the chain: it makes the chain's input. Reference: docs/import.md.
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -23,6 +23,7 @@ struct ImportOptions : StageOptions {
   std::string joint_topic;      // sensor_msgs/JointState of the gimbal, station bags [-]
   std::string yaw_joint;        // JointState name of the yaw axis (position in rad) [-]
   std::string pitch_joint;      // JointState name of the pitch axis (position in rad) [-]
+  std::string pose_topic;       // geometry_msgs/PoseStamped map_from_base, stations; "" = none [-]
   double gimbal_tolerance_deg;  // both angles within this of the state's first sample [deg]
   double gimbal_min_state_s;    // a stable state lasts at least this long [s]
   std::string drop_noise;       // Livox tag noise to drop: none | high | moderate | low [-]

@@ -3,6 +3,7 @@
 // renamed onto it at the end.
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -29,6 +30,10 @@ const std::vector<std::string> kLidarTypes = {
 const std::vector<std::string> kCameraTypes = {"sensor_msgs/CompressedImage", "sensor_msgs/Image"};
 const std::vector<std::string> kExposureTypes = {"std_msgs/Float64", "std_msgs/Float32"};
 
+// One rounding from the exact ns (a double of the whole stamp in ns would round twice): the
+// CSV's 9 decimals then read back to the stamp the recorder wrote.
+double NsToSeconds(int64_t ns) { return double(ns / 1000000000) + double(ns % 1000000000) * 1e-9; }
+
 std::string Numbered(const char* fmt, size_t i) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), fmt, i);
@@ -40,40 +45,44 @@ std::string Numbered(const char* fmt, size_t i) {
 class BagWalk {
  public:
   BagWalk(const std::string& path, const ImportOptions& opt, bool station, spdlog::logger* log)
-      : bag_(path), opt_(opt), log_(log) {
-    lidar_type_ = CheckTopic(bag_, opt.lidar_topic, kLidarTypes, "lidar_topic");
+      : bag_(formats::OpenRosBag(path)), opt_(opt), log_(log) {
+    lidar_type_ = CheckTopic(*bag_, opt.lidar_topic, kLidarTypes, "lidar_topic");
     topics_ = {opt.lidar_topic};
     if (station) {
-      CheckTopic(bag_, opt.joint_topic, {"sensor_msgs/JointState"}, "joint_topic");
+      CheckTopic(*bag_, opt.joint_topic, {"sensor_msgs/JointState"}, "joint_topic");
       topics_.push_back(opt.joint_topic);
+      if (!opt.pose_topic.empty()) {
+        CheckTopic(*bag_, opt.pose_topic, {"geometry_msgs/PoseStamped"}, "pose_topic");
+        topics_.push_back(opt.pose_topic);
+      }
     } else {
-      CheckTopic(bag_, opt.imu_topic, {"sensor_msgs/Imu"}, "imu_topic");
+      CheckTopic(*bag_, opt.imu_topic, {"sensor_msgs/Imu"}, "imu_topic");
       topics_.push_back(opt.imu_topic);
     }
     if (!opt.camera_topic.empty()) {
-      CheckTopic(bag_, opt.camera_topic, kCameraTypes, "camera_topic");
+      CheckTopic(*bag_, opt.camera_topic, kCameraTypes, "camera_topic");
       topics_.push_back(opt.camera_topic);
     }
     if (!opt.exposure_topic.empty()) {
-      CheckTopic(bag_, opt.exposure_topic, kExposureTypes, "exposure_topic");
+      CheckTopic(*bag_, opt.exposure_topic, kExposureTypes, "exposure_topic");
       topics_.push_back(opt.exposure_topic);
     }
     noise_level_ = NoiseLevelFromName(opt.drop_noise);
   }
-  const formats::Ros1BagReader& bag() const { return bag_; }
+  const formats::RosBag& bag() const { return *bag_; }
 
   // Calls the handler of each message's topic; RosDecodeError becomes a FormatError that
   // names the bag, topic and message index.
   template <typename Fn>
   void Walk(Fn&& fn) {
     size_t total = 0;
-    for (const auto& t : topics_) total += bag_.Find(t)->messages;
-    Progress progress(log_, fs::path(bag_.path()).filename().string(), total);
-    bag_.ForEach(topics_, [&](const RosBagMessage& m) {
+    for (const auto& t : topics_) total += bag_->Find(t)->messages;
+    Progress progress(log_, fs::path(bag_->path()).filename().string(), total);
+    bag_->ForEach(topics_, [&](const RosBagMessage& m) {
       try {
         fn(m);
       } catch (const formats::RosDecodeError& e) {
-        throw FormatError(bag_.path(), 0, MessageWhere(m) + ": " + e.what());
+        throw FormatError(bag_->path(), 0, MessageWhere(m) + ": " + e.what());
       }
       progress.Tick();
     });
@@ -84,17 +93,17 @@ class BagWalk {
     LidarFrame f;
     if (lidar_type_ == "sensor_msgs/PointCloud2") {
       std::string rule;
-      f = FrameFromPointCloud2(formats::DecodePointCloud2(m.data, m.size), &rule);
+      f = FrameFromPointCloud2(formats::DecodePointCloud2(m.data, m.size, m.wire), &rule);
       if (rule != time_rule_) {
         log_->info(
-            "{}: {}: per-point time from {}", bag_.path(), *m.topic,
+            "{}: {}: per-point time from {}", bag_->path(), *m.topic,
             rule.empty() ? "no field (none of offset_time timestamp t time curvature)" : rule);
         time_rule_ = rule;
       }
     } else {
-      f = FrameFromCustomMsg(formats::DecodeLivoxCustomMsg(m.data, m.size));
+      f = FrameFromCustomMsg(formats::DecodeLivoxCustomMsg(m.data, m.size, m.wire));
     }
-    lidar_order_.Next(bag_.path(), m, f.stamp_ns);
+    lidar_order_.Next(bag_->path(), m, f.stamp_ns);
     *dropped += DropNoise(&f, noise_level_);
     return f;
   }
@@ -105,7 +114,7 @@ class BagWalk {
     if (opt_.exposure_topic.empty()) return opt_.exposure_us;
     auto it = exposures_.upper_bound(bag_ns);
     if (it == exposures_.begin()) {
-      throw FormatError(bag_.path(), 0,
+      throw FormatError(bag_->path(), 0,
                         where + ": no " + opt_.exposure_topic + " message at or before it");
     }
     return std::prev(it)->second * opt_.exposure_scale_us;
@@ -113,14 +122,14 @@ class BagWalk {
   // Returns true when m was an exposure message (recorded).
   bool TakeExposure(const RosBagMessage& m) {
     if (opt_.exposure_topic.empty() || *m.topic != opt_.exposure_topic) return false;
-    exposures_[int64_t(m.bag_time_s * 1e9)] = formats::DecodeStdFloat(*m.datatype, m.data, m.size);
+    exposures_[m.bag_time_ns] = formats::DecodeStdFloat(*m.datatype, m.data, m.size, m.wire);
     return true;
   }
 
   StampOrder camera_order, other_order;
 
  private:
-  formats::Ros1BagReader bag_;
+  std::unique_ptr<formats::RosBag> bag_;
   const ImportOptions& opt_;
   spdlog::logger* log_;
   std::string lidar_type_, time_rule_ = "(unset)";
@@ -157,10 +166,10 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
       AppendPoints(f, f.stamp_ns, INT64_MIN, INT64_MAX, &c);
       const std::string file = Numbered("%06zu.pcd", frames.size());
       WritePayload((root / "lidar/frames" / file).string(), formats::EncodePcd(c, enc));
-      frames.push_back({static_cast<long long>(frames.size()), double(f.stamp_ns) * 1e-9, file, 0});
+      frames.push_back({static_cast<long long>(frames.size()), NsToSeconds(f.stamp_ns), file, 0});
       res->points += c.size();
     } else if (*m.topic == opt.imu_topic) {
-      formats::ImuMsg u = formats::DecodeImu(m.data, m.size);
+      formats::ImuMsg u = formats::DecodeImu(m.data, m.size, m.wire);
       walk.other_order.Next(path, m, u.header.stamp.Ns());
       formats::ImuSample s;
       s.stamp = u.header.stamp.Seconds();
@@ -170,18 +179,18 @@ void ImportRun(const std::string& path, const fs::path& root, const ImportOption
     } else {
       PendingImage p;
       std::string ext;
-      const std::string bytes = ImageBytes(*m.datatype, m.data, m.size, &p.stamp_ns, &ext);
+      const std::string bytes = ImageBytes(*m.datatype, m.data, m.size, m.wire, &p.stamp_ns, &ext);
       walk.camera_order.Next(path, m, p.stamp_ns);
       p.file = Numbered("%06zu.", images.size()) + ext;
       p.where = MessageWhere(m);
-      p.bag_ns = int64_t(m.bag_time_s * 1e9);
+      p.bag_ns = m.bag_time_ns;
       WritePayload((root / "camera" / p.file).string(), bytes);
       images.push_back(p);
     }
   });
   std::vector<formats::ImageRow> rows;
   for (const auto& p : images) {
-    rows.push_back({double(p.stamp_ns) * 1e-9, p.file, walk.Exposure(p.bag_ns, p.where), 0});
+    rows.push_back({NsToSeconds(p.stamp_ns), p.file, walk.Exposure(p.bag_ns, p.where), 0});
   }
   formats::WriteFramesCsv((root / "lidar/frames.csv").string(), frames);
   formats::WriteImuCsv((root / "imu.csv").string(), imu);
@@ -199,17 +208,20 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
   BagWalk walk(path, opt, true, log);
   std::vector<LidarFrame> frames;
   std::vector<JointSample> joints;
+  std::vector<int64_t> joint_ns;  // their header stamps, exact [ns]
   struct Img {
     int64_t stamp_ns, bag_ns;  // header stamp, bag receive time (exposure lookup) [ns]
     std::string bytes, ext, where;
   };
   std::vector<Img> images;
+  formats::PoseStampedMsg pose;  // the last one of pose_topic
+  bool have_pose = false;
   walk.Walk([&](const RosBagMessage& m) {
     if (walk.TakeExposure(m)) return;
     if (*m.topic == opt.lidar_topic) {
       frames.push_back(walk.Lidar(m, &res->dropped_noise));
     } else if (*m.topic == opt.joint_topic) {
-      formats::JointStateMsg j = formats::DecodeJointState(m.data, m.size);
+      formats::JointStateMsg j = formats::DecodeJointState(m.data, m.size, m.wire);
       walk.other_order.Next(path, m, j.header.stamp.Ns());
       int iy = -1, ip = -1;
       std::string names;
@@ -228,12 +240,16 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
                               std::to_string(j.position.size()) + " positions");
       }
       joints.push_back({j.header.stamp.Seconds(), j.position[iy], j.position[ip]});
+      joint_ns.push_back(j.header.stamp.Ns());
+    } else if (*m.topic == opt.pose_topic) {
+      pose = formats::DecodePoseStamped(m.data, m.size, m.wire);
+      have_pose = true;
     } else {
       Img im;
-      im.bytes = ImageBytes(*m.datatype, m.data, m.size, &im.stamp_ns, &im.ext);
+      im.bytes = ImageBytes(*m.datatype, m.data, m.size, m.wire, &im.stamp_ns, &im.ext);
       walk.camera_order.Next(path, m, im.stamp_ns);
       im.where = MessageWhere(m);
-      im.bag_ns = int64_t(m.bag_time_s * 1e9);
+      im.bag_ns = m.bag_time_ns;
       images.push_back(std::move(im));
     }
   });
@@ -255,7 +271,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
   std::vector<formats::StationImageRow> simages;
   for (size_t k = 0; k < states.size(); ++k) {
     const GimbalState& s = states[k];
-    const int64_t t0 = std::llround(s.stamp_start * 1e9), t1 = std::llround(s.stamp_end * 1e9);
+    const int64_t t0 = joint_ns[s.first], t1 = joint_ns[s.first + s.samples - 1];
     bool with_time = true;
     for (const auto& f : frames) with_time = with_time && !f.t_ns.empty();
     formats::PointCloud c = EmptyCloud(with_time);
@@ -268,7 +284,7 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
     }
     const std::string file = Numbered("%03zu.pcd", k);
     WritePayload((dir / "scans" / file).string(), formats::EncodePcd(c, enc));
-    scans.push_back({int(k), s.pitch_deg, s.yaw_deg, s.stamp_start, s.stamp_end, file, 0});
+    scans.push_back({int(k), s.pitch_deg, s.yaw_deg, NsToSeconds(t0), NsToSeconds(t1), file, 0});
     res->points += c.size();
     size_t n = 0;
     for (const auto& im : images) {
@@ -277,6 +293,14 @@ void ImportStation(const std::string& sid, const std::string& path, const fs::pa
       WritePayload((dir / "images" / name).string(), im.bytes);
       simages.push_back({int(k), name, walk.Exposure(im.bag_ns, im.where), 0});
     }
+  }
+  if (have_pose) {
+    formats::Station st;
+    st.id = sid;
+    const double* q = pose.orientation;
+    st.map_from_base.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().matrix();
+    st.map_from_base.translation() = Eigen::Vector3d(pose.position);
+    formats::WriteStationYaml((dir / "station.yaml").string(), st);
   }
   formats::WriteScansCsv((dir / "scans.csv").string(), scans);
   if (!opt.camera_topic.empty())
@@ -300,7 +324,7 @@ ImportResult ImportSession(const ImportRequest& req, const ImportOptions& opt,
   }
   // The rig file is checked right after the run bag's index is read, before any message: a
   // missing key fails in a second.
-  const double start = formats::Ros1BagReader(req.run_bag).start_time_s();
+  const double start = formats::OpenRosBag(req.run_bag)->start_time_s();
   formats::SessionMeta meta = ReadRig(req.rig_yaml, start);
   const fs::path tmp = dest.parent_path() /
                        ("." + dest.filename().string() + ".import-" + std::to_string(::getpid()));
