@@ -367,6 +367,38 @@ fine:
   slice_z_m: 1.5
   # Thickness of that slice [m].
   slice_thickness_m: 0.05
+  # Denoising of the fine map (stages/fine/denoise.h, docs/fine.md "Denoising"): each return
+  # moved along the normal onto a plane fitted to the many returns of its surface (up to two
+  # planes per voxel, so edges stay sharp; a return only goes to a plane it saw from the
+  # front, so a slab's two faces stay apart). false: map.ply holds the raw returns, bit for
+  # bit as before [true|false].
+  denoise: true
+  # The station scanner's range noise 1 sigma at 0 m (Mid-360 class: 2 cm at 10 m) [m] ...
+  denoise_range_sigma_0_m: 0.01
+  # ... and its growth per metre of range [m/m].
+  denoise_range_sigma_per_m: 0.001
+  # One local fit per voxel of this edge [m].
+  denoise_voxel_m: 0.03
+  # Fit radius along the surface: this many sigmas of the voxel's returns (5 cm at 3 m),
+  # clamped to [denoise_min_radius_m, denoise_max_radius_m] [-].
+  denoise_radius_sigmas: 4
+  # Smallest fit radius [m].
+  denoise_min_radius_m: 0.03
+  # Largest fit radius: how far an edge reaches into a fit [m].
+  denoise_max_radius_m: 0.06
+  # A return is fitted to a plane when within this many sigmas of it [-].
+  denoise_inlier_sigmas: 2.5
+  # A return is moved onto the nearest plane (its voxel's, else a neighbour's) within this
+  # many sigmas; farther from every plane (a third surface, a mixed return) it stays [-].
+  denoise_max_shift_sigmas: 4
+  # A plane is one surface when its inliers' RMS distance is at most this many sigmas [-].
+  denoise_max_rms_sigmas: 1.2
+  # Inliers a plane needs [count].
+  denoise_min_points: 20
+  # Points per fit at most (a regular stride of a denser neighbourhood) [count].
+  denoise_max_fit_points: 400
+  # RANSAC plane hypotheses per plane and voxel [count].
+  denoise_ransac_trials: 24
 plan:
   # Occupancy voxel edge [m]. Free space is carved along the mobile run's rays.
   voxel_m: 0.1

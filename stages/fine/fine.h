@@ -11,6 +11,7 @@
 #include "formats/session.h"
 #include "stages/common/gicp.h"
 #include "stages/common/stage.h"
+#include "stages/fine/denoise.h"
 
 namespace hm::fine {
 
@@ -44,6 +45,7 @@ struct FineOptions : StageOptions {
   double roi_margin_m;           // the fine map keeps points this far outside the ROI [m]
   double slice_z_m;              // height of the horizontal slice in the pictures [m]
   double slice_thickness_m;      // thickness of that slice [m]
+  DenoiseOptions denoise;        // the fine map's denoising (denoise.h; keys denoise*)
 
   void Bind(OptionBinder& b) override;
   bool Check(std::string* why) const override;

@@ -71,9 +71,25 @@ void FineOptions::Bind(OptionBinder& b) {
   b.Double("slice_z_m", &slice_z_m, "m", "Height (map z) of the slice drawn in the pictures", -1000,
            1000);
   b.Double("slice_thickness_m", &slice_thickness_m, "m", "Thickness of that slice", 0.001, 10);
+  DenoiseOptions& d = denoise;  // denoise.h has what each does
+  b.Bool("denoise", &d.enabled, "Project the fine map onto local planes (false: raw returns)");
+  b.Double("denoise_range_sigma_0_m", &d.range_sigma_0_m, "m", "Range noise 1 sigma at 0 m", 0, 1);
+  b.Double("denoise_range_sigma_per_m", &d.range_sigma_per_m, "m/m", "Its growth per m", 0, 1);
+  b.Double("denoise_voxel_m", &d.voxel_m, "m", "One fit per voxel of this edge", 0.001, 1);
+  b.Double("denoise_radius_sigmas", &d.radius_sigmas, "", "Fit radius in sigmas", 0.1, 100);
+  b.Double("denoise_min_radius_m", &d.min_radius_m, "m", "Fit radius at least", 0.001, 1);
+  b.Double("denoise_max_radius_m", &d.max_radius_m, "m", "Fit radius at most", 0.001, 1);
+  b.Double("denoise_inlier_sigmas", &d.inlier_sigmas, "", "Inlier band in sigmas", 0.1, 10);
+  b.Double("denoise_max_shift_sigmas", &d.max_shift_sigmas, "", "Move band in sigmas", 0.1, 10);
+  b.Double("denoise_max_rms_sigmas", &d.max_rms_sigmas, "", "One surface: RMS <= this", 0.1, 10);
+  b.Int("denoise_min_points", &d.min_points, "", "Inliers a plane needs", 3, 100000);
+  b.Int("denoise_max_fit_points", &d.max_fit_points, "", "Points per fit at most", 3, 1000000);
+  b.Int("denoise_ransac_trials", &d.ransac_trials, "", "RANSAC hypotheses per plane", 1, 10000);
+  d.num_threads = gicp.num_threads;
 }
 
 bool FineOptions::Check(std::string* why) const {
+  if (!CheckDenoise(denoise, why)) return false;
   std::string g;
   if (!gicp.Check(&g)) {
     *why = "gicp: " + g;

@@ -108,6 +108,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
       fin.values.push_back(in ? in->values[i] : 0.0);
     }
   }
+  const DenoiseResult dn =
+      DenoiseScans(r.map_from_lidar, fid.values, opt.denoise, &fine.xyz, &ctx.log());
   fine.fields = {fid, fin};
   formats::WritePly(ctx.StagePath("map.ply"), fine);
   formats::PointCloud merged;
@@ -146,6 +148,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   ctx.metrics()["rounds"] = r.rounds;
   ctx.metrics()["converged"] = r.converged;
   ctx.metrics()["fine_map_points"] = fine.size();
+  ctx.metrics()["denoise"] = {{"enabled", opt.denoise.enabled},
+                              {"projected", dn.projected},
+                              {"neighbour", dn.neighbour},
+                              {"kept_raw", dn.kept_raw}};
   if (index.has_truth) {
     const std::string truth = index.truth_dir + "/stations.yaml";
     ctx.AddInput(truth);
