@@ -37,7 +37,13 @@ struct VoxelFit {
   int planes = 0;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // the voxel's centroid [m]
   double radius = 0;                                 // tangential reach of the fit [m]
+  int edge = 0;  // two planes meeting at an edge: +1 convex, -1 concave, 0 none (ClassifyEdge)
+  Eigen::Vector3d line_point = Eigen::Vector3d::Zero(), line_dir = Eigen::Vector3d::UnitZ();
 };
+
+// Two planes closer to parallel than asin(this) (20°) are two faces of a slab, not an edge.
+constexpr double kMinEdgeSin = 0.34;
+constexpr double kLayerCos = 0.94;  // cos 20°
 
 uint64_t VoxelKey(const Eigen::Vector3d& p, double voxel) {
   const auto cell = [&](double x) {
@@ -62,16 +68,20 @@ struct Pool {
   std::vector<Eigen::Vector3d> p, view;  // point, direction to its scan origin (unit)
 };
 
-// Best plane by RANSAC over pool points not yet taken: most points within `band` of it and
-// within `radius` of `centre` along it. Returns false when no hypothesis gets min_points.
+// Best plane by RANSAC over pool points not yet taken, scored by a Gaussian kernel of σ on
+// the distances of the points within `band` of it (and within `radius` of `centre` along
+// it): a plane through one face's returns scores above a bevel across an edge that holds as
+// many returns but spread over the band. False when the best has fewer than min_points.
 bool Ransac(const Pool& pool, const std::vector<char>& taken, const Eigen::Vector3d& centre,
-            double radius, double band, const DenoiseOptions& o, uint64_t* rng, Plane* out) {
+            double radius, double sigma, double band, const DenoiseOptions& o, uint64_t* rng,
+            Plane* out) {
   std::vector<int> free;
   for (size_t i = 0; i < pool.p.size(); ++i) {
     if (!taken[i]) free.push_back(static_cast<int>(i));
   }
   if (static_cast<int>(free.size()) < o.min_points) return false;
-  int best = 0;
+  double best = 0;
+  const double k = -0.5 / (sigma * sigma);
   for (int t = 0; t < o.ransac_trials; ++t) {
     const Eigen::Vector3d& a = pool.p[free[Next(rng) % free.size()]];
     const Eigen::Vector3d& b = pool.p[free[Next(rng) % free.size()]];
@@ -80,22 +90,50 @@ bool Ransac(const Pool& pool, const std::vector<char>& taken, const Eigen::Vecto
     if (n.norm() < 1e-3 * (b - a).squaredNorm() + 1e-12) continue;
     n.normalize();
     int count = 0;
+    double score = 0;
     for (int i : free) {
-      const Eigen::Vector3d q = pool.p[i] - a;
-      const double d = n.dot(q);
+      const double d = n.dot(pool.p[i] - a);
       if (std::abs(d) > band) continue;
       const Eigen::Vector3d r = pool.p[i] - centre;
       const double dn = n.dot(r);
-      if (r.squaredNorm() - dn * dn <= radius * radius) ++count;
+      if (r.squaredNorm() - dn * dn > radius * radius) continue;
+      ++count;
+      score += std::exp(k * d * d);
     }
-    if (count > best) {
-      best = count;
+    if (count >= o.min_points && score > best) {
+      best = score;
       out->n = n;
       out->c = a;
+      out->inliers = count;
     }
   }
-  out->inliers = best;
-  return best >= o.min_points;
+  return best > 0;
+}
+
+// Two planes that meet at an edge: the surface is the boundary of the solid behind both
+// (convex: each plane's points lie behind the other) or behind either (concave: in front).
+// Classified from the planes' centroids; parallel pairs (a slab) and unclear ones are none.
+void ClassifyEdge(VoxelFit* f) {
+  if (f->planes < 2) return;
+  const Plane& a = f->plane[0];
+  const Plane& b = f->plane[1];
+  const Eigen::Vector3d u = a.n.cross(b.n);
+  if (u.norm() < kMinEdgeSin) return;
+  const double ab = a.n.dot(b.c - a.c), ba = b.n.dot(a.c - b.c);
+  if (ab < 0 && ba < 0) f->edge = 1;
+  if (ab > 0 && ba > 0) f->edge = -1;
+  if (f->edge == 0) return;
+  f->line_dir = u.normalized();
+  Eigen::Matrix3d m;
+  m << a.n.transpose(), b.n.transpose(), f->line_dir.transpose();
+  f->line_point =
+      m.inverse() * Eigen::Vector3d(a.n.dot(a.c), b.n.dot(b.c), f->line_dir.dot(f->centre));
+}
+
+// Two planes facing the same way, nearly parallel and closer than two bands: one surface's
+// noise split into two layers (each half a Gaussian), not two surfaces.
+bool Layered(const Plane& a, const Plane& b, double band) {
+  return a.n.dot(b.n) > kLayerCos && std::abs(a.n.dot(b.c - a.c)) < 2 * band;
 }
 
 // Up to two planes for the voxel centred at `centre`; a plane is kept when its inliers' RMS
@@ -111,7 +149,7 @@ VoxelFit FitVoxel(const Pool& pool, const Eigen::Vector3d& centre, double sigma,
   Plane hyp[2];
   int n = 0;
   for (; n < 2; ++n) {
-    if (!Ransac(pool, taken, centre, radius, band, o, &rng, &hyp[n])) break;
+    if (!Ransac(pool, taken, centre, radius, sigma, band, o, &rng, &hyp[n])) break;
     for (size_t i = 0; i < pool.p.size(); ++i) {
       if (std::abs(hyp[n].n.dot(pool.p[i] - hyp[n].c)) <= band) taken[i] = 1;
     }
@@ -124,6 +162,7 @@ VoxelFit FitVoxel(const Pool& pool, const Eigen::Vector3d& centre, double sigma,
     }
     if (s < 0) hyp[k].n = -hyp[k].n;
   }
+  if (n == 2 && Layered(hyp[0], hyp[1], band)) n = 1;
   // Assign every point to the nearer plane it faces, refit each by PCA of its own points.
   std::vector<double> rms(2, 0.0);
   for (int iter = 0; iter < 3 && n > 0; ++iter) {
@@ -167,31 +206,45 @@ VoxelFit FitVoxel(const Pool& pool, const Eigen::Vector3d& centre, double sigma,
       hyp[kept++] = p;
     }
     n = kept;
+    if (n == 2 && Layered(hyp[0], hyp[1], band)) {
+      n = 1;
+      iter = std::min(iter, 1);  // refit the one left with all its points
+    }
   }
   for (int k = 0; k < n; ++k) {
     if (rms[static_cast<size_t>(k)] <= o.max_rms_sigmas * sigma) fit.plane[fit.planes++] = hyp[k];
   }
+  ClassifyEdge(&fit);
   return fit;
 }
 
-// The plane of `fit` nearest to p among those p faces and lies within `band` of (and within
-// the fit's radius along); -1 when none.
-int NearestPlane(const VoxelFit& fit, const Eigen::Vector3d& p, const Eigen::Vector3d& view,
-                 double band, double* dist) {
-  int best = -1;
+// The closest point to p of the fit's surface (a plane, or two meeting at an edge) on a face
+// p's scan saw from the front, when within `band` of p (and within the fit's radius along
+// it). A projection onto one plane that lands beyond the edge goes onto the edge instead.
+bool Project(const VoxelFit& fit, const Eigen::Vector3d& p, const Eigen::Vector3d& view,
+             double* band, Eigen::Vector3d* out) {
+  bool found = false;
   for (int k = 0; k < fit.planes; ++k) {
     const Plane& pl = fit.plane[k];
     if (pl.n.dot(view) <= 0) continue;
-    const double d = pl.n.dot(p - pl.c);
     const Eigen::Vector3d r = p - fit.centre;
     const double dn = pl.n.dot(r);
-    if (std::abs(d) <= band && r.squaredNorm() - dn * dn <= fit.radius * fit.radius) {
-      band = std::abs(d);
-      *dist = d;
-      best = k;
+    if (r.squaredNorm() - dn * dn > fit.radius * fit.radius) continue;
+    Eigen::Vector3d q = p - pl.n.dot(p - pl.c) * pl.n;
+    if (fit.edge != 0) {
+      const Plane& other = fit.plane[1 - k];
+      if (fit.edge * other.n.dot(q - other.c) > 0) {
+        q = fit.line_point + fit.line_dir.dot(p - fit.line_point) * fit.line_dir;
+      }
+    }
+    const double d = (q - p).norm();
+    if (d <= *band) {
+      *band = d;
+      *out = q;
+      found = true;
     }
   }
-  return best;
+  return found;
 }
 
 }  // namespace
@@ -272,39 +325,26 @@ DenoiseResult Denoise(const std::vector<Eigen::Vector3d>& origins,
   for (size_t v = 0; v < nv; ++v) {
     for (size_t j = begin[v]; j < begin[v + 1]; ++j) {
       const size_t i = static_cast<size_t>(keyed[j].second);
-      const double band = o.max_shift_sigmas * sigma[i];
-      double d = 0;
-      int k = NearestPlane(fits[v], pts[i], view[i], band, &d);
-      const VoxelFit* f = &fits[v];
-      if (k < 0) {
-        double best = band;
-        for (int64_t dx : offs) {
-          for (int64_t dy : offs) {
-            for (int64_t dz : offs) {
-              if (dx == 0 && dy == 0 && dz == 0) continue;
-              const Eigen::Vector3d q =
-                  pts[i] + o.voxel_m * Eigen::Vector3d(static_cast<double>(dx),
-                                                       static_cast<double>(dy),
-                                                       static_cast<double>(dz));
-              const auto it = voxel_of_key.find(VoxelKey(q, o.voxel_m));
-              if (it == voxel_of_key.end()) continue;
-              double dd = 0;
-              const int kk =
-                  NearestPlane(fits[static_cast<size_t>(it->second)], pts[i], view[i], best, &dd);
-              if (kk >= 0 && std::abs(dd) <= best) {
-                best = std::abs(dd);
-                d = dd;
-                k = kk;
-                f = &fits[static_cast<size_t>(it->second)];
-              }
+      double band = o.max_shift_sigmas * sigma[i];
+      if (Project(fits[v], pts[i], view[i], &band, &out[i])) {
+        how[i] = 1;
+        continue;
+      }
+      for (int64_t dx : offs) {
+        for (int64_t dy : offs) {
+          for (int64_t dz : offs) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            const Eigen::Vector3d q = pts[i] + o.voxel_m * Eigen::Vector3d(static_cast<double>(dx),
+                                                                           static_cast<double>(dy),
+                                                                           static_cast<double>(dz));
+            const auto it = voxel_of_key.find(VoxelKey(q, o.voxel_m));
+            if (it == voxel_of_key.end()) continue;
+            if (Project(fits[static_cast<size_t>(it->second)], pts[i], view[i], &band, &out[i])) {
+              how[i] = 2;
             }
           }
         }
-        if (k >= 0) how[i] = 2;
-      } else {
-        how[i] = 1;
       }
-      if (k >= 0) out[i] = pts[i] - d * f->plane[k].n;
     }
   }
 
