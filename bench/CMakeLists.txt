@@ -51,3 +51,7 @@ endif()
 add_executable(intrinsics_bench intrinsics_bench.cpp ${HM_ROOT}/tests/unit/intrinsics/board_render.cpp)
 target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(intrinsics_bench PRIVATE hm_stage_intrinsics ${OpenCV_LIBS} hm_warnings)
+
+# Fine-map denoising vs the true mesh: flat and near-edge figures (issue 29).
+add_executable(denoise_bench denoise_bench.cpp)
+target_link_libraries(denoise_bench PRIVATE hm_stage_metrics hm_formats hm_warnings)

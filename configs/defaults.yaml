@@ -399,6 +399,9 @@ fine:
   denoise_max_fit_points: 400
   # RANSAC plane hypotheses per plane and voxel [count].
   denoise_ransac_trials: 24
+  # With denoise on, also write the raw returns beside, W/fine/map_raw.ply (same fields; not
+  # an output Make tracks) [true|false].
+  denoise_write_raw: false
 plan:
   # Occupancy voxel edge [m]. Free space is carved along the mobile run's rays.
   voxel_m: 0.1

@@ -41,6 +41,7 @@ struct DenoiseOptions {
                              // beyond this (bounds the time on dense floors) [count]
   int ransac_trials;         // plane hypotheses per plane and voxel [count]
   int num_threads;           // OpenMP threads [count]
+  bool write_raw;            // the fine stage also writes the raw returns (map_raw.ply)
 };
 
 struct DenoiseResult {

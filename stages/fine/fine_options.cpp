@@ -85,6 +85,7 @@ void FineOptions::Bind(OptionBinder& b) {
   b.Int("denoise_min_points", &d.min_points, "", "Inliers a plane needs", 3, 100000);
   b.Int("denoise_max_fit_points", &d.max_fit_points, "", "Points per fit at most", 3, 1000000);
   b.Int("denoise_ransac_trials", &d.ransac_trials, "", "RANSAC hypotheses per plane", 1, 10000);
+  b.Bool("denoise_write_raw", &d.write_raw, "Also write the raw returns, W/fine/map_raw.ply");
   d.num_threads = gicp.num_threads;
 }
 

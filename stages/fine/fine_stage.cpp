@@ -108,9 +108,11 @@ void Run(const StageOptions& base, RunContext& ctx) {
       fin.values.push_back(in ? in->values[i] : 0.0);
     }
   }
+  fine.fields = {fid, fin};
+  if (opt.denoise.enabled && opt.denoise.write_raw)
+    formats::WritePly(ctx.StagePath("map_raw.ply"), fine);
   const DenoiseResult dn =
       DenoiseScans(r.map_from_lidar, fid.values, opt.denoise, &fine.xyz, &ctx.log());
-  fine.fields = {fid, fin};
   formats::WritePly(ctx.StagePath("map.ply"), fine);
   formats::PointCloud merged;
   formats::ScalarField min{"intensity", formats::ScalarType::kFloat32, {}};
