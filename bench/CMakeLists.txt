@@ -61,3 +61,7 @@ endif()
 add_executable(laz_bench laz_bench.cpp)
 target_link_libraries(laz_bench PRIVATE hm_formats OpenMP::OpenMP_CXX hm_warnings)
 target_compile_definitions(laz_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")
+
+# Fine-map denoising vs the true mesh: flat and near-edge figures (issue 29).
+add_executable(denoise_bench denoise_bench.cpp)
+target_link_libraries(denoise_bench PRIVATE hm_stage_metrics hm_formats hm_warnings)

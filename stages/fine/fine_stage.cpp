@@ -109,6 +109,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
     }
   }
   fine.fields = {fid, fin};
+  if (opt.denoise.enabled && opt.denoise.write_raw)
+    formats::WritePly(ctx.StagePath("map_raw.ply"), fine);
+  const DenoiseResult dn =
+      DenoiseScans(r.map_from_lidar, fid.values, opt.denoise, &fine.xyz, &ctx.log());
   formats::WritePly(ctx.StagePath("map.ply"), fine);
   formats::PointCloud merged;
   formats::ScalarField min{"intensity", formats::ScalarType::kFloat32, {}};
@@ -146,6 +150,10 @@ void Run(const StageOptions& base, RunContext& ctx) {
   ctx.metrics()["rounds"] = r.rounds;
   ctx.metrics()["converged"] = r.converged;
   ctx.metrics()["fine_map_points"] = fine.size();
+  ctx.metrics()["denoise"] = {{"enabled", opt.denoise.enabled},
+                              {"projected", dn.projected},
+                              {"neighbour", dn.neighbour},
+                              {"kept_raw", dn.kept_raw}};
   if (index.has_truth) {
     const std::string truth = index.truth_dir + "/stations.yaml";
     ctx.AddInput(truth);
