@@ -51,3 +51,10 @@ endif()
 add_executable(intrinsics_bench intrinsics_bench.cpp ${HM_ROOT}/tests/unit/intrinsics/board_render.cpp)
 target_include_directories(intrinsics_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(intrinsics_bench PRIVATE hm_stage_intrinsics ${OpenCV_LIBS} hm_warnings)
+
+# Point-by-point colour difference of two exports' map.ply (the colourization's accuracy check).
+add_executable(colour_diff colour_diff.cpp)
+target_link_libraries(colour_diff PRIVATE hm_formats hm_warnings)
+# calibrate's exposure fusion, whole image vs the ring's square, on a real bracket.
+add_executable(fusion_bench fusion_bench.cpp)
+target_link_libraries(fusion_bench PRIVATE hm_stage_calibrate hm_warnings)

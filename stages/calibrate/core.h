@@ -30,11 +30,16 @@ struct FusionOptions {
   double saturation_weight = 1;     // ωs of colour brackets (grey ones have no saturation) [-]
   double exposure_weight = 0;       // ωe of colour brackets [-]
   double grey_exposure_weight = 1;  // ωe of grey brackets (their ωs is 0) [-]
+  // The ring (centre, outer radius) when ring_radius_px > 0: only its bounding square, widened
+  // by a margin, is fused (edges are only sought inside it); the pixels outside take the
+  // bracket's middle frame. [px]
+  double ring_u0 = 0, ring_v0 = 0, ring_radius_px = 0;
 };
 // One channel, or three equal ones.
 bool IsGreyFrame(const Frame& f);
 // Mertens exposure fusion of a bracket (one size and bit depth; 16-bit samples scale by
-// 255/65535) as 8-bit: one channel when every frame is grey, BGR otherwise.
+// 255/65535) as 8-bit: one channel when every frame is grey, BGR otherwise; inside the ring's
+// square only when `o` gives the ring.
 Image8 FuseExposures(const std::vector<Frame>& bracket, const FusionOptions& o);
 
 struct CameraEdgeOptions {

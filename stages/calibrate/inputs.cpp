@@ -76,7 +76,11 @@ CameraView ReadCameraView(const formats::IndexedStation& st, int state,
   v.bracket = int(bracket.size());
   if (bracket.empty()) return v;
   v.bits = bracket[0].bits;
-  v.fused = FuseExposures(bracket, FusionOptionsOf(opt));
+  FusionOptions fo = FusionOptionsOf(opt);
+  fo.ring_u0 = meta.camera.intrinsics.u0;
+  fo.ring_v0 = meta.camera.intrinsics.v0;
+  fo.ring_radius_px = meta.camera.image.ring_max_px;
+  v.fused = FuseExposures(bracket, fo);
   v.grey = v.fused.channels == 1;
   v.fusion_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo, &v.canny);

@@ -1,4 +1,4 @@
-add_library(hm_stage_export STATIC colorize.cpp surfaces.cpp georef.cpp images.cpp deliverables.cpp
+add_library(hm_stage_export STATIC colorize.cpp colorize_blocks.cpp surfaces.cpp georef.cpp images.cpp deliverables.cpp
             point_order.cpp
             inputs.cpp export_stage.cpp scans_e57.cpp)
 target_link_libraries(hm_stage_export PUBLIC hm_common

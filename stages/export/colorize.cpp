@@ -9,6 +9,7 @@
 #endif
 
 #include "stages/common/camera_model.h"
+#include "stages/export/colorize_view.h"
 #include "stages/export/surfaces.h"
 
 namespace hm::exporter {
@@ -34,6 +35,10 @@ constexpr float kDiscInSpacings = 2.0f;  // [spacing]
 // cos of the incidence below which an inclined surface's weight stops falling (a floor seen
 // at 87° still beats no colour; weights must stay > 0).
 constexpr float kMinWeightCos = 0.05f;
+// The map's blocks (colorize_blocks.h): a view tests a block's bounding sphere against its range
+// and polar band before touching its points. Half a metre keeps a block's points few enough
+// (hundreds on a fine map) that a sphere half outside the range or the ring costs little.
+constexpr double kBlockEdgeM = 0.5;  // [m]
 // blend_gate_dn (colorize.h): a sample that far from the best-resolved one shows something
 // else there (a texture edge blurred differently by a coarser view, the foreground at a
 // silhouette) rather than noise (σ ≈ 4–6 DN). On the simulated room (docs/export.md) the gate
@@ -90,20 +95,33 @@ Colorizer::Colorizer(const std::vector<Eigen::Vector3d>& points, const std::vect
   }
   grid_rows_ = static_cast<long>(std::ceil(cal.image.rows / o.zbuffer_cell_px));
   grid_cols_ = static_cast<long>(std::ceil(cal.image.cols / o.zbuffer_cell_px));
-  const size_t nk = static_cast<size_t>(o.blend_views);
-  best_w_.assign(points.size() * nk, 0.0f);
-  best_rgb_.assign(points.size() * nk * 3, 0.0f);
   zbuf_.resize(static_cast<size_t>(grid_rows_ * grid_cols_));
-  surfaces_ = EstimateSurfaces(points, kNeighbourhoodInRadii * o.point_radius_m, kNeighbourBound);
-  for (uint8_t c : surfaces_.neighbours) isolated_ += c < o.min_occluder_neighbors;
-  // Each point's disc: point_radius_m, or less where the local spacing says the map is denser.
-  radius_.resize(points.size());
-  const float r_max = static_cast<float>(o.point_radius_m);
-  for (size_t i = 0; i < points.size(); ++i) {
-    const float sp = surfaces_.spacing[i];
-    radius_[i] = sp > 0 ? std::min(r_max, kDiscInSpacings * sp) : r_max;
+  theta_mask_ = std::make_unique<ThetaMask>(cal.image, cal.intrinsics,
+                                            cal.image.ring_min_px + o.ring_margin_px,
+                                            cal.image.ring_max_px - o.ring_margin_px);
+  {
+    PointSurfaces surfaces =
+        EstimateSurfaces(points, kNeighbourhoodInRadii * o.point_radius_m, kNeighbourBound);
+    for (uint8_t c : surfaces.neighbours) isolated_ += c < o.min_occluder_neighbors;
+    blocks_ = MakeBlocks(points, time, kBlockEdgeM);
+    // Each point's disc: point_radius_m, or less where the local spacing says the map is
+    // denser. The per-point arrays follow the blocks' order: a view reads them in sequence.
+    const size_t m = blocks_.order.size();
+    radius_.resize(m);
+    normal_.resize(m);
+    occluder_.resize(m);
+    const float r_max = static_cast<float>(o.point_radius_m);
+    for (size_t j = 0; j < m; ++j) {
+      const size_t i = blocks_.order[j];
+      const float sp = surfaces.spacing[i];
+      radius_[j] = sp > 0 ? std::min(r_max, kDiscInSpacings * sp) : r_max;
+      normal_[j] = surfaces.normal[i];
+      occluder_[j] = surfaces.neighbours[i] >= o.min_occluder_neighbors;
+    }
   }
-  surfaces_.spacing = {};  // radius_ holds what is needed
+  const size_t nk = static_cast<size_t>(o.blend_views);
+  best_w_.assign(blocks_.order.size() * nk, 0.0f);
+  best_rgb_.assign(blocks_.order.size() * nk * 3, 0.0f);
   // A point whose time is not finite passes every view's window test in AddView: then no view
   // may be skipped (HasPointsInWindow says true throughout).
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -150,71 +168,21 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
                                 std::to_string(image.cols) + " px, the calibration's is " +
                                 std::to_string(g.rows) + "x" + std::to_string(g.cols));
   }
-  const double* poly = k.a.data();
-  const int na = static_cast<int>(k.a.size());
-  const size_t n = points_.size();
   const size_t nk = static_cast<size_t>(o_.blend_views);
-  // Reused from view to view: a fresh 40 bytes per point each view was page faults (on 29.5 M
-  // points, 1.2 GB per view).
-  proj_.resize(n);
-  std::vector<Projection>& proj = proj_;
+  const ViewGeometry vg{&g, &k, &o_, grid_cols_};
   const Eigen::Matrix3d R = view.camera_from_map.linear();
   const Eigen::Vector3d t = view.camera_from_map.translation();
-  // 1. Project every point in range (occluders come from the whole map, not the window).
-#pragma omp parallel for schedule(static)
-  for (long li = 0; li < static_cast<long>(n); ++li) {
-    Projection& pr = proj[static_cast<size_t>(li)];
-    pr.cell = -1;
-    const Eigen::Vector3d p = R * points_[static_cast<size_t>(li)] + t;
-    const double r = p.norm();
-    if (r < o_.min_range_m || r > o_.max_range_m || !(r > 1e-12)) continue;
-    // Π of eq. 2–5 (ProjectRing) with r(θ) and r'(θ) from one Horner pass and cos φ, sin φ,
-    // sin θ as ratios: the transcendental calls of the generic projection (acos twice, atan2,
-    // sincos, sin, hypot) were half of a view's time on the demo fine map.
-    const double rxy = std::sqrt(p.x() * p.x() + p.y() * p.y());
-    const double theta = std::acos(std::clamp(p.z() / r, -1.0, 1.0));
-    double rad = poly[na - 1], drad = 0;
-    for (int j = na - 2; j >= 0; --j) {
-      drad = drad * theta + rad;
-      rad = rad * theta + poly[j];
-    }
-    const double cphi = rxy > 0 ? p.x() / rxy : 1.0, sphi = rxy > 0 ? p.y() / rxy : 0.0;
-    const double x = rad * cphi, y = rad * sphi;
-    const Eigen::Vector2d uv(k.c * x + k.d * y + k.u0, k.e * x + y + k.v0);
-    if (uv[0] < 0 || uv[1] < 0 || uv[0] > g.rows - 1 || uv[1] > g.cols - 1) continue;
-    pr = Projection();
-    const double radial = std::abs(drad);
-    const double s = rxy / r;  // sin θ
-    const double tangential = s > 1e-9 ? std::abs(rad) / s : radial;
-    // The footprint of a disc of point_radius_m facing the camera: an ellipse in the image
-    // whose axes follow the ring's radial and tangential resolution.
-    const double ang = radius_[static_cast<size_t>(li)] / r;  // [rad]
-    const double du0 = uv[0] - k.u0, dv0 = uv[1] - k.v0;
-    const double rho = std::sqrt(du0 * du0 + dv0 * dv0);
-    pr.cell = static_cast<long>(uv[0] / o_.zbuffer_cell_px) * grid_cols_ +
-              static_cast<long>(uv[1] / o_.zbuffer_cell_px);
-    pr.u = static_cast<float>(uv[0]);
-    pr.v = static_cast<float>(uv[1]);
-    pr.range = static_cast<float>(r);
-    pr.res_min = static_cast<float>(std::min(radial, tangential));
-    const Eigen::Vector3f& nm = surfaces_.normal[static_cast<size_t>(li)];
-    if (nm.squaredNorm() > 0) {
-      pr.cos_inc = static_cast<float>(std::abs((R * nm.cast<double>()).dot(p)) / r);
-    }
-    const double cap = o_.max_splat_cells;
-    pr.splat_r = static_cast<float>(std::min(cap, ang * radial / o_.zbuffer_cell_px));
-    pr.splat_t = static_cast<float>(std::min(cap, ang * tangential / o_.zbuffer_cell_px));
-    if (rho > 1e-9) {
-      pr.dir_u = static_cast<float>(du0 / rho);
-      pr.dir_v = static_cast<float>(dv0 / rho);
-    }
-  }
-  // 2. The z-buffer: nearest range per cell, each point splatted over its footprint (half a
-  // cell of slack so that a footprint touching a cell covers it). Isolated points (mixed
-  // returns, see min_occluder_neighbors) occlude nothing.
-  // Each thread splats its share of the points into its own z-buffer, and the buffers merge by
-  // a per-cell minimum: the result does not depend on the order. (One band of rows per thread
-  // had every thread read every point's projection, 1.2 GB per view on 25 M points.)
+  const std::vector<PointBlocks::Block>& blocks = blocks_.blocks;
+  const long nb = static_cast<long>(blocks.size());
+  const auto in_image = [&](double lo, double hi) { return theta_mask_->MayBeInImage(lo, hi); };
+  const auto in_ring = [&](double lo, double hi) { return theta_mask_->MayBeInRing(lo, hi); };
+  // 1. The z-buffer: nearest range per cell, each point in range splatted over its footprint
+  // (half a cell of slack so that a footprint touching a cell covers it). Occluders come from
+  // the whole map, not the window; isolated points (mixed returns, see min_occluder_neighbors)
+  // occlude nothing. Each thread splats its blocks into its own z-buffer, and the buffers merge
+  // by a per-cell minimum: the result does not depend on the order. Projections are computed
+  // again in step 2 rather than kept: 40 bytes per point and view were most of the memory and
+  // of the memory traffic.
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();
@@ -232,21 +200,27 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     tid = omp_get_thread_num();
 #endif
     std::vector<float>& zb = zbufs_[static_cast<size_t>(tid)];
-#pragma omp for schedule(static)
-    for (long li = 0; li < static_cast<long>(n); ++li) {
-      const size_t i = static_cast<size_t>(li);
-      const Projection& pr = proj[i];
-      if (pr.cell < 0 || surfaces_.neighbours[i] < o_.min_occluder_neighbors) continue;
-      const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
-      const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
-      const long s = static_cast<long>(std::max(a, b));
-      const float ia2 = 1.0f / (a * a), ib2 = 1.0f / (b * b);
-      for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
-        for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
-          const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
-          if (x * x * ia2 + y * y * ib2 > 1.0f) continue;
-          float& z = zb[static_cast<size_t>((cu + du) * grid_cols_ + cv + dv)];
-          z = std::min(z, pr.range);
+#pragma omp for schedule(dynamic, 16)
+    for (long bi = 0; bi < nb; ++bi) {
+      const PointBlocks::Block& blk = blocks[static_cast<size_t>(bi)];
+      const Eigen::Vector3d c = R * blk.centre + t;
+      if (!MaySee(blk, c, o_, in_image)) continue;
+      for (uint32_t j = blk.begin; j < blk.end; ++j) {
+        if (!occluder_[j]) continue;
+        Projection pr;
+        const Eigen::Vector3d p = c + R * blocks_.offset[j].cast<double>();
+        if (!ProjectPoint(vg, p, radius_[j], &pr)) continue;
+        const long cu = pr.cell / grid_cols_, cv = pr.cell % grid_cols_;
+        const float a = pr.splat_r + 0.5f, b = pr.splat_t + 0.5f;
+        const long s = static_cast<long>(std::max(a, b));
+        const float ia2 = 1.0f / (a * a), ib2 = 1.0f / (b * b);
+        for (long du = std::max(-s, -cu); du <= s && cu + du < grid_rows_; ++du) {
+          float* row = &zb[static_cast<size_t>((cu + du) * grid_cols_ + cv)];
+          for (long dv = std::max(-s, -cv); dv <= s && cv + dv < grid_cols_; ++dv) {
+            const float x = du * pr.dir_u + dv * pr.dir_v, y = dv * pr.dir_u - du * pr.dir_v;
+            if (x * x * ia2 + y * y * ib2 > 1.0f) continue;
+            row[dv] = std::min(row[dv], pr.range);
+          }
         }
       }
     }
@@ -258,44 +232,62 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
     for (const std::vector<float>& zb : zbufs_) z = std::min(z, zb[static_cast<size_t>(c)]);
     zbuf_[static_cast<size_t>(c)] = z;
   }
-  // 3. Depth test and colour sample for the points of the view's time window.
+  // 2. Depth test and colour sample for the points of the view's time window.
   size_t hidden = 0, visible = 0;
   const double ring_lo = g.ring_min_px + o_.ring_margin_px;
   const double ring_hi = g.ring_max_px - o_.ring_margin_px;
   const double tan_incidence = std::tan(o_.max_incidence_deg * M_PI / 180.0);
-#pragma omp parallel for schedule(static) reduction(+ : hidden, visible)
-  for (long li = 0; li < static_cast<long>(n); ++li) {
-    const size_t i = static_cast<size_t>(li);
-    const Projection& pr = proj[i];
-    if (pr.cell < 0 || time_[i] < view.t_min || time_[i] > view.t_max) continue;
-    const double du = pr.u - k.u0, dv = pr.v - k.v0;
-    const double rho = std::sqrt(du * du + dv * dv);
-    if (rho < ring_lo || rho > ring_hi) continue;
-    // On a surface inclined by β to the view ray, range grows by R·δ·tan β over an angle δ;
-    // δ = the point's own footprint plus one z-buffer cell, β up to max_incidence_deg.
-    const double extent = radius_[i] + pr.range * o_.zbuffer_cell_px / pr.res_min;
-    const double tol = o_.depth_tolerance_m + tan_incidence * extent;
-    if (pr.range > zbuf_[static_cast<size_t>(pr.cell)] + tol) {
-      ++hidden;
-      continue;
+#pragma omp parallel for schedule(dynamic, 16) reduction(+ : hidden, visible)
+  for (long bi = 0; bi < nb; ++bi) {
+    const PointBlocks::Block& blk = blocks[static_cast<size_t>(bi)];
+    // A block whose times all lie in the window needs no test per point; one whose finite
+    // times all lie outside it has no point in it (a point of time NaN passes, as below).
+    const bool all_in = blk.all_times_finite && blk.t_min >= view.t_min && blk.t_max <= view.t_max;
+    if (blk.all_times_finite && (blk.t_max < view.t_min || blk.t_min > view.t_max)) continue;
+    const Eigen::Vector3d c = R * blk.centre + t;
+    if (!MaySee(blk, c, o_, in_ring)) continue;
+    for (uint32_t j = blk.begin; j < blk.end; ++j) {
+      if (!all_in) {
+        const double ti = time_[blocks_.order[j]];
+        if (ti < view.t_min || ti > view.t_max) continue;
+      }
+      Projection pr;
+      const Eigen::Vector3d p = c + R * blocks_.offset[j].cast<double>();
+      if (!ProjectPoint(vg, p, radius_[j], &pr)) continue;
+      const double du = pr.u - k.u0, dv = pr.v - k.v0;
+      const double rho = std::sqrt(du * du + dv * dv);
+      if (rho < ring_lo || rho > ring_hi) continue;
+      // On a surface inclined by β to the view ray, range grows by R·δ·tan β over an angle δ;
+      // δ = the point's own footprint plus one z-buffer cell, β up to max_incidence_deg.
+      const double extent = radius_[j] + pr.range * o_.zbuffer_cell_px / pr.res_min;
+      const double tol = o_.depth_tolerance_m + tan_incidence * extent;
+      if (pr.range > zbuf_[static_cast<size_t>(pr.cell)] + tol) {
+        ++hidden;
+        continue;
+      }
+      ++visible;
+      // Image pixels per metre of surface: the ring's resolution over the range, times cos β
+      // where the surface is inclined by β (its footprint stretches by 1/cos β along the
+      // tilt). Views facing the surface also move the sample least when the point lies off it
+      // (range noise): a tilted view sees a neighbour of the point instead.
+      float cos_inc = 1;  // no normal
+      const Eigen::Vector3f& nm = normal_[j];
+      if (nm.squaredNorm() > 0) {
+        cos_inc = static_cast<float>(std::abs((R * nm.cast<double>()).dot(p)) / p.norm());
+      }
+      const float w = pr.res_min / pr.range * std::max(kMinWeightCos, cos_inc);
+      float* bw = &best_w_[j * nk];
+      float* bc = &best_rgb_[j * nk * 3];
+      size_t slot = nk;
+      while (slot > 0 && bw[slot - 1] < w) --slot;
+      if (slot == nk) continue;
+      for (size_t q = nk - 1; q > slot; --q) {
+        bw[q] = bw[q - 1];
+        std::copy(bc + 3 * (q - 1), bc + 3 * q, bc + 3 * q);
+      }
+      bw[slot] = w;
+      Sample(image, pr.u, pr.v, bc + 3 * slot);
     }
-    ++visible;
-    // Image pixels per metre of surface: the ring's resolution over the range, times cos β
-    // where the surface is inclined by β (its footprint stretches by 1/cos β along the tilt).
-    // Views facing the surface also move the sample least when the point lies off it (range
-    // noise): a tilted view sees a neighbour of the point instead.
-    const float w = pr.res_min / pr.range * std::max(kMinWeightCos, pr.cos_inc);
-    float* bw = &best_w_[i * nk];
-    float* bc = &best_rgb_[i * nk * 3];
-    size_t slot = nk;
-    while (slot > 0 && bw[slot - 1] < w) --slot;
-    if (slot == nk) continue;
-    for (size_t j = nk - 1; j > slot; --j) {
-      bw[j] = bw[j - 1];
-      std::copy(bc + 3 * (j - 1), bc + 3 * j, bc + 3 * j);
-    }
-    bw[slot] = w;
-    Sample(image, pr.u, pr.v, bc + 3 * slot);
   }
   hidden_ += hidden;
   visible_ += visible;
@@ -314,22 +306,23 @@ ColorizeResult Colorizer::Finish() const {
   res.rgb.assign(n * 3, 0);
   res.colored.assign(n, 0);
   res.views.assign(n, 0);
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t j = 0; j < blocks_.order.size(); ++j) {
+    const size_t i = blocks_.order[j];
     double sw = 0;
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     int used = 0;
-    const float* best = &best_rgb_[i * nk * 3];
-    for (size_t j = 0; j < nk; ++j) {
-      const float w = best_w_[i * nk + j];
+    const float* best = &best_rgb_[j * nk * 3];
+    for (size_t q = 0; q < nk; ++q) {
+      const float w = best_w_[j * nk + q];
       if (w <= 0) break;
-      const float* sample = &best_rgb_[(i * nk + j) * 3];
+      const float* sample = &best_rgb_[(j * nk + q) * 3];
       if (std::max({std::abs(sample[0] - best[0]), std::abs(sample[1] - best[1]),
                     std::abs(sample[2] - best[2])}) > float(o_.blend_gate_dn)) {
         continue;
       }
       ++used;
       sw += w;
-      for (int ch = 0; ch < 3; ++ch) c[ch] += w * best_rgb_[(i * nk + j) * 3 + ch];
+      for (int ch = 0; ch < 3; ++ch) c[ch] += w * sample[ch];
     }
     if (used == 0) continue;
     for (int ch = 0; ch < 3; ++ch) {

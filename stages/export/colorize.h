@@ -23,10 +23,12 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "formats/calibration.h"
+#include "stages/export/colorize_blocks.h"
 #include "stages/export/surfaces.h"
 
 namespace hm::exporter {
@@ -92,34 +94,26 @@ class Colorizer {
   ColorizeResult Finish() const;
 
  private:
-  // One point as one view sees it.
-  struct Projection {
-    long cell = -1;              // z-buffer cell index, < 0 when the point is not in this view
-    float u = 0, v = 0;          // pixel (row, column)
-    float range = 0;             // [m]
-    float res_min = 0;           // smaller ring resolution at the point [px/rad]
-    float splat_r = 0;           // splat semi-axis along the ring's radius [cells]
-    float splat_t = 0;           // splat semi-axis along the ring's circles [cells]
-    float dir_u = 1, dir_v = 0;  // unit vector from the image centre to the point
-    float cos_inc = 1;           // |cos| of the angle between view ray and normal (1: no normal)
-  };
   const std::vector<Eigen::Vector3d>& points_;
   const std::vector<double>& time_;
   formats::Calibration cal_;
   ColorizeOptions o_;
   long grid_rows_ = 0, grid_cols_ = 0;
+  // Every per-point array below is in the blocks' order (blocks_.order maps back).
+  PointBlocks blocks_;
+  std::unique_ptr<ThetaMask> theta_mask_;
   std::vector<float> best_w_, best_rgb_;  // blend_views samples per point, best first
   std::vector<float> zbuf_;
   std::vector<std::vector<float>> zbufs_;  // one per thread, merged into zbuf_
-  std::vector<Projection> proj_;           // this view's projection of every point
   std::vector<float> radius_;              // each point's z-buffer disc radius [m]
+  std::vector<Eigen::Vector3f> normal_;    // PCA normal, zero where there is no plane
+  std::vector<uint8_t> occluder_;          // 1: enough neighbours to occlude
   // Point times as a histogram: bin b holds the points with time in t0 + [b, b+1) · bin_s_;
   // time_cum_[b] counts the points of the bins before b.
   double time_t0_ = 0, time_bin_s_ = 1;
   std::vector<size_t> time_cum_;
-  bool any_time_ = false;   // a point's time is not finite: every window holds it
-  PointSurfaces surfaces_;  // neighbour counts and normals of the map points
-  size_t isolated_ = 0;     // points too isolated to occlude (kMinOccluderSupport)
+  bool any_time_ = false;  // a point's time is not finite: every window holds it
+  size_t isolated_ = 0;    // points too isolated to occlude (min_occluder_neighbors)
   size_t hidden_ = 0, visible_ = 0;
   int views_used_ = 0;
 };

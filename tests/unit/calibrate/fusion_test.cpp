@@ -129,6 +129,43 @@ TEST(Fusion, ColourBracketsStayColourAndMismatchedBracketsThrow) {
   EXPECT_THROW(FuseExposures({}, {}), std::invalid_argument);
 }
 
+// Fusing only the ring's square (the speed-up of issue 26): inside the ring the fused image
+// stays within a few DN of the whole image's (the pyramid's coarsest levels differ), outside the
+// square it is the middle frame, and without a ring the whole image is fused as before.
+TEST(Fusion, RingSquareMatchesTheWholeImageInsideTheRing) {
+  const int rows = 256, cols = 384;
+  auto b = Bracket(rows, cols, 3, 8, 5);
+  for (Frame& f : b) f.data[1] += 9;  // unequal channels: a colour bracket
+  FusionOptions ring;
+  ring.ring_u0 = 0.5 * (rows - 1);
+  ring.ring_v0 = 0.5 * (cols - 1);
+  ring.ring_radius_px = 0.3 * rows;
+  const Image8 whole = FuseExposures(b, {}), crop = FuseExposures(b, ring);
+  ASSERT_EQ(crop.channels, 3);
+  ASSERT_EQ(crop.channels, 3);
+  ASSERT_EQ(crop.data.size(), whole.data.size());
+  int worst = 0;
+  size_t inside = 0;
+  for (int u = 0; u < rows; ++u) {
+    for (int v = 0; v < cols; ++v) {
+      if (std::hypot(u - ring.ring_u0, v - ring.ring_v0) > ring.ring_radius_px) continue;
+      ++inside;
+      for (int c = 0; c < 3; ++c) {
+        const size_t k = (size_t(u) * cols + v) * 3 + c;
+        worst = std::max(worst, std::abs(int(crop.data[k]) - int(whole.data[k])));
+      }
+    }
+  }
+  ASSERT_GT(inside, 10000u);
+  EXPECT_LE(worst, 6);
+  // Column 0 lies outside the square (it spans v0 ± 0.3 rows + the margin): the middle frame.
+  for (int u = 1; u < rows; u += 17) {
+    const size_t k = size_t(u) * cols * 3;
+    EXPECT_EQ(crop.data[k], b[b.size() / 2].data[k]) << "row " << u;
+  }
+  EXPECT_NE(crop.data, whole.data);  // the square was fused on its own
+}
+
 // A vertical step of `contrast` DN in a noisy grey image, the ring about the centre.
 Image8 StepImage(int rows, int cols, double contrast, unsigned seed) {
   std::mt19937 rng(seed);
