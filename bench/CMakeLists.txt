@@ -65,3 +65,10 @@ target_compile_definitions(laz_bench PRIVATE HM_SOURCE_DIR="${HM_ROOT}")
 # Fine-map denoising vs the true mesh: flat and near-edge figures (issue 29).
 add_executable(denoise_bench denoise_bench.cpp)
 target_link_libraries(denoise_bench PRIVATE hm_stage_metrics hm_formats hm_warnings)
+
+# Point-by-point colour difference of two exports' map.ply (the colourization's accuracy check).
+add_executable(colour_diff colour_diff.cpp)
+target_link_libraries(colour_diff PRIVATE hm_formats hm_warnings)
+# calibrate's exposure fusion, whole image vs the ring's square, on a real bracket.
+add_executable(fusion_bench fusion_bench.cpp)
+target_link_libraries(fusion_bench PRIVATE hm_stage_calibrate hm_warnings)
