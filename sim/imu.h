@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "formats/session.h"
+#include "stages/common/geometry.h"  // kStandardGravity: the sensor reports acc in g
 
 namespace hm::sim {
 
@@ -23,8 +24,6 @@ struct ImuOptions {
   std::vector<double> lidar_from_imu_t_m = {0.011, 0.02329, -0.04412};  // IMU origin in the
                                                                         // lidar frame [m]
 };
-
-constexpr double kStandardGravity = 9.80665;  // [m/s²] = 1 g, the unit the Mid-360 reports
 
 // True angular rate [rad/s] and specific force [m/s²] of the IMU frame at time t.
 void ImuKinematics(const std::function<Eigen::Isometry3d(double)>& map_from_imu, double t,

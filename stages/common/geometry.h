@@ -3,13 +3,20 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 namespace hm {
+
+namespace formats {
+struct Roi;
+}
 
 using Isometry3d = Eigen::Isometry3d;
 
 // Radians per degree; one definition for every file (a unity build merges files).
 inline constexpr double kDeg = M_PI / 180.0;
+// Standard gravity [m/s²] = 1 g (the unit an IMU such as the Mid-360's reports).
+inline constexpr double kStandardGravity = 9.80665;
 
 // so(3) exponential / logarithm (rotation vector ↔ rotation matrix).
 Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w);
@@ -27,5 +34,12 @@ Isometry3d Interpolate(const Isometry3d& a, const Isometry3d& b, double s);
 //   base_from_yaw · Rz(yaw) · yaw_from_pitch · Ry(pitch) · pitch_from_lidar   (angles in rad).
 Isometry3d BaseFromLidar(const Isometry3d& base_from_yaw, const Isometry3d& yaw_from_pitch,
                          const Isometry3d& pitch_from_lidar, double pitch_rad, double yaw_rad);
+
+// Point in polygon (even-odd rule); the polygon's vertices in order, closed implicitly.
+bool InPolygon(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p);
+// Inside the ROI prism grown by `margin` [m]: z within [z_min − margin, z_max + margin] and the
+// point inside the polygon or within `margin` of one of its edges (the polygon ⊕ a disk).
+// Always true without an ROI. Fine's map crop; metrics crops the coarse map alike.
+bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin);
 
 }  // namespace hm

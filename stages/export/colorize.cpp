@@ -9,6 +9,7 @@
 #endif
 
 #include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
 #include "stages/export/surfaces.h"
 
 namespace hm::exporter {
@@ -262,7 +263,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   size_t hidden = 0, visible = 0;
   const double ring_lo = g.ring_min_px + o_.ring_margin_px;
   const double ring_hi = g.ring_max_px - o_.ring_margin_px;
-  const double tan_incidence = std::tan(o_.max_incidence_deg * M_PI / 180.0);
+  const double tan_incidence = std::tan(o_.max_incidence_deg * kDeg);
 #pragma omp parallel for schedule(static) reduction(+ : hidden, visible)
   for (long li = 0; li < static_cast<long>(n); ++li) {
     const size_t i = static_cast<size_t>(li);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stages/common/geometry.h"
+
 namespace hm::exporter {
 
 struct Georeferencer::Impl {
@@ -64,7 +66,7 @@ Georeferencer::Georeferencer(const formats::Georeference& g) : present_(g.presen
                                                GeographicLib::Geocentric::WGS84());
   // The map x axis points at azimuth `heading` (clockwise from north), i.e. at the ENU angle
   // 90° − heading counter-clockwise from east.
-  const double a = (90.0 - g.heading_deg) * M_PI / 180.0;
+  const double a = (90.0 - g.heading_deg) * kDeg;
   enu_from_map_.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 

@@ -12,6 +12,7 @@
 #include "formats/yaml_util.h"
 #include "stages/common/geometry.h"
 #include "stages/export/export.h"
+#include "stages/export/images.h"
 
 namespace hm::exporter {
 namespace {
@@ -223,6 +224,20 @@ ExportInputs ReadExportInputs(RunContext& ctx, const ExportOptions& o) {
     throw DataError(e.what());
   }
   return in;
+}
+
+RgbImage LoadView(const ViewSpec& v, const ExportOptions& o) {
+  if (v.paths.size() == 1) return ReadRgbImage(v.paths[0]);
+  std::vector<size_t> order(v.paths.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return v.exposure_us[a] < v.exposure_us[b]; });
+  const size_t middle = order[order.size() / 2];
+  if (o.bracket_fusion == "middle") return ReadRgbImage(v.paths[middle]);
+  std::vector<RgbImage> bracket;
+  for (const auto& p : v.paths) bracket.push_back(ReadRgbImage(p));
+  if (o.bracket_fusion == "mertens") return FuseExposures(bracket);
+  return MergeRadiometric(bracket, v.exposure_us, o.response_gamma, v.exposure_us[middle]);
 }
 
 }  // namespace hm::exporter

@@ -48,4 +48,12 @@ struct ExportInputs {
 // or bad file.
 ExportInputs ReadExportInputs(RunContext& ctx, const ExportOptions& o);
 
+// One view's image: a single image, or a bracket merged as `o.bracket_fusion` says (images.h).
+// Throws std::runtime_error naming the file when an image cannot be read.
+RgbImage LoadView(const ViewSpec& v, const ExportOptions& o);
+
+// The map coloured from every view (views.cpp) when o.colorize, else every point uncoloured.
+// Throws DataError naming the view and its image when an image cannot be read.
+ColorizeResult ColorizeViews(const ExportInputs& in, const ExportOptions& o, spdlog::logger* log);
+
 }  // namespace hm::exporter

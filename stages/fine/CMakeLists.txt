@@ -1,3 +1,3 @@
-add_library(hm_stage_fine STATIC fine.cpp graph.cpp fine_options.cpp outputs.cpp fine_stage.cpp)
+add_library(hm_stage_fine STATIC fine.cpp graph.cpp maps.cpp options.cpp outputs.cpp fine_stage.cpp)
 target_link_libraries(hm_stage_fine PUBLIC hm_common PRIVATE hm_warnings Ceres::ceres
                       OpenMP::OpenMP_CXX)

@@ -8,16 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "formats/point_cloud.h"
 #include "formats/session.h"
 #include "stages/common/gicp.h"
 #include "stages/common/stage.h"
 
 namespace hm::fine {
-
-// Inside the ROI prism grown by `margin` [m]: z within [z_min − margin, z_max + margin] and the
-// point inside the polygon (even-odd rule) or within `margin` of one of its edges (the polygon
-// ⊕ a disk). Always true without an ROI. The fine map's crop; metrics crops the coarse map alike.
-bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin);
 
 struct FineOptions : StageOptions {
   GicpOptions gicp;   // the registration core; max_correspondence_distance_m is set per round
@@ -125,6 +121,18 @@ struct GraphResult {
 };
 // Solves for scan poses, station poses and angle corrections in place.
 GraphResult SolveGraph(GraphInput* in, const Gimbal& g, const FineOptions& opt);
+
+// --- the output maps (maps.cpp) ---
+// The fine map: every raw scan point moved by its scan's map_from_lidar, kept inside the ROI
+// grown by roi_margin_m (InRoi, stages/common/geometry.h); fields scan_id (index of the scan)
+// and intensity (0 where a scan has none).
+formats::PointCloud FineMap(const std::vector<formats::PointCloud>& raw_scans,
+                            const std::vector<Eigen::Isometry3d>& map_from_lidar,
+                            const formats::Roi& roi, double roi_margin_m);
+// The merged map: the coarse map outside that ROI, then the fine map; fields intensity and
+// source (0 coarse, 1 fine).
+formats::PointCloud MergedMap(const formats::PointCloud& coarse, const formats::PointCloud& fine,
+                              const formats::Roi& roi, double roi_margin_m);
 
 const StageDef& FineStage();
 

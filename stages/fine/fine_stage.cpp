@@ -2,42 +2,14 @@
 // W/coarse/map.ply, runs RunFine, writes W/fine/.
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
 #include "formats/pcd.h"
 #include "formats/ply.h"
 #include "formats/session.h"
 #include "formats/session_index.h"
-#include "stages/common/geometry.h"
 #include "stages/fine/fine.h"
 #include "stages/fine/outputs.h"
 
 namespace hm::fine {
-
-bool InRoi(const formats::Roi& roi, const Eigen::Vector3d& p, double margin) {
-  if (!roi.present) return true;
-  if (p.z() < roi.z_min - margin || p.z() > roi.z_max + margin) return false;
-  bool in = false;
-  double d2 = std::numeric_limits<double>::infinity();
-  const Eigen::Vector2d q = p.head<2>();
-  const size_t n = roi.polygon.size();
-  for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Eigen::Vector2d& a = roi.polygon[i];
-    const Eigen::Vector2d& b = roi.polygon[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) &&
-        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-    const Eigen::Vector2d ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((q - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    d2 = std::min(d2, (a + t * ab - q).squaredNorm());
-  }
-  return in || d2 <= margin * margin;
-}
-
 namespace {
 
 void Run(const StageOptions& base, RunContext& ctx) {
@@ -95,37 +67,9 @@ void Run(const StageOptions& base, RunContext& ctx) {
   const FineResult r = RunFine(stations, scans, g, coarse_ds, opt, &ctx.log());
 
   // The fine map (ROI) and the merged map (coarse outside the ROI, fine inside).
-  formats::PointCloud fine;
-  formats::ScalarField fid{"scan_id", formats::ScalarType::kInt32, {}};
-  formats::ScalarField fin{"intensity", formats::ScalarType::kFloat32, {}};
-  for (size_t k = 0; k < raw.size(); ++k) {
-    const formats::ScalarField* in = raw[k].Find("intensity");
-    for (size_t i = 0; i < raw[k].size(); ++i) {
-      const Eigen::Vector3d p = r.map_from_lidar[k] * raw[k].xyz[i];
-      if (!InRoi(meta.roi, p, opt.roi_margin_m)) continue;
-      fine.xyz.push_back(p);
-      fid.values.push_back(static_cast<double>(k));
-      fin.values.push_back(in ? in->values[i] : 0.0);
-    }
-  }
-  fine.fields = {fid, fin};
+  const formats::PointCloud fine = FineMap(raw, r.map_from_lidar, meta.roi, opt.roi_margin_m);
   formats::WritePly(ctx.StagePath("map.ply"), fine);
-  formats::PointCloud merged;
-  formats::ScalarField min{"intensity", formats::ScalarType::kFloat32, {}};
-  formats::ScalarField msrc{"source", formats::ScalarType::kUInt8, {}};  // 0 coarse, 1 fine
-  const formats::ScalarField* cin = coarse.cloud.Find("intensity");
-  for (size_t i = 0; i < coarse.cloud.size(); ++i) {
-    if (meta.roi.present && InRoi(meta.roi, coarse.cloud.xyz[i], opt.roi_margin_m)) continue;
-    merged.xyz.push_back(coarse.cloud.xyz[i]);
-    min.values.push_back(cin ? cin->values[i] : 0.0);
-    msrc.values.push_back(0);
-  }
-  for (size_t i = 0; i < fine.size(); ++i) {
-    merged.xyz.push_back(fine.xyz[i]);
-    min.values.push_back(fin.values[i]);
-    msrc.values.push_back(1);
-  }
-  merged.fields = {std::move(min), std::move(msrc)};
+  const formats::PointCloud merged = MergedMap(coarse.cloud, fine, meta.roi, opt.roi_margin_m);
   formats::WritePly(ctx.StagePath("merged_map.ply"), merged);
   WriteStationsYaml(ctx.StagePath("stations.yaml"), stations, scans, r);
   WriteEdgesCsv(ctx.StagePath("edges.csv"), stations, scans, r.edges);

@@ -165,7 +165,7 @@ void Residual(const Edge& e, const std::vector<Eigen::Isometry3d>& poses, double
       e.target < 0 ? Eigen::Isometry3d::Identity() : poses[static_cast<size_t>(e.target)];
   const Eigen::Isometry3d err =
       e.target_from_source.inverse() * target.inverse() * poses[static_cast<size_t>(e.source)];
-  *deg = LogSO3(err.linear()).norm() * 180.0 / M_PI;
+  *deg = LogSO3(err.linear()).norm() / kDeg;
   *m = err.translation().norm();
 }
 
@@ -194,7 +194,7 @@ GraphResult SolveGraph(GraphInput* in, const Gimbal& g, const FineOptions& opt) 
                                nullptr, xs[t].data(), xs[s].data());
     }
   }
-  const double deg = M_PI / 180.0;
+  const double deg = kDeg;
   for (size_t k = 0; k < ns; ++k) {
     const auto b = static_cast<size_t>(in->scan_station[k]);
     problem.AddResidualBlock(

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "stages/common/geometry.h"
+
 namespace hm::ingest {
 namespace {
 std::string Num(double v) {
@@ -12,7 +14,6 @@ std::string Num(double v) {
   s << v;
   return s.str();
 }
-constexpr double kGravity = 9.80665;  // standard gravity [m/s²]
 }  // namespace
 
 std::vector<RowProblem> CheckStamps(const std::vector<double>& stamps) {
@@ -53,13 +54,13 @@ ImuUnitVerdict CheckImuUnit(const std::vector<Eigen::Vector3d>& acc, const std::
   for (const auto& a : acc) norms.push_back(a.norm());
   std::nth_element(norms.begin(), norms.begin() + norms.size() / 2, norms.end());
   v.median_norm = norms[norms.size() / 2];
-  const double scale = unit == "g" ? kGravity : 1.0;
+  const double scale = unit == "g" ? kStandardGravity : 1.0;
   v.g_measured_mps2 = v.median_norm * scale;
-  const double rel = std::abs(v.g_measured_mps2 - kGravity) / kGravity;
+  const double rel = std::abs(v.g_measured_mps2 - kStandardGravity) / kStandardGravity;
   v.ok = rel <= tolerance;
   if (!v.ok) {
     // The value the data would have in the other unit, compared with 1 g there.
-    const double other = unit == "g" ? v.median_norm / kGravity : v.median_norm;
+    const double other = unit == "g" ? v.median_norm / kStandardGravity : v.median_norm;
     const bool swapped = std::abs(other - 1.0) <= tolerance;
     v.message = "median |acc| is " + Num(v.median_norm) + " " + unit + " (" +
                 Num(v.g_measured_mps2) + " m/s²), expected about 1 g at rest";

@@ -6,6 +6,7 @@
 #include "formats/error.h"
 #include "formats/session.h"
 #include "formats/session_index.h"
+#include "stages/common/geometry.h"
 #include "stages/ingest/ingest.h"
 
 namespace hm::ingest {
@@ -77,7 +78,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
   r.index.session_yaml = fs::absolute(ctx.StagePath("session.yaml")).string();
   r.index.imu_csv = fs::absolute(ctx.StagePath("imu.csv")).string();
   formats::WriteSessionYaml(ctx.StagePath("session.yaml"), r.meta);
-  const double acc_scale = r.meta.imu.acc_unit == "g" ? 9.80665 : 1.0;
+  const double acc_scale = r.meta.imu.acc_unit == "g" ? kStandardGravity : 1.0;
   std::vector<formats::ImuSample> imu_si = r.imu;
   for (auto& s : imu_si) s.acc *= acc_scale;
   formats::WriteImuCsv(ctx.StagePath("imu.csv"), imu_si);

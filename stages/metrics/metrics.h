@@ -5,7 +5,7 @@
 //   accuracy   distances of map points to a reference: cloud-to-cloud nearest neighbour (as
 //              CloudCompare's C2C), point-to-plane to the reference's local surface, and, in
 //              simulation, to the true mesh (CGAL AABB tree).
-// The core is pure (clouds in, numbers out); metrics_stage.cpp does the files.
+// The core is pure (clouds in, numbers out); inputs.cpp and metrics_stage.cpp do the files.
 #pragma once
 
 #include <Eigen/Core>
@@ -64,6 +64,28 @@ std::vector<double> PlaneThickness(const Points& cloud, const Points& centres,
 // the surface, its noise reduced by the square root of the points averaged.
 std::vector<double> PlaneOffsets(const Points& cloud, const Points& reference,
                                  const Points& centres, const MetricsOptions& o);
+
+// Precision and surface accuracy of several maps on the same planes (selection.cpp): centres
+// from `reference` (PlaneCentres), each map's thickness there and, with a TLS, its offset;
+// `common` lists the centres where every map has a thickness (the planes compared).
+struct PlaneTable {
+  Points centres;                                      // candidate planes
+  std::vector<std::vector<double>> thickness;          // per map, per centre [m]; NaN: too few
+  std::vector<std::vector<double>> offset;             // per map, per centre, vs the TLS [m];
+                                                       // empty without a TLS
+  std::vector<size_t> common;                          // centres measured in every map
+  std::vector<std::vector<double>> common_thickness;   // per map, at `common` [m]
+  std::vector<std::vector<double>> common_offset_abs;  // per map, |offset| at `common` [m]
+};
+PlaneTable MeasurePlanes(const std::vector<const Points*>& maps, const Points& tls,
+                         const Points& reference, const MetricsOptions& o);
+// planes.csv: x_m,y_m,z_m, then <name>_thickness_mm per map, <name>_offset_mm per map with an
+// offset; one row per common plane.
+std::string PlanesCsv(const std::vector<std::string>& names, const PlaneTable& t);
+
+// Every stride-th point, stride the smallest that keeps at most max_points (0 = all, stride 1).
+// Statistics of millions of points do not move with more of them.
+Points EveryKth(const Points& points, int max_points, size_t* stride);
 
 // Distances of every map point to the reference [m]; `inside` marks points within
 // max_distance_m of their nearest reference point (the overlap); statistics use those only,

@@ -7,6 +7,8 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "stages/common/geometry.h"
+
 namespace hm::plan {
 namespace {
 
@@ -25,19 +27,6 @@ struct KeyHash {
 };
 
 }  // namespace
-
-bool InPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
-  bool in = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d& b = poly[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-  }
-  return in;
-}
 
 double DistanceToPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
   if (InPolygon(poly, p)) return 0;

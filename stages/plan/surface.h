@@ -14,9 +14,7 @@ struct RoiPrism {
   bool Contains(const Eigen::Vector3d& p) const;
 };
 
-// Point in polygon (even-odd rule).
-bool InPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
-// Distance from p to the polygon's area (0 inside) [m].
+// Distance from p to the polygon's area (0 inside; InPolygon in stages/common/geometry.h) [m].
 double DistanceToPolygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
 
 struct SurfaceOptions {

@@ -7,19 +7,7 @@ namespace hm::reg {
 FineResult FineAlign(const Points& target, const Points& source,
                      const Eigen::Isometry3d& initial_target_from_source,
                      const RegisterOptions& o) {
-  GicpOptions g{};
-  g.factor = GicpFactor::kGicp;
-  g.max_iterations = o.gicp_max_iterations;
-  g.max_correspondence_distance_m = o.gicp_max_correspondence_m.front();
-  g.num_neighbors = o.gicp_num_neighbors;
-  g.covariance_epsilon = o.gicp_covariance_epsilon;
-  g.rotation_epsilon_rad = o.gicp_rotation_epsilon_rad;
-  g.translation_epsilon_m = o.gicp_epsilon_m;
-  g.damping = o.gicp_damping;
-  g.robust_kernel = RobustKernel::kNone;  // the shrinking pair distance rejects outliers
-  g.robust_kernel_width_m = 0;
-  g.min_inliers = o.gicp_min_inliers;
-  g.num_threads = o.num_threads;
+  GicpOptions g = o.gicp;
   const Eigen::Matrix3d grid = o.oblique_grid ? ObliqueGrid() : Eigen::Matrix3d::Identity();
   const GicpCloud tc(Downsample(target, o.voxel_size_m, grid), g);
   const GicpCloud sc(Downsample(source, o.voxel_size_m, grid), g);

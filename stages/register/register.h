@@ -10,9 +10,11 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "stages/common/gicp.h"
 #include "stages/common/stage.h"
 
 namespace hm::reg {
@@ -25,13 +27,9 @@ struct RegisterOptions : StageOptions {
   double voxel_size_m;            // downsampling of both clouds for GICP [m]
   bool oblique_grid;              // that voxel grid oblique to the clouds' axes (ObliqueGrid())
   std::vector<double> gicp_max_correspondence_m;  // one GICP run per entry, shrinking [m]
-  int gicp_max_iterations;                        // per run [count]
-  int gicp_num_neighbors;                         // k for the point covariances [count]
-  double gicp_epsilon_m;              // converged when the step's translation is below this [m]
-  double gicp_rotation_epsilon_rad;   // ... and its rotation below this [rad]
-  double gicp_covariance_epsilon;     // GICP plane regularization (smallest eigenvalue) [-]
-  double gicp_damping;                // Levenberg damping on the Hessian diagonal [-]
-  int gicp_min_inliers;               // fewer pairs: not converged [count]
+  GicpOptions gicp;  // the GICP core (gicp.h, units there), from the gicp_* keys; no robust
+                     // kernel (the shrinking pair distance rejects outliers);
+                     // max_correspondence_distance_m is set per run
   double global_voxel_size_m;         // downsampling for the FPFH search [m]
   double fpfh_normal_radius_m;        // neighbourhood of the normals for FPFH [m]
   double fpfh_feature_radius_m;       // neighbourhood of the FPFH descriptor [m]
@@ -107,6 +105,28 @@ struct FineResult {
 };
 FineResult FineAlign(const Points& target, const Points& source,
                      const Eigen::Isometry3d& initial_target_from_source, const RegisterOptions& o);
+
+// The initial tls_from_map (initial.cpp), by o.initial_alignment: "guess" (tls.yaml's
+// initial_guess), "control_points" (Umeyama on >= 3 pairs), "global" (FPFH and the levelled
+// or prerejective RANSAC); "auto" takes the first of them the inputs allow. Throws DataError
+// when the forced method lacks its input or the global search finds no trusted pose.
+struct InitialResult {
+  Eigen::Isometry3d tls_from_map = Eigen::Isometry3d::Identity();
+  std::string method;                 // guess | control_points | global
+  size_t control_points = 0;          // control_points: pairs used [count]
+  double control_point_rmse_m = 0;    // ... and their residual after the fit [m]
+  size_t feature_matches = 0;         // global, levelled: FPFH matches [count]
+  int ransac_inliers = 0;             // global: inlier matches of the pose [count]
+  int ransac_hypothesis_inliers = 0;  // global, levelled: the best sample's [count]
+  bool ransac_converged = false;      // global, prerejective: a hypothesis was accepted
+  double ransac_fitness_m2 = 0;       // global, prerejective: PCL's fitness [m²]
+};
+InitialResult InitialAlignment(const Points& tls, const Points& map,
+                               const std::optional<Eigen::Isometry3d>& guess_tls_from_map,
+                               const Points& cp_map, const Points& cp_tls, const RegisterOptions& o,
+                               spdlog::logger* log);
+// registration.json's "initial": the method and its figures.
+nlohmann::json InitialJson(const InitialResult& r, const RegisterOptions& o);
 
 // Nearest-neighbour distances from every source point (already transformed) to the target.
 // Points with no target point within max_distance_m get +inf: bounding the search matters,

@@ -1,4 +1,5 @@
-// The register stage adapter: options, choice of the map, TLS input, outputs in W/register/.
+// The register stage adapter: the map and the TLS (tls_input.h) in, the initial alignment,
+// GICP and the residuals (register.h), W/register/ out.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -11,162 +12,12 @@
 
 namespace hm::reg {
 namespace fs = std::filesystem;
-
-void RegisterOptions::Bind(OptionBinder& b) {
-  b.String("map_path", &map_path,
-           "Map to register (PLY/PCD/LAS); empty = W/fine/map.ply when present, else "
-           "W/coarse/map.ply; a relative path is relative to the work dir");
-  b.String("initial_alignment", &initial_alignment,
-           "auto: tls.yaml's transform, else its control points, else global; or force one",
-           {"auto", "guess", "control_points", "global"});
-  b.Double("voxel_size_m", &voxel_size_m, "m", "Voxel downsampling of both clouds for GICP", 0.001,
-           10);
-  b.Bool("oblique_grid", &oblique_grid,
-         "That voxel grid oblique to the clouds' axes: a grid parallel to a noisy map's walls "
-         "shifts each wall towards its voxels' middles (docs/register.md)");
-  b.Doubles("gicp_max_correspondence_m", &gicp_max_correspondence_m, "m",
-            "One GICP run per entry (coarse to fine pair distance limits)", 1, 10, 1e-4, 100);
-  b.Int("gicp_max_iterations", &gicp_max_iterations, "", "GICP iterations per run", 1, 10000);
-  b.Int("gicp_num_neighbors", &gicp_num_neighbors, "", "Neighbours for the point covariances", 5,
-        200);
-  b.Double("gicp_epsilon_m", &gicp_epsilon_m, "m", "GICP stops when its step is below this", 1e-9,
-           0.1);
-  b.Double("gicp_rotation_epsilon_rad", &gicp_rotation_epsilon_rad, "rad",
-           "... and its rotation below this", 1e-12, 0.1);
-  b.Double("gicp_covariance_epsilon", &gicp_covariance_epsilon, "",
-           "GICP plane regularization: smallest covariance eigenvalue relative to the others", 1e-6,
-           1);
-  b.Double("gicp_damping", &gicp_damping, "", "Levenberg damping of the GICP Hessian", 0, 1e6);
-  b.Int("gicp_min_inliers", &gicp_min_inliers, "", "Fewer GICP pairs: not converged", 6, 100000000);
-  b.Double("global_voxel_size_m", &global_voxel_size_m, "m",
-           "Voxel downsampling for the FPFH global search", 0.01, 10);
-  b.Double("fpfh_normal_radius_m", &fpfh_normal_radius_m, "m", "Normal radius for FPFH", 0.01, 100);
-  b.Double("fpfh_feature_radius_m", &fpfh_feature_radius_m, "m", "FPFH descriptor radius", 0.01,
-           100);
-  b.Int("ransac_iterations", &ransac_iterations, "", "prerejective: RANSAC hypotheses", 100,
-        100000000);
-  b.Double("ransac_inlier_distance_m", &ransac_inlier_distance_m, "m", "RANSAC inlier distance",
-           1e-3, 100);
-  b.Double("ransac_min_inlier_fraction", &ransac_min_inlier_fraction, "",
-           "RANSAC accepts a pose above this inlier share", 0, 1);
-  b.String("global_method", &global_method,
-           "levelled: both clouds z-up, 2-point RANSAC on yaw + translation; prerejective: "
-           "PCL's 6-DoF SampleConsensusPrerejective",
-           {"levelled", "prerejective"});
-  b.Int("global_iterations", &global_iterations, "",
-        "levelled: 2-match samples drawn by the global search", 100, 2000000000);
-  b.Int("global_min_inliers", &global_min_inliers, "",
-        "levelled: fewer inlier feature matches fail the global search", 3, 100000000);
-  b.Double("overlap_distance_m", &overlap_distance_m, "m",
-           "A map point with a TLS point this close counts as overlapping", 1e-4, 10);
-  b.Double("min_overlap", &min_overlap, "", "Fail when the overlap share is below this", 0, 1);
-  b.Int("num_threads", &num_threads, "", "Threads", 1, 256);
-}
-
-bool RegisterOptions::Check(std::string* why) const {
-  if (fpfh_feature_radius_m <= fpfh_normal_radius_m) {
-    *why = "fpfh_feature_radius_m must exceed fpfh_normal_radius_m";
-    return false;
-  }
-  for (size_t i = 1; i < gicp_max_correspondence_m.size(); ++i) {
-    if (gicp_max_correspondence_m[i] > gicp_max_correspondence_m[i - 1]) {
-      *why = "gicp_max_correspondence_m must not increase";
-      return false;
-    }
-  }
-  return true;
-}
-
 namespace {
-
-std::string ChooseMap(const RegisterOptions& o, RunContext& ctx) {
-  if (!o.map_path.empty()) {
-    const fs::path p(o.map_path);
-    return p.is_absolute() ? p.string() : ctx.WorkPath(o.map_path);
-  }
-  for (const char* rel : {"fine/map.ply", "coarse/map.ply"}) {
-    if (fs::exists(ctx.WorkPath(rel))) return ctx.WorkPath(rel);
-  }
-  throw DataError("register: no map to register: neither " + ctx.WorkPath("fine/map.ply") +
-                  " nor " + ctx.WorkPath("coarse/map.ply") + " exists (run fine or coarse)");
-}
-
-std::string FormatOf(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  if (!ext.empty()) ext = ext.substr(1);
-  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  return ext;
-}
 
 nlohmann::json MatrixJson(const Eigen::Isometry3d& T) {
   nlohmann::json m = nlohmann::json::array();
   for (int i = 0; i < 16; ++i) m.push_back(T.matrix()(i / 4, i % 4));
   return m;
-}
-
-// The initial tls_from_map and the name of the method that gave it.
-Eigen::Isometry3d Initial(const RegisterOptions& o, const TlsReference& ref, const Points& map,
-                          RunContext& ctx, nlohmann::json* out) {
-  const std::string& m = o.initial_alignment;
-  const bool auto_mode = m == "auto";
-  if (m == "guess" || (auto_mode && ref.guess_tls_from_map)) {
-    if (!ref.guess_tls_from_map) {
-      throw DataError("register: initial_alignment=guess but tls.yaml has no initial_guess");
-    }
-    (*out)["method"] = "guess";
-    return *ref.guess_tls_from_map;
-  }
-  if (m == "control_points" || (auto_mode && ref.cp_map.size() >= 3)) {
-    const Eigen::Isometry3d T = UmeyamaRigid(ref.cp_map, ref.cp_tls);
-    double sq = 0;
-    for (size_t i = 0; i < ref.cp_map.size(); ++i)
-      sq += (T * ref.cp_map[i] - ref.cp_tls[i]).squaredNorm();
-    (*out)["method"] = "control_points";
-    (*out)["control_points"] = ref.cp_map.size();
-    (*out)["control_point_rmse_m"] = std::sqrt(sq / double(ref.cp_map.size()));
-    return T;
-  }
-  (*out)["method"] = "global";
-  (*out)["global_method"] = o.global_method;
-  if (o.global_method == "levelled") {
-    ctx.log().info(
-        "global alignment (FPFH, 4-DoF 2-point RANSAC) of {} map points to {} TLS points",
-        map.size(), ref.points.size());
-    const FeatureMatches fm = FpfhMatches(ref.points, map, o);
-    ctx.log().info("{} FPFH matches between {} map and {} TLS voxels", fm.matches.size(),
-                   fm.source.size(), fm.target.size());
-    // A fixed seed: the same inputs give the same pose.
-    const LevelledResult g = LevelledRansac(fm.target, fm.source, fm.matches, o.global_iterations,
-                                            o.ransac_inlier_distance_m, 1);
-    (*out)["feature_matches"] = fm.matches.size();
-    (*out)["ransac_inliers"] = g.inliers;
-    (*out)["ransac_hypothesis_inliers"] = g.hypothesis_inliers;
-    const Eigen::Isometry3d& T = g.target_from_source;
-    ctx.log().info(
-        "levelled RANSAC: {} inlier matches (best sample {}): yaw {:.3f} deg, t {:.3f} {:.3f} "
-        "{:.3f} m",
-        g.inliers, g.hypothesis_inliers, std::atan2(T(1, 0), T(0, 0)) * 180 / M_PI, T(0, 3),
-        T(1, 3), T(2, 3));
-    if (g.inliers < o.global_min_inliers) {
-      throw DataError("register: global alignment (FPFH + levelled RANSAC) found " +
-                      std::to_string(g.inliers) + " consistent matches, fewer than " +
-                      "register.global_min_inliers (" + std::to_string(o.global_min_inliers) +
-                      "); give tls.yaml an initial_guess or control_points");
-    }
-    return g.target_from_source;
-  }
-  ctx.log().info("global alignment (FPFH + RANSAC) of {} map points to {} TLS points", map.size(),
-                 ref.points.size());
-  const GlobalResult g = GlobalAlign(ref.points, map, o);
-  (*out)["ransac_converged"] = g.converged;
-  (*out)["ransac_inliers"] = g.inliers;
-  (*out)["ransac_fitness_m2"] = g.fitness;
-  if (!g.converged) {
-    throw DataError("register: global alignment (FPFH + RANSAC) found no pose with " +
-                    std::to_string(o.ransac_min_inlier_fraction) +
-                    " inliers; give tls.yaml an initial_guess or control_points");
-  }
-  return g.target_from_source;
 }
 
 void Run(const StageOptions& base, RunContext& ctx) {
@@ -178,8 +29,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   for (const auto& note : ref.notes) ctx.log().info("{}", note);
   ctx.AddInput(index.tls.yaml_path);
   for (const auto& p : index.tls.scan_paths) ctx.AddInput(p);
-  const std::string map_path = ChooseMap(o, ctx);
-  const Points map = ReadCloudPositions(map_path, FormatOf(map_path));
+  const std::string map_path = MapToRegister(o.map_path, ctx.work_dir());
+  const Points map = ReadCloudPositions(map_path, CloudFormat(map_path));
   ctx.AddInput(map_path);
   if (map.empty()) throw DataError(map_path + ": the map holds no points");
   ctx.log().info("map {} ({} points), TLS {} scan(s), {} points", map_path, map.size(),
@@ -189,11 +40,12 @@ void Run(const StageOptions& base, RunContext& ctx) {
   report["map"] = map_path;
   report["map_points"] = map.size();
   report["tls_points"] = ref.points.size();
-  nlohmann::json init;
-  const Eigen::Isometry3d T0 = Initial(o, ref, map, ctx, &init);
-  init["tls_from_map"] = MatrixJson(T0);
-  report["initial"] = init;
-  ctx.log().info("initial alignment: {}", init["method"].get<std::string>());
+  const InitialResult init = InitialAlignment(ref.points, map, ref.guess_tls_from_map, ref.cp_map,
+                                              ref.cp_tls, o, &ctx.log());
+  const Eigen::Isometry3d T0 = init.tls_from_map;
+  report["initial"] = InitialJson(init, o);
+  report["initial"]["tls_from_map"] = MatrixJson(T0);
+  ctx.log().info("initial alignment: {}", init.method);
 
   const FineResult fine = FineAlign(ref.points, map, T0, o);
   nlohmann::json runs = nlohmann::json::array();
@@ -226,7 +78,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
                          {"p95_m", st.p95_m},       {"max_m", st.max_m}};
   report["tls_from_map"] = MatrixJson(T);
   auto& mt = ctx.metrics();
-  mt["initial_method"] = init["method"];
+  mt["initial_method"] = init.method;
   mt["fitness_m2"] = fine.runs.back().fitness;
   mt["overlap_percent"] = 100.0 * st.overlap;
   mt["residual_mean_mm"] = 1000 * st.mean_m;
@@ -238,7 +90,7 @@ void Run(const StageOptions& base, RunContext& ctx) {
     const Eigen::Isometry3d Tt = ReadMatrixText(truth);
     ctx.AddInput(truth);
     const double e_mm = 1000 * TranslationDistance(T, Tt);
-    const double e_deg = RotationAngle(T, Tt) * 180.0 / M_PI;
+    const double e_deg = RotationAngle(T, Tt) / kDeg;
     report["truth_error"] = {{"translation_mm", e_mm}, {"rotation_deg", e_deg}};
     mt["truth_translation_error_mm"] = e_mm;
     mt["truth_rotation_error_deg"] = e_deg;

@@ -1,5 +1,6 @@
 #include "stages/register/tls_input.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -14,6 +15,27 @@
 #include "stages/common/stage.h"
 
 namespace hm::reg {
+namespace fs = std::filesystem;
+
+std::string MapToRegister(const std::string& map_path, const std::string& work_dir) {
+  const auto work = [&](const std::string& rel) { return work_dir + "/" + rel; };
+  if (!map_path.empty()) {
+    const fs::path p(map_path);
+    return p.is_absolute() ? p.string() : work(map_path);
+  }
+  for (const char* rel : {"fine/map.ply", "coarse/map.ply"}) {
+    if (fs::exists(work(rel))) return work(rel);
+  }
+  throw DataError("register: no map to register: neither " + work("fine/map.ply") + " nor " +
+                  work("coarse/map.ply") + " exists (run fine or coarse)");
+}
+
+std::string CloudFormat(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty()) ext = ext.substr(1);
+  for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return ext;
+}
 
 std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path,
                                                 const std::string& format) {

@@ -27,6 +27,12 @@ TlsReference ReadTlsReference(const formats::IndexedTls& tls);
 // Reads the point positions of any cloud file we read (ply, pcd, las, laz, ptx, e57).
 std::vector<Eigen::Vector3d> ReadCloudPositions(const std::string& path, const std::string& format);
 
+// The map to register: map_path (register.map_path; relative to work_dir) when given, else
+// W/fine/map.ply when present, else W/coarse/map.ply. Throws DataError when neither exists.
+std::string MapToRegister(const std::string& map_path, const std::string& work_dir);
+// A cloud file's format for ReadCloudPositions: its extension, lower case, without the dot.
+std::string CloudFormat(const std::string& path);
+
 // A 4x4 row-major text file (truth/tls_from_map.txt form). Throws DataError naming the file.
 Eigen::Isometry3d ReadMatrixText(const std::string& path);
 std::string MatrixText(const Eigen::Isometry3d& T);

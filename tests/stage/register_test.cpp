@@ -45,7 +45,7 @@ class RegisterTiny : public ::testing::Test {
     const Isometry3d est = reg::ReadMatrixText(w + "/register/tls_from_map.txt");
     // The acceptance: 5 mm and 0.05 deg.
     EXPECT_LT(TranslationDistance(est, truth), 0.005);
-    EXPECT_LT(RotationAngle(est, truth) * 180 / M_PI, 0.05);
+    EXPECT_LT(RotationAngle(est, truth) / kDeg, 0.05);
     const auto m = nlohmann::json::parse(test::ReadText(w + "/register/manifest.json"));
     EXPECT_LT(m["metrics"]["truth_translation_error_mm"].get<double>(), 5.0);
     EXPECT_GT(m["metrics"]["overlap_percent"].get<double>(), 50.0);

@@ -1,4 +1,4 @@
-add_executable(common_test options_test.cpp camera_model_test.cpp)
+add_executable(common_test options_test.cpp camera_model_test.cpp geometry_test.cpp)
 target_link_libraries(common_test PRIVATE hm_common hm_test_support GTest::gtest_main hm_warnings)
 gtest_discover_tests(common_test DISCOVERY_TIMEOUT 60)
 

@@ -7,6 +7,8 @@
 
 #include <GeographicLib/Geodesic.hpp>
 
+#include "stages/common/geometry.h"
+
 namespace hm::exporter {
 namespace {
 
@@ -71,7 +73,7 @@ TEST(Georef, MapToUtmAgreesWithProjAndGeodesics) {
       double s12 = 0, azi1 = 0, azi2 = 0;
       wgs.Inverse(o.x(), o.y(), geo.x(), geo.y(), s12, azi1, azi2);
       EXPECT_NEAR(s12, p.head<2>().norm(), 0.01);
-      const double expect_az = heading - std::atan2(p.y(), p.x()) * 180 / M_PI;
+      const double expect_az = heading - std::atan2(p.y(), p.x()) / kDeg;
       EXPECT_NEAR(std::remainder(azi1 - expect_az, 360.0), 0.0, 1e-3) << heading;
     }
   }

@@ -144,33 +144,44 @@ TEST(FineTest, RecoversScanPosesDespiteEncoderAndPriorErrors) {
   EXPECT_GE(kept, 20);
 }
 
-TEST(FineTest, StationFarFromTheCoarseMapIsADataError) {
-  Fixture f = MakeFixture(0.0, 0.0, 0.0);
-  f.stations[1].map_from_base_prior.translation() += Eigen::Vector3d(200, 0, 0);
-  EXPECT_THROW(RunFine(f.stations, f.scans, f.gimbal, f.coarse_map, Options(), Log().get()),
-               DataError);
-}
-
-// The fine map's crop: the ROI polygon grown by a disk of the margin, the z range widened.
-TEST(FineTest, RoiCropKeepsAMarginAroundThePolygon) {
+// The output maps: scans moved by their poses and cropped to the ROI (+ margin); the merged map
+// is the coarse map outside that ROI, then the fine map, with its source flagged.
+TEST(FineTest, FineAndMergedMapsSplitAtTheRoi) {
   formats::Roi roi;
   roi.present = true;
   roi.polygon = {{0, 0}, {4, 0}, {4, 3}, {0, 3}};
   roi.z_min = 0;
   roi.z_max = 3;
-  const auto in = [&](double x, double y, double z, double m) {
-    return InRoi(roi, Eigen::Vector3d(x, y, z), m);
-  };
-  EXPECT_TRUE(in(2, 1, 1, 0));
-  EXPECT_FALSE(in(-0.05, 1, 1, 0));   // a wall's noise tail just behind the edge x = 0 ...
-  EXPECT_TRUE(in(-0.05, 1, 1, 0.1));  // ... is kept with a margin
-  EXPECT_FALSE(in(-0.15, 1, 1, 0.1));
-  EXPECT_TRUE(in(4.07, 3.07, 1, 0.1));   // off the corner by 9.9 cm
-  EXPECT_FALSE(in(4.08, 3.08, 1, 0.1));  // by 11.3 cm: the grown corner is round
-  EXPECT_TRUE(in(2, 1, -0.08, 0.1));
-  EXPECT_FALSE(in(2, 1, 3.12, 0.1));
-  roi.present = false;
-  EXPECT_TRUE(in(100, 100, 100, 0));
+  formats::PointCloud scan;
+  scan.xyz = {{1, 1, 1}, {10, 1, 1}, {2, 2, 2}};
+  scan.AddField("intensity", formats::ScalarType::kFloat32, 7.0);
+  Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
+  shift.translation() = Eigen::Vector3d(0.5, 0, 0);
+  const formats::PointCloud fine = FineMap({scan, scan}, {Eigen::Isometry3d::Identity(), shift},
+                                           roi, 0.1);
+  ASSERT_EQ(fine.size(), 4u);  // (10, 1, 1) is outside
+  EXPECT_EQ(fine.xyz[2], Eigen::Vector3d(1.5, 1, 1));
+  ASSERT_NE(fine.Find("scan_id"), nullptr);
+  EXPECT_EQ(fine.Find("scan_id")->values, (std::vector<double>{0, 0, 1, 1}));
+  EXPECT_EQ(fine.Find("intensity")->values[3], 7.0);
+
+  formats::PointCloud coarse;
+  coarse.xyz = {{1, 1, 1}, {-5, 0, 1}, {4.05, 1, 1}};  // inside, outside, within the margin
+  const formats::PointCloud merged = MergedMap(coarse, fine, roi, 0.1);
+  ASSERT_EQ(merged.size(), 5u);
+  EXPECT_EQ(merged.xyz[0], Eigen::Vector3d(-5, 0, 1));
+  EXPECT_EQ(merged.Find("source")->values, (std::vector<double>{0, 1, 1, 1, 1}));
+  EXPECT_EQ(merged.Find("intensity")->values, (std::vector<double>{0, 7, 7, 7, 7}));
+  roi.present = false;  // no ROI: the fine map is every point, the merged map drops no coarse one
+  EXPECT_EQ(FineMap({scan}, {Eigen::Isometry3d::Identity()}, roi, 0.1).size(), 3u);
+  EXPECT_EQ(MergedMap(coarse, fine, roi, 0.1).size(), 7u);
+}
+
+TEST(FineTest, StationFarFromTheCoarseMapIsADataError) {
+  Fixture f = MakeFixture(0.0, 0.0, 0.0);
+  f.stations[1].map_from_base_prior.translation() += Eigen::Vector3d(200, 0, 0);
+  EXPECT_THROW(RunFine(f.stations, f.scans, f.gimbal, f.coarse_map, Options(), Log().get()),
+               DataError);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "stages/common/geometry.h"
 #include "stages/register/register.h"
 
 namespace hm::reg {
@@ -44,7 +45,7 @@ TEST(LevelledRansac, RecoversTheYawAndTranslationFromOnePercentRightMatches) {
   EXPECT_GE(r.inliers, 38);
   EXPECT_LE(r.inliers, 60);  // the right ones, and few wrong ones by chance
   const Eigen::Isometry3d e = s.truth.inverse() * r.target_from_source;
-  EXPECT_LT(Eigen::AngleAxisd(e.linear()).angle() * 180 / M_PI, 0.2);
+  EXPECT_LT(Eigen::AngleAxisd(e.linear()).angle() / kDeg, 0.2);
   EXPECT_LT(e.translation().norm(), 0.02);
 }
 
