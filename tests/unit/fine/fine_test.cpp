@@ -157,8 +157,8 @@ TEST(FineTest, FineAndMergedMapsSplitAtTheRoi) {
   scan.AddField("intensity", formats::ScalarType::kFloat32, 7.0);
   Eigen::Isometry3d shift = Eigen::Isometry3d::Identity();
   shift.translation() = Eigen::Vector3d(0.5, 0, 0);
-  const formats::PointCloud fine = FineMap({scan, scan}, {Eigen::Isometry3d::Identity(), shift},
-                                           roi, 0.1);
+  const formats::PointCloud fine =
+      FineMap({scan, scan}, {Eigen::Isometry3d::Identity(), shift}, roi, 0.1);
   ASSERT_EQ(fine.size(), 4u);  // (10, 1, 1) is outside
   EXPECT_EQ(fine.xyz[2], Eigen::Vector3d(1.5, 1, 1));
   ASSERT_NE(fine.Find("scan_id"), nullptr);

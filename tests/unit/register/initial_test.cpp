@@ -12,8 +12,8 @@ namespace hm::reg {
 namespace {
 
 spdlog::logger* Log() {
-  static auto log =
-      std::make_shared<spdlog::logger>("initial_test", std::make_shared<spdlog::sinks::null_sink_mt>());
+  static auto log = std::make_shared<spdlog::logger>(
+      "initial_test", std::make_shared<spdlog::sinks::null_sink_mt>());
   return log.get();
 }
 
@@ -48,9 +48,9 @@ TEST(InitialAlignment, ControlPointsWithoutAGuess) {
 }
 
 TEST(InitialAlignment, ForcedMethodWithoutItsInputIsADataError) {
-  EXPECT_THROW(InitialAlignment({}, {}, std::nullopt, {}, {},
-                                Defaults({"initial_alignment=guess"}), Log()),
-               DataError);
+  EXPECT_THROW(
+      InitialAlignment({}, {}, std::nullopt, {}, {}, Defaults({"initial_alignment=guess"}), Log()),
+      DataError);
   // Two pairs do not fix a rigid transform.
   const Points two = {{0, 0, 0}, {1, 0, 0}};
   EXPECT_THROW(InitialAlignment({}, {}, std::nullopt, two, two,
@@ -59,9 +59,8 @@ TEST(InitialAlignment, ForcedMethodWithoutItsInputIsADataError) {
 }
 
 TEST(RegisterOptions, GicpKeysBindIntoTheCoreOptions) {
-  const RegisterOptions o =
-      Defaults({"gicp_max_iterations=7", "gicp_epsilon_m=2e-5", "num_threads=3",
-                "gicp_max_correspondence_m=[0.8, 0.2]"});
+  const RegisterOptions o = Defaults({"gicp_max_iterations=7", "gicp_epsilon_m=2e-5",
+                                      "num_threads=3", "gicp_max_correspondence_m=[0.8, 0.2]"});
   EXPECT_EQ(o.gicp.max_iterations, 7);
   EXPECT_DOUBLE_EQ(o.gicp.translation_epsilon_m, 2e-5);
   EXPECT_EQ(o.gicp.num_threads, 3);
