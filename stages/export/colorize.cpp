@@ -9,6 +9,7 @@
 #endif
 
 #include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
 #include "stages/export/colorize_view.h"
 #include "stages/export/surfaces.h"
 
@@ -236,7 +237,7 @@ size_t Colorizer::AddView(const ColorView& view, const RgbImage& image) {
   size_t hidden = 0, visible = 0;
   const double ring_lo = g.ring_min_px + o_.ring_margin_px;
   const double ring_hi = g.ring_max_px - o_.ring_margin_px;
-  const double tan_incidence = std::tan(o_.max_incidence_deg * M_PI / 180.0);
+  const double tan_incidence = std::tan(o_.max_incidence_deg * kDeg);
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : hidden, visible)
   for (long bi = 0; bi < nb; ++bi) {
     const PointBlocks::Block& blk = blocks[static_cast<size_t>(bi)];
