@@ -8,10 +8,11 @@
 // so a neighbourhood that straddles an edge is not averaged into a bevel; a point only goes to
 // a plane whose front it was seen from (the normal towards the scan's origin), so the two
 // faces of a 5 cm slab or a wall do not mix; a point farther than max_shift_sigmas·σ from every
-// plane (a third surface, a mixed return) stays where it is. Corner rounding bound: a point
-// moves only along the normal of a plane fitted to one face's points, by at most
-// max_shift_sigmas·σ of its range; near an edge it lands on one of the two faces' planes, so the
-// corner stays a corner (docs/fine.md "Denoising"). Pure algorithm: no files, no YAML.
+// plane (a third surface, a mixed return) stays where it is. Bound: a point moves only along
+// the normal of a plane fitted to one face's points, by at most max_shift_sigmas·σ of its
+// range, onto one face's plane or the line where two meet; the returns within ~1 cm of an edge
+// keep most of their noise (σ 5.3 mm within 5 cm of the demo's edges vs 1.6 mm flat; issue
+// 29's 1.2× is not met, docs/fine.md "Denoising"). Pure algorithm: no files, no YAML.
 #pragma once
 
 #include <Eigen/Geometry>
