@@ -4,8 +4,9 @@
 //   laz_bench FILE.las|FILE.laz [work_dir=/tmp/hm_laz_bench] [repeats=3]
 // Each figure is the best of `repeats` runs, as wall time and as processor time of all threads
 // (with the machine shared, the processor time says what the code costs). Then laz-perf (node,
-// tests/support/laz_check.mjs) decodes the written map.laz and compares it with map.las record
-// by record. Run by hand; results go to docs/BENCHMARKS.md.
+// tests/support/laz_check.mjs) decodes the written map.laz, and a LAZ input, and compares them
+// with map.las (the input as our reader decoded it) record by record. Run by hand; results go
+// to docs/BENCHMARKS.md.
 #include <omp.h>
 
 #include <algorithm>
@@ -119,10 +120,16 @@ int main(int argc, char** argv) {
               std::filesystem::file_size(laz) / 1e6,
               100.0 * std::filesystem::file_size(laz) / std::filesystem::file_size(las),
               std::filesystem::file_size(las) / 1e6, same ? "identical" : "DIFFERS");
-  const std::string check = std::string(HM_SOURCE_DIR) + "/tests/support/laz_check.mjs";
-  const std::string node = "node " + check + " " + laz + " " + las;
-  std::printf("laz-perf (%s):\n", node.c_str());
-  std::fflush(stdout);
-  const int rc = std::system((node + " | cut -c1-300").c_str());
+  // laz-perf on the file we wrote, and on a LAZ input itself (map.las holds what our reader
+  // decoded from it, written with the input's offset and scale: the same records).
+  const std::string check = "node " + std::string(HM_SOURCE_DIR) + "/tests/support/laz_check.mjs ";
+  int rc = 0;
+  for (const std::string& file : {laz, input}) {
+    if (file.size() < 4 || file.substr(file.size() - 4) != ".laz") continue;
+    const std::string node = check + file + " " + las;
+    std::printf("laz-perf (%s):\n", node.c_str());
+    std::fflush(stdout);
+    rc |= std::system((node + " | cut -c1-300").c_str());
+  }
   return rc == 0 && same ? 0 : 1;
 }

@@ -71,14 +71,23 @@ void PreferHugePages(void* p, size_t bytes) {
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
-// Adds a field of n values (zero) and returns them for the reader to fill.
-double* NewField(PointCloud* c, const char* name, ScalarType type, size_t n) {
-  c->fields.push_back(ScalarField{name, type, {}});
-  std::vector<double>& v = c->fields.back().values;
-  v.reserve(n);
-  PreferHugePages(v.data(), n * sizeof(double));
-  v.resize(n);
-  return v.data();
+// Sizes every field of `c` to n zeros, a field per thread: zeroing ~136 bytes per point of
+// fresh memory is a large part of reading a cloud, and it parallelises only across fields.
+void SizeFields(PointCloud* c, size_t n) {
+  bool failed = false;  // no exception may leave an OpenMP region
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int k = 0; k < static_cast<int>(c->fields.size()); ++k) {
+    std::vector<double>& v = c->fields[size_t(k)].values;
+    try {
+      v.reserve(n);
+      PreferHugePages(v.data(), n * sizeof(double));
+      v.resize(n);
+    } catch (const std::exception&) {
+#pragma omp atomic write
+      failed = true;
+    }
+  }
+  if (failed) throw std::bad_alloc();
 }
 
 class Input {
@@ -297,27 +306,37 @@ LasData ReadLasPoints(const std::string& path) {
   PreferHugePages(c.xyz.data(), n * sizeof(Eigen::Vector3d));
   c.xyz.resize(n);  // not initialised (Eigen): first written by the parallel loop below
   using T = ScalarType;
-  // The raw pointers below stay valid because no field is added after this reserve.
-  c.fields.reserve(17);
-  double* intensity = NewField(&c, "intensity", T::kUInt16, n);
-  double* ret = NewField(&c, "return_number", T::kUInt8, n);
-  double* nret = NewField(&c, "number_of_returns", T::kUInt8, n);
-  double* cls = NewField(&c, "classification", T::kUInt8, n);
-  double* flags = NewField(&c, "classification_flags", T::kUInt8, n);
-  double* dir = NewField(&c, "scan_direction", T::kUInt8, n);
-  double* edge = NewField(&c, "edge_of_flight_line", T::kUInt8, n);
-  double* user = NewField(&c, "user_data", T::kUInt8, n);
-  double* angle = NewField(&c, "scan_angle_deg", T::kFloat32, n);
-  double* src = NewField(&c, "point_source_id", T::kUInt16, n);
-  double* chan = extended ? NewField(&c, "scanner_channel", T::kUInt8, n) : nullptr;
-  double* gps = HasGpsTime(f) ? NewField(&c, "gps_time", T::kFloat64, n) : nullptr;
-  double* rgb[3] = {nullptr, nullptr, nullptr};
-  if (RgbOffset(f) >= 0) {
-    rgb[0] = NewField(&c, "red", T::kUInt16, n);
-    rgb[1] = NewField(&c, "green", T::kUInt16, n);
-    rgb[2] = NewField(&c, "blue", T::kUInt16, n);
-  }
-  double* nir = f == 8 ? NewField(&c, "nir", T::kUInt16, n) : nullptr;
+  // Which fields this format has, in this order; their values are sized below, at once.
+  auto add = [&c](bool present, const char* name, ScalarType type) {
+    if (!present) return -1;
+    c.fields.push_back(ScalarField{name, type, {}});
+    return static_cast<int>(c.fields.size()) - 1;
+  };
+  const bool colour = RgbOffset(f) >= 0;
+  const int fi[] = {add(true, "intensity", T::kUInt16),
+                    add(true, "return_number", T::kUInt8),
+                    add(true, "number_of_returns", T::kUInt8),
+                    add(true, "classification", T::kUInt8),
+                    add(true, "classification_flags", T::kUInt8),
+                    add(true, "scan_direction", T::kUInt8),
+                    add(true, "edge_of_flight_line", T::kUInt8),
+                    add(true, "user_data", T::kUInt8),
+                    add(true, "scan_angle_deg", T::kFloat32),
+                    add(true, "point_source_id", T::kUInt16),
+                    add(extended, "scanner_channel", T::kUInt8),
+                    add(HasGpsTime(f), "gps_time", T::kFloat64),
+                    add(colour, "red", T::kUInt16),
+                    add(colour, "green", T::kUInt16),
+                    add(colour, "blue", T::kUInt16),
+                    add(f == 8, "nir", T::kUInt16)};
+  SizeFields(&c, n);
+  auto at = [&c, &fi](int k) {
+    return fi[k] < 0 ? nullptr : c.fields[size_t(fi[k])].values.data();
+  };
+  double *intensity = at(0), *ret = at(1), *nret = at(2), *cls = at(3), *flags = at(4);
+  double *dir = at(5), *edge = at(6), *user = at(7), *angle = at(8), *src = at(9);
+  double *chan = at(10), *gps = at(11), *nir = at(15);
+  double* rgb[3] = {at(12), at(13), at(14)};
   std::vector<char> buf;
   for (uint64_t begin = 0, count = 0; begin < n; begin += count) {
     if (laz) {
