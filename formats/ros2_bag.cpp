@@ -62,6 +62,9 @@ Ros2BagReader::Ros2BagReader(const std::string& path) : path_(path), impl_(new I
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     const std::string meta = (fs::path(path) / "metadata.yaml").string();
+    if (!fs::is_regular_file(meta, ec)) {
+      throw FormatError(path, 0, "a directory without metadata.yaml: not a ROS 2 bag");
+    }
     YAML::Node info;
     try {
       info = YAML::LoadFile(meta)["rosbag2_bagfile_information"];

@@ -232,12 +232,15 @@ double WriteStation(const fs::path& sdir, const std::string& out, const LidarMes
       const StateSpan& p = spans.back();
       const double move = std::max(std::abs(sp.pitch - p.pitch), std::abs(sp.yaw - p.yaw));
       const double steps = std::max(1.0, double(sp.start - p.end) / double(kJointStepNs));
-      if (move * 180 / M_PI < 1e-3 || sp.start <= p.end) {
+      const double step_deg = move * 180 / M_PI / steps;
+      // import tells states from moves by a tolerance of at least 0.001 deg (4 x below a step).
+      if (step_deg < 0.004 || sp.start <= p.end) {
         throw std::invalid_argument(scans.path + ": states " + std::to_string(i - 1) + " and " +
                                     std::to_string(i) +
-                                    " overlap or share their angles; a bag cannot separate them");
+                                    " overlap or move less than 0.004 deg per encoder sample; a "
+                                    "bag cannot separate them");
       }
-      min_step_deg = std::min(min_step_deg, move * 180 / M_PI / steps);
+      min_step_deg = std::min(min_step_deg, step_deg);
     }
     spans.push_back(sp);
     const std::string file = (sdir / "scans" / Text(scans, i, "file")).string();
@@ -335,8 +338,10 @@ BagExportSummary WriteSessionBags(const std::string& session_dir, const std::str
   imp["pitch_joint"] = "pitch";
   imp["pose_topic"] = kPoseTopic;
   if (!sids.empty()) {
-    imp["gimbal_tolerance_deg"] = std::min(0.05, min_step_deg / 4);
-    imp["gimbal_min_state_s"] = 0.9 * shortest_s;
+    // Rounded down to the ms / millidegree (a readable file; still below the bags' own).
+    imp["gimbal_tolerance_deg"] =
+        formats::FormatFixed(std::floor(1000 * std::min(0.05, min_step_deg / 4)) / 1000, 3);
+    imp["gimbal_min_state_s"] = formats::FormatFixed(std::floor(900 * shortest_s) / 1000, 3);
   }
   YAML::Node doc;
   doc["import"] = imp;
