@@ -138,14 +138,22 @@ void ExtractColumnT(const uint8_t* src, size_t src_stride, size_t n, double* dst
 void ExtractColumn(ScalarType t, const uint8_t* src, size_t src_stride, size_t n, double* dst,
                    size_t dst_stride) {
   switch (t) {
-    case ScalarType::kInt8: return ExtractColumnT<int8_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kUInt8: return ExtractColumnT<uint8_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kInt16: return ExtractColumnT<int16_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kUInt16: return ExtractColumnT<uint16_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kInt32: return ExtractColumnT<int32_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kUInt32: return ExtractColumnT<uint32_t>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kFloat32: return ExtractColumnT<float>(src, src_stride, n, dst, dst_stride);
-    case ScalarType::kFloat64: return ExtractColumnT<double>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kInt8:
+      return ExtractColumnT<int8_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt8:
+      return ExtractColumnT<uint8_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kInt16:
+      return ExtractColumnT<int16_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt16:
+      return ExtractColumnT<uint16_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kInt32:
+      return ExtractColumnT<int32_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kUInt32:
+      return ExtractColumnT<uint32_t>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kFloat32:
+      return ExtractColumnT<float>(src, src_stride, n, dst, dst_stride);
+    case ScalarType::kFloat64:
+      return ExtractColumnT<double>(src, src_stride, n, dst, dst_stride);
   }
 }
 

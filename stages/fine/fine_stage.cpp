@@ -70,8 +70,8 @@ void Run(const StageOptions& base, RunContext& ctx) {
   formats::PointCloud fine = FineMap(raw, r.map_from_lidar, meta.roi, opt.roi_margin_m);
   if (opt.denoise.enabled && opt.denoise.write_raw)
     formats::WritePly(ctx.StagePath("map_raw.ply"), fine);
-  const DenoiseResult dn = DenoiseScans(r.map_from_lidar, fine.Find("scan_id")->values,
-                                        opt.denoise, &fine.xyz, &ctx.log());
+  const DenoiseResult dn = DenoiseScans(r.map_from_lidar, fine.Find("scan_id")->values, opt.denoise,
+                                        &fine.xyz, &ctx.log());
   formats::WritePly(ctx.StagePath("map.ply"), fine);
   const formats::PointCloud merged = MergedMap(coarse.cloud, fine, meta.roi, opt.roi_margin_m);
   formats::WritePly(ctx.StagePath("merged_map.ply"), merged);

@@ -45,8 +45,8 @@ void WriteAll(const fs::path& p, const char* data, size_t size) {
 struct Fixture {
   fs::path root = fs::path(hm::fuzz::ScratchDir()) / "session";
   std::map<std::string, std::string> originals;
-  hm::ingest::IngestOptions options =
-      hm::DefaultOptions<hm::ingest::IngestOptions>("ingest", {"max_problems_per_file=5", "min_points_per_cloud=5"});
+  hm::ingest::IngestOptions options = hm::DefaultOptions<hm::ingest::IngestOptions>(
+      "ingest", {"max_problems_per_file=5", "min_points_per_cloud=5"});
   std::shared_ptr<spdlog::logger> log =
       std::make_shared<spdlog::logger>("fuzz", std::make_shared<spdlog::sinks::null_sink_mt>());
   Fixture() {

@@ -14,3 +14,7 @@ target_include_directories(cell_raster_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 target_link_libraries(cell_raster_test PRIVATE hm_common opencv_core opencv_imgcodecs
                       GTest::gtest_main hm_warnings)
 gtest_discover_tests(cell_raster_test DISCOVERY_TIMEOUT 60)
+
+add_executable(kdtree_test kdtree_test.cpp)
+target_link_libraries(kdtree_test PRIVATE hm_common GTest::gtest_main hm_warnings)
+gtest_discover_tests(kdtree_test DISCOVERY_TIMEOUT 60)
