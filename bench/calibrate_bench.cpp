@@ -11,9 +11,11 @@
 #include <string>
 
 #include "formats/yaml_util.h"
+#include "stages/calibrate/calibrate.h"
 #include "stages/calibrate/core.h"
 #include "stages/calibrate/solver.h"
 #include "stages/common/camera_model.h"
+#include "stages/common/options.h"
 
 namespace {
 
@@ -98,36 +100,23 @@ int main(int argc, char** argv) {
   std::printf("calibrate_bench: image %dx%d (3 exposures), cloud %zu points\n", truth.image.cols,
               truth.image.rows, xyz.size());
 
+  // The stage's options as configs/defaults.yaml sets them (bandwidths and bound_a are given at
+  // 2048 rows, this image's height).
+  const auto opt = hm::DefaultOptions<hm::calibrate::CalibrateOptions>("calibrate");
   auto t0 = std::chrono::steady_clock::now();
-  const Image8 fused = hm::calibrate::FuseExposures(bracket, {});
+  const Image8 fused = hm::calibrate::FuseExposures(bracket, opt.fusion);
   std::printf("  fusion (Mertens)            %8.3f s\n", Since(t0));
   t0 = std::chrono::steady_clock::now();
   const Image8 edges =
-      hm::calibrate::CameraEdges(fused, truth.image, truth.intrinsics, {30, 90, 1.0, 8});
+      hm::calibrate::CameraEdges(fused, truth.image, truth.intrinsics, opt.camera_edges);
   const auto q = hm::calibrate::EdgePixels(edges);
   std::printf("  camera edges (Canny)        %8.3f s  %zu edge pixels\n", Since(t0), q.size());
   t0 = std::chrono::steady_clock::now();
-  const auto le = hm::calibrate::ExtractLidarEdges(
-      xyz, intensity, {1000, 2000, 0.03, 0.3, 1.0, 20, 60, 0.02, 20000});
+  const auto le = hm::calibrate::ExtractLidarEdges(xyz, intensity, opt.lidar_edges);
   std::printf("  lidar edges (panorama)      %8.3f s  %zu edge points\n", Since(t0),
               le.points.size());
 
-  hm::calibrate::SolveOptions so;
-  so.bandwidths_px = {32, 16, 8, 4, 2};
-  so.step_per_bandwidth = 0.25;
-  so.robust_loss = "cauchy";
-  so.robust_scale = 0.5;
-  so.max_iterations = 50;
-  so.poly_degree = 4;
-  so.bound_centre_px = 5;
-  so.bound_a = {160, 80, 40, 20, 10};
-  so.bound_affine = 0.01;
-  so.bound_translation_m = 0.05;
-  so.bound_rotation_deg = 8;
-  so.trim_fraction = 0.1;
-  so.refine_iterations = 3;  // point-to-edge refinement, as configs/defaults.yaml
-  so.refine_gate_bandwidths = 2;
-  so.refine_huber_px = 0.25;
+  const hm::calibrate::SolveOptions& so = opt.solve;
   hm::formats::Calibration guess = truth;
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
   delta.linear() = hm::formats::RotationFromRxRyRz(0.02, -0.015, 0.025);
@@ -136,8 +125,8 @@ int main(int argc, char** argv) {
   guess.intrinsics.u0 += 4, guess.intrinsics.v0 -= 3;
   guess.intrinsics.c = 1, guess.intrinsics.d = guess.intrinsics.e = 0;
   t0 = std::chrono::steady_clock::now();
-  auto qs = hm::calibrate::SubpixelEdges(fused, edges, 1.0);
-  hm::calibrate::AddEdgeNormals(fused, 1.0, &qs);
+  auto qs = hm::calibrate::SubpixelEdges(fused, edges, opt.camera_edges.blur_px);
+  hm::calibrate::AddEdgeNormals(fused, opt.camera_edges.blur_px, &qs);
   const auto res = hm::calibrate::Solve(qs, le.points, guess, so);
   const double total_solve = Since(t0);
   for (const auto& r : res.rounds) {

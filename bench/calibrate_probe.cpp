@@ -19,16 +19,19 @@
 #include "formats/pcd.h"
 #include "formats/session.h"
 #include "formats/session_index.h"
+#include "formats/stations.h"
 #include "formats/yaml_util.h"
 #include "sim/camera.h"
 #include "sim/config.h"
 #include "sim/ray_caster.h"
 #include "sim/session_sim.h"
+#include "stages/calibrate/calibrate.h"
 #include "stages/calibrate/core.h"
 #include "stages/calibrate/outputs.h"
 #include "stages/calibrate/solver.h"
 #include "stages/common/camera_model.h"
 #include "stages/common/geometry.h"
+#include "stages/common/options.h"
 
 using namespace hm;
 using namespace hm::calibrate;
@@ -203,7 +206,7 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
     SolveOptions so;
     const double h = std::getenv("PROBE_H") ? std::atof(std::getenv("PROBE_H")) : 1.0;
     so.bandwidths_px = {h};
-    so.kernel = Kernel::kGaussian;
+    so.kernel = "gaussian";
     so.step_per_bandwidth = 0.25;
     so.robust_loss = std::getenv("PROBE_LOSS") ? std::getenv("PROBE_LOSS") : "cauchy";
     so.robust_scale =
@@ -265,7 +268,7 @@ int main(int argc, char** argv) {
   std::vector<Frame> bracket;
   for (const auto& im : st->images)
     if (im.state == cal_state) bracket.push_back(ReadImage(im.path));
-  const Image8 fused = FuseExposures(bracket, {});
+  const Image8 fused = FuseExposures(bracket, DefaultOptions<CalibrateOptions>("calibrate").fusion);
   const double blur = argc > 2 ? std::atof(argv[2]) : 1.0;
   const double c_lo =
       std::getenv("PROBE_CANNY_LOW") ? std::atof(std::getenv("PROBE_CANNY_LOW")) : 30;
@@ -276,12 +279,9 @@ int main(int argc, char** argv) {
 
   // The states: truth poses and the stage's GICP stitching.
   std::map<int, Eigen::Isometry3d> map_from_lidar;
-  const YAML::Node tn = formats::LoadYamlFile(index.truth_dir + "/stations.yaml");
-  for (const auto& ts : tn["stations"]) {
-    if (ts["id"].as<std::string>() != st->id) continue;
-    for (const auto& x : ts["states"])
-      map_from_lidar[x["state"].as<int>()] =
-          formats::YamlRigid(x["map_from_lidar"], "stations.yaml", "map_from_lidar");
+  const auto truth = formats::ReadStations(index.truth_dir + "/stations.yaml");
+  if (const formats::StationPoses* ts = formats::FindStation(truth, st->id)) {
+    for (const auto& x : ts->states) map_from_lidar[x.state] = x.map_from_lidar;
   }
   std::vector<StateCloud> states;
   int reference = 0;

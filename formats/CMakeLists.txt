@@ -16,6 +16,8 @@ target_link_libraries(hm_formats
   PRIVATE hm_warnings OpenMP::OpenMP_CXX draco::draco ZLIB::ZLIB pugixml::pugixml)
 # LZF, the codec of PCD binary_compressed bodies (declared in pcd.h).
 target_sources(hm_formats PRIVATE lzf.cpp)
+# stations.yaml (truth/ and W/fine/).
+target_sources(hm_formats PRIVATE stations.cpp)
 
 # ROS 1 bags (ros1_bag.cpp) through Debian's librosbag-storage-dev. Its rosbag_storage.pc
 # requires a pluginlib.pc that Debian does not ship, and bag.h includes the ROS 2 pluginlib,

@@ -295,6 +295,30 @@ void WriteImuCsv(const std::string& path, const std::vector<ImuSample>& rows) {
   WriteCsv(path, {"stamp", "gx", "gy", "gz", "ax", "ay", "az"}, cells);
 }
 
+std::vector<ImuSample> ReadImuCsv(const std::string& path) {
+  const CsvTable t = ReadCsv(path);
+  const std::vector<std::string> names = {"stamp", "gx", "gy", "gz", "ax", "ay", "az"};
+  std::vector<size_t> col;
+  for (const std::string& n : names) {
+    const int i = t.Column(n);
+    if (i < 0) throw FormatError(path, 1, "no column " + n);
+    col.push_back(static_cast<size_t>(i));
+  }
+  std::vector<ImuSample> out(t.rows.size());
+  std::vector<double> v(names.size());
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    for (size_t c = 0; c < names.size(); ++c) {
+      if (!ParseDouble(t.rows[r][col[c]], &v[c]) || !std::isfinite(v[c])) {
+        throw FormatError(path, t.lines[r], "bad number in " + names[c]);
+      }
+    }
+    out[r].stamp = v[0];
+    out[r].gyro = Eigen::Vector3d(v[1], v[2], v[3]);
+    out[r].acc = Eigen::Vector3d(v[4], v[5], v[6]);
+  }
+  return out;
+}
+
 void WriteImagesCsv(const std::string& path, const std::vector<ImageRow>& rows) {
   std::vector<std::vector<std::string>> cells;
   for (const auto& r : rows)

@@ -154,6 +154,10 @@ struct TlsInfo {
 void WriteSessionYaml(const std::string& path, const SessionMeta& m);
 void WriteFramesCsv(const std::string& path, const std::vector<FrameRow>& rows);
 void WriteImuCsv(const std::string& path, const std::vector<ImuSample>& rows);
+// Reads an imu.csv written by WriteImuCsv (columns stamp, gx, gy, gz, ax, ay, az in any order,
+// others ignored): every cell a finite number, else FormatError naming the file, the line and
+// the column. Units as written; stamps are not checked for order (ingest checks the raw file).
+std::vector<ImuSample> ReadImuCsv(const std::string& path);
 void WriteImagesCsv(const std::string& path, const std::vector<ImageRow>& rows);
 void WriteScansCsv(const std::string& path, const std::vector<ScanRow>& rows);
 void WriteStationImagesCsv(const std::string& path, const std::vector<StationImageRow>& rows);

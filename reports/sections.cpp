@@ -11,6 +11,7 @@
 
 #include "formats/atomic_file.h"
 #include "formats/csv.h"
+#include "formats/stations.h"
 #include "formats/yaml_util.h"
 #include "reports/html.h"
 
@@ -196,9 +197,9 @@ std::string FineSection(const SectionInput& in) {
       for (const auto& e : m["pose_errors"]["stations"]) err[e.value("id", "")] = e;
     }
     std::vector<std::vector<std::string>> rows;
-    for (const auto& s : formats::LoadYamlFile(st)["stations"]) {
-      const std::string id = s["id"].as<std::string>();
-      const Eigen::Isometry3d T = formats::YamlRigid(s["map_from_base"], st, "map_from_base");
+    for (const formats::StationPoses& s : formats::ReadStations(st)) {
+      const std::string& id = s.id;
+      const Eigen::Isometry3d& T = s.map_from_base;
       const double yaw = std::atan2(T(1, 0), T(0, 0)) * 180 / M_PI;
       const auto e = err.count(id) ? err[id] : nlohmann::json::object();
       rows.push_back({id, Fixed(T(0, 3), 3), Fixed(T(1, 3), 3), Fixed(T(2, 3), 3), Fixed(yaw, 2),

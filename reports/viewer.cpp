@@ -14,6 +14,7 @@
 #include "formats/atomic_file.h"
 #include "formats/draco_io.h"
 #include "formats/ply.h"
+#include "formats/stations.h"
 #include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "reports/viewer_data.h"
@@ -219,9 +220,9 @@ nlohmann::json LoadStationsAndTrajectory(const std::string& w) {
   j["stations"] = nlohmann::json::array();
   const std::string st = w + "/fine/stations.yaml";
   if (fs::exists(st)) {
-    for (const auto& s : formats::LoadYamlFile(st)["stations"]) {
-      const Eigen::Isometry3d T = formats::YamlRigid(s["map_from_base"], st, "map_from_base");
-      j["stations"].push_back({{"id", s["id"].as<std::string>()},
+    for (const formats::StationPoses& s : formats::ReadStations(st)) {
+      const Eigen::Isometry3d& T = s.map_from_base;
+      j["stations"].push_back({{"id", s.id},
                                {"xyz", {T(0, 3), T(1, 3), T(2, 3)}},
                                {"heading_deg", std::atan2(T(1, 0), T(0, 0)) * 180 / M_PI}});
     }

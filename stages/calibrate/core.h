@@ -25,11 +25,12 @@ struct Frame {
   std::vector<uint16_t> data;  // interleaved, row-major [DN]
 };
 // Mertens' weights: contrast^ωc · saturation^ωs · well-exposedness^ωe per pixel and frame.
+// (No defaults here: configs/defaults.yaml's calibrate section holds them.)
 struct FusionOptions {
-  double contrast_weight = 1;       // ωc [-]
-  double saturation_weight = 1;     // ωs of colour brackets (grey ones have no saturation) [-]
+  double contrast_weight = 0;       // ωc [-]
+  double saturation_weight = 0;     // ωs of colour brackets (grey ones have no saturation) [-]
   double exposure_weight = 0;       // ωe of colour brackets [-]
-  double grey_exposure_weight = 1;  // ωe of grey brackets (their ωs is 0) [-]
+  double grey_exposure_weight = 0;  // ωe of grey brackets (their ωs is 0) [-]
 };
 // One channel, or three equal ones.
 bool IsGreyFrame(const Frame& f);
@@ -42,9 +43,11 @@ struct CameraEdgeOptions {
   double canny_high = 0;      // fixed hysteresis high threshold [Sobel magnitude, DN/px]
   double blur_px = 0;         // Gaussian σ before Canny [px]
   double ring_margin_px = 0;  // edges within this of the ring border are dropped [px]
-  // Thresholds from the image's own gradients when > 0 (GradientThresholds): high = this
-  // multiple of the median Sobel magnitude over the ring, at least high_min [-].
-  double high_per_median = 0;
+  // "gradient": thresholds from the image's own gradients (GradientThresholds): high =
+  // high_per_median times the median Sobel magnitude over the ring, at least high_min; anything
+  // else ("fixed"): canny_low and canny_high.
+  std::string thresholds = {};
+  double high_per_median = 0;  // [-]
   double high_min = 0;   // floor of the high threshold (a noise-free image's median is 0) [DN/px]
   double low_ratio = 0;  // low = this · high [-]
 };

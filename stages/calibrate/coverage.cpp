@@ -6,11 +6,10 @@
 #include <stdexcept>
 
 #include "stages/common/camera_model.h"
+#include "stages/common/geometry.h"
 
 namespace hm::calibrate {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 // θ where r(θ) = ρ (the affine left out: it maps circles to near-circles of the same area).
 double ThetaAtRadius(const formats::RingIntrinsics& k, double rho) {
@@ -28,7 +27,7 @@ double ThetaAtRadius(const formats::RingIntrinsics& k, double rho) {
 }  // namespace
 
 int RingCoverage::Cell(double theta, double phi) const {
-  const double t = (theta * kRadToDeg - theta_min_deg) / (theta_max_deg - theta_min_deg);
+  const double t = (theta / kDeg - theta_min_deg) / (theta_max_deg - theta_min_deg);
   if (!(t >= 0 && t <= 1)) return -1;
   const int b = std::min(bands - 1, int(t * bands));
   double f = (phi + M_PI) / (2 * M_PI);
@@ -57,8 +56,8 @@ RingCoverage ComputeCoverage(const std::vector<Eigen::Isometry3d>& lidar_from_re
   c.bands = o.bands;
   c.sectors = o.sectors;
   const formats::RingIntrinsics& k = cal.intrinsics;
-  c.theta_min_deg = ThetaAtRadius(k, cal.image.ring_min_px) * kRadToDeg;
-  c.theta_max_deg = ThetaAtRadius(k, cal.image.ring_max_px) * kRadToDeg;
+  c.theta_min_deg = ThetaAtRadius(k, cal.image.ring_min_px) / kDeg;
+  c.theta_max_deg = ThetaAtRadius(k, cal.image.ring_max_px) / kDeg;
   const size_t n = size_t(o.bands) * size_t(o.sectors);
   c.counts.assign(n, 0);
   const RingCamera cam(k);
@@ -75,15 +74,15 @@ RingCoverage ComputeCoverage(const std::vector<Eigen::Isometry3d>& lidar_from_re
     }
   }
   // Pixel area of a cell: ½ (r(θ₁)² − r(θ₀)²) Δφ, shared out over the whole ring.
-  const double r0 = cam.Radius(c.theta_min_deg / kRadToDeg);
-  const double r1 = cam.Radius(c.theta_max_deg / kRadToDeg);
+  const double r0 = cam.Radius(c.theta_min_deg * kDeg);
+  const double r1 = cam.Radius(c.theta_max_deg * kDeg);
   c.area.resize(n);
   c.covered.resize(n);
   c.elevation_min_deg = c.elevation_max_deg = NAN;
   for (int b = 0; b < o.bands; ++b) {
     const double t0 = c.theta_min_deg + b * (c.theta_max_deg - c.theta_min_deg) / o.bands;
     const double t1 = t0 + (c.theta_max_deg - c.theta_min_deg) / o.bands;
-    const double ra = cam.Radius(t0 / kRadToDeg), rb = cam.Radius(t1 / kRadToDeg);
+    const double ra = cam.Radius(t0 * kDeg), rb = cam.Radius(t1 * kDeg);
     const double share = (rb * rb - ra * ra) / (r1 * r1 - r0 * r0) / o.sectors;
     for (int s = 0; s < o.sectors; ++s) {
       const size_t i = size_t(b) * size_t(o.sectors) + size_t(s);

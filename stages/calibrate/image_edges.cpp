@@ -48,7 +48,7 @@ bool InRingMargin(int u, int v, const formats::ImageGeometry& g, const formats::
 CannyThresholds GradientThresholds(const Image8& fused, const formats::ImageGeometry& g,
                                    const formats::RingIntrinsics& k, const CameraEdgeOptions& o) {
   CannyThresholds t;
-  if (o.high_per_median <= 0) {
+  if (o.thresholds != "gradient") {
     t.low = o.canny_low;
     t.high = o.canny_high;
     return t;

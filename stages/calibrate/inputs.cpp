@@ -52,7 +52,7 @@ std::vector<StateCloud> ReadStates(const formats::IndexedStation& st, const form
 
 CameraView ReadCameraView(const formats::IndexedStation& st, int state,
                           const formats::SessionMeta& meta, const CalibrateOptions& opt,
-                          const CameraEdgeOptions& ceo, RunContext& ctx) {
+                          RunContext& ctx) {
   CameraView v;
   v.state = state;
   auto t0 = std::chrono::steady_clock::now();
@@ -76,29 +76,49 @@ CameraView ReadCameraView(const formats::IndexedStation& st, int state,
   v.bracket = int(bracket.size());
   if (bracket.empty()) return v;
   v.bits = bracket[0].bits;
-  v.fused = FuseExposures(bracket, FusionOptionsOf(opt));
+  v.fused = FuseExposures(bracket, opt.fusion);
   v.grey = v.fused.channels == 1;
   v.fusion_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const CameraEdgeOptions& ceo = opt.camera_edges;
   v.edge_image = CameraEdges(v.fused, meta.camera.image, meta.camera.intrinsics, ceo, &v.canny);
-  v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, opt.image_blur_px)
+  v.edges = opt.subpixel_edges ? SubpixelEdges(v.fused, v.edge_image, ceo.blur_px)
                                : EdgeSetFromImage(v.edge_image);
-  if (opt.refine_iterations > 0) AddEdgeNormals(v.fused, opt.image_blur_px, &v.edges);
+  if (opt.solve.refine_iterations > 0) AddEdgeNormals(v.fused, ceo.blur_px, &v.edges);
   return v;
 }
 
-FusionOptions FusionOptionsOf(const CalibrateOptions& opt) {
-  return FusionOptions{opt.fusion_contrast_weight, opt.fusion_saturation_weight,
-                       opt.fusion_exposure_weight, opt.fusion_grey_exposure_weight};
+std::vector<CameraView> MoreViews(const formats::IndexedStation& st, int reference,
+                                  const formats::SessionMeta& meta, const CalibrateOptions& opt,
+                                  RunContext& ctx) {
+  std::vector<CameraView> more;
+  for (size_t i = 0; i < st.scans.size(); ++i) {
+    if (int(i) == reference) continue;
+    CameraView v = ReadCameraView(st, st.scans[i].state, meta, opt, ctx);
+    if (v.bracket == 0) continue;
+    v.state = int(i);  // index into the stitched states
+    if (int(v.edges.q.size()) < opt.min_camera_edges) {
+      ctx.log().warn("state {}: {} camera edge pixels (< min_camera_edges), not used",
+                     st.scans[i].state, v.edges.q.size());
+      continue;
+    }
+    more.push_back(std::move(v));
+  }
+  return more;
 }
 
-CameraEdgeOptions CameraEdgeOptionsOf(const CalibrateOptions& opt) {
-  CameraEdgeOptions o{opt.canny_low, opt.canny_high, opt.image_blur_px, opt.ring_margin_px};
-  if (opt.canny_thresholds == "gradient") {
-    o.high_per_median = opt.canny_high_per_median;
-    o.high_min = opt.canny_high_min;
-    o.low_ratio = opt.canny_low_ratio;
+formats::Calibration InitialGuess(const formats::SessionMeta& meta, int poly_degree,
+                                  const std::string& file) {
+  formats::Calibration initial;
+  initial.camera_from_lidar = meta.CameraFromLidarInitial();
+  initial.intrinsics = meta.camera.intrinsics;
+  initial.image = meta.camera.image;
+  if (int(initial.intrinsics.a.size()) > poly_degree + 1) {
+    throw DataError(file + ": rig.camera.intrinsics.a has " +
+                    std::to_string(initial.intrinsics.a.size()) +
+                    " coefficients, more than poly_degree + 1");
   }
-  return o;
+  initial.intrinsics.a.resize(size_t(poly_degree + 1), 0.0);
+  return initial;
 }
 
 }  // namespace hm::calibrate

@@ -36,10 +36,17 @@ struct CameraView {
 };
 CameraView ReadCameraView(const formats::IndexedStation& st, int state,
                           const formats::SessionMeta& meta, const CalibrateOptions& opt,
-                          const CameraEdgeOptions& ceo, RunContext& ctx);
-// The fusion and edge options of `opt` (the thresholds' rule mapped onto CameraEdgeOptions).
-FusionOptions FusionOptionsOf(const CalibrateOptions& opt);
-CameraEdgeOptions CameraEdgeOptionsOf(const CalibrateOptions& opt);
+                          RunContext& ctx);
+
+// The other gimbal states' images (all but `reference`), each a view with at least
+// min_camera_edges edge pixels (fewer: logged and left out); `state` indexes the stitched states.
+std::vector<CameraView> MoreViews(const formats::IndexedStation& st, int reference,
+                                  const formats::SessionMeta& meta, const CalibrateOptions& opt,
+                                  RunContext& ctx);
+// The initial guess: session.yaml's rig (`file` names it), r(θ) padded to poly_degree + 1
+// coefficients; DataError when it has more.
+formats::Calibration InitialGuess(const formats::SessionMeta& meta, int poly_degree,
+                                  const std::string& file);
 
 // With truth/stations.yaml: each stitched state's rotation error against the true relative
 // pose [deg] (NaN without the file or the state) (truth.cpp).

@@ -184,8 +184,10 @@ SolveResult Solve(const EdgeSet& camera_edges, const std::vector<Eigen::Vector3d
 }
 
 SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Vector3d>& points,
-                  const formats::Calibration& initial, const SolveOptions& o, spdlog::logger* log,
-                  const std::vector<Eigen::Vector3f>* cloud) {
+                  const formats::Calibration& initial, const SolveOptions& o_ref,
+                  spdlog::logger* log, const std::vector<Eigen::Vector3f>* cloud) {
+  const SolveOptions o = ScaledToImage(o_ref, initial.image.rows);
+  const Kernel kernel = KernelFromName(o.kernel);
   const int nc = o.poly_degree + 1;
   if (int(initial.intrinsics.a.size()) != nc || int(o.bound_a.size()) < nc) {
     throw std::invalid_argument("solve: intrinsics or bound_a do not match the degree");
@@ -226,7 +228,7 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
     std::vector<std::unique_ptr<Density>> density;
     std::vector<const Density*> dens;
     for (const auto& v : views) {
-      grids.push_back(BuildKde(*v.edges, h, o.kernel, o.step_per_bandwidth));
+      grids.push_back(BuildKde(*v.edges, h, kernel, o.step_per_bandwidth));
       density.push_back(std::make_unique<Density>(grids.back()));
       dens.push_back(density.back().get());
     }
@@ -241,7 +243,7 @@ SolveResult Solve(const std::vector<View>& views_in, const std::vector<Eigen::Ve
     const Eigen::Quaterniond q0(p0.q[3], p0.q[0], p0.q[1], p0.q[2]);
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<RotationBound, 1, 4>(new RotationBound{
-            q0.inverse(), std::sin(0.5 * o.bound_rotation_deg * M_PI / 180), 100.0 * n_res}),
+            q0.inverse(), std::sin(0.5 * o.bound_rotation_deg * kDeg), 100.0 * n_res}),
         nullptr, p.q);
     if (int(round) < o.intrinsics_from_round) {
       // Wide kernels see only the coarse layout: the extrinsic and the centre first (a centre

@@ -15,21 +15,26 @@
 namespace hm::calibrate {
 
 struct SolveOptions {
-  std::vector<double> bandwidths_px;  // per round, decreasing [px]
-  Kernel kernel = Kernel::kGaussian;
-  double step_per_bandwidth = 0;   // KDE grid coarsening [px/px]
-  double kde_saturation = 0;       // r = exp(−f/(this·line density)); 0: r = 1 − f/f_max [-]
-  std::string robust_loss;         // cauchy | huber | none
-  double robust_scale = 0;         // [-]
-  int max_iterations = 0;          // LM iterations per round [-]
-  int poly_degree = 0;             // n [-]
-  int intrinsics_from_round = 0;   // rounds before this index hold the intrinsics fixed [-]
-  double bound_centre_px = 0;      // [px]
-  std::vector<double> bound_a;     // per coefficient [px/radⁱ]
-  double bound_affine = 0;         // [-]
-  double bound_translation_m = 0;  // [m]
-  double bound_rotation_deg = 0;   // [deg]
-  double trim_fraction = 0;        // eq. (10) [-]
+  // Per round, decreasing [px of an image of bandwidth_reference_rows rows]. Solve() scales
+  // them and bound_a by image rows / bandwidth_reference_rows (0: as given), the bandwidths
+  // to at least min_bandwidth_px, so that a round covers the same angle on any sensor.
+  std::vector<double> bandwidths_px;
+  int bandwidth_reference_rows = 0;  // [px]
+  double min_bandwidth_px = 0;       // [px]
+  std::string kernel;                // gaussian | epanechnikov (KernelFromName)
+  double step_per_bandwidth = 0;     // KDE grid coarsening [px/px]
+  double kde_saturation = 0;         // r = exp(−f/(this·line density)); 0: r = 1 − f/f_max [-]
+  std::string robust_loss;           // cauchy | huber | none
+  double robust_scale = 0;           // [-]
+  int max_iterations = 0;            // LM iterations per round [-]
+  int poly_degree = 0;               // n [-]
+  int intrinsics_from_round = 0;     // rounds before this index hold the intrinsics fixed [-]
+  double bound_centre_px = 0;        // [px]
+  std::vector<double> bound_a;       // per coefficient [px/radⁱ]
+  double bound_affine = 0;           // [-]
+  double bound_translation_m = 0;    // [m]
+  double bound_rotation_deg = 0;     // [deg]
+  double trim_fraction = 0;          // eq. (10) [-]
   // Point-to-edge refinement after the KDE rounds: each point's normal distance to its nearest
   // camera edge (needs EdgeSet::n), re-associated this many times; 0 = none [-].
   int refine_iterations = 0;
@@ -40,6 +45,12 @@ struct SolveOptions {
   double visibility_cell_deg = 0;
   double visibility_tolerance = 0;  // relative range beyond a cell's nearest return [-]
 };
+
+// A bandwidth `h` of `o` (at its reference rows) on an image of `rows` rows [px].
+double ScaledBandwidth(const SolveOptions& o, double h, int rows);
+// `o` for an image of `rows` rows: bandwidths and bound_a scaled (ScaledBandwidth), the
+// reference rows then 0. The centre's bound is not scaled (a mounting tolerance in pixels).
+SolveOptions ScaledToImage(const SolveOptions& o, int rows);
 
 struct RoundReport {
   double bandwidth_px = 0;
@@ -102,6 +113,11 @@ struct CostCurve {
 std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
                                   const formats::Calibration& cal, const SolveOptions& o, int steps,
                                   double rotation_deg, double translation_m);
+
+// The share of `points` (lidar frame) that `cal` projects into its ring (0 when there are
+// none); *in_ring receives their count.
+double RingOverlap(const std::vector<Eigen::Vector3d>& points, const formats::Calibration& cal,
+                   size_t* in_ring);
 
 // The same camera with the affine's image rotation α = (e − d)/2 moved into the extrinsic:
 // camera_from_lidar ← Rz(α)·camera_from_lidar and d = e = (d + e)/2 (to first order in α,

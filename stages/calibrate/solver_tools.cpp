@@ -1,5 +1,6 @@
 // Tools around the solve: the mean cost, cost-vs-parameter curves (Fig. 6 and 8), the canonical
 // gauge of the image rotation, and the image-plane difference of two intrinsics.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -32,6 +33,37 @@ double MeanCost(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
   return points.empty() ? 0 : sum / double(points.size());
 }
 
+double ScaledBandwidth(const SolveOptions& o, double h, int rows) {
+  const double k = o.bandwidth_reference_rows > 0 ? double(rows) / o.bandwidth_reference_rows : 1;
+  return std::max(o.min_bandwidth_px, h * k);
+}
+
+SolveOptions ScaledToImage(const SolveOptions& o, int rows) {
+  SolveOptions s = o;
+  if (o.bandwidth_reference_rows <= 0 && o.min_bandwidth_px <= 0) return s;
+  s.bandwidths_px.clear();
+  for (double h : o.bandwidths_px) s.bandwidths_px.push_back(ScaledBandwidth(o, h, rows));
+  // r(θ) is in pixels: its bounds scale with the image like the bandwidths.
+  const double k = o.bandwidth_reference_rows > 0 ? double(rows) / o.bandwidth_reference_rows : 1;
+  s.bound_a.clear();
+  for (double b : o.bound_a) s.bound_a.push_back(b * k);
+  s.bandwidth_reference_rows = 0;
+  s.min_bandwidth_px = 0;
+  return s;
+}
+
+double RingOverlap(const std::vector<Eigen::Vector3d>& points, const formats::Calibration& cal,
+                   size_t* in_ring) {
+  size_t n = 0;
+  for (const auto& p : points) {
+    Eigen::Vector2d uv;
+    n += RingCamera(cal.intrinsics).Project(cal.camera_from_lidar * p, &uv) &&
+         InRing(cal.image, cal.intrinsics, uv);
+  }
+  *in_ring = n;
+  return double(n) / double(points.size());
+}
+
 std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::Vector3d>& points,
                                   const formats::Calibration& cal, const SolveOptions& o, int steps,
                                   double rotation_deg, double translation_m) {
@@ -47,7 +79,7 @@ std::vector<CostCurve> CostCurves(const KdeGrid& grid, const std::vector<Eigen::
       formats::Calibration x = cal;
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       if (k < 3) {
-        e[k] = off * M_PI / 180;
+        e[k] = off * kDeg;
         x.camera_from_lidar.linear() = ExpSO3(e) * cal.camera_from_lidar.linear();
       } else {
         e[k - 3] = off;

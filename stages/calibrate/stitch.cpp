@@ -80,7 +80,7 @@ StitchResult StitchStates(const std::vector<StateCloud>& states, int reference,
       const GicpResult r = AlignGicp(target, source, prior, gopt);
       pose = r.target_from_source;
       res.converged[i] = r.converged;
-      res.correction_deg[i] = RotationAngle(pose, prior) * 180.0 / M_PI;
+      res.correction_deg[i] = RotationAngle(pose, prior) / kDeg;
     }
     res.ref_from_state[i] = pose;
     const auto mine = Downsample(states[i].xyz, pose, o.voxel_m);

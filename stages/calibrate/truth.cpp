@@ -6,7 +6,7 @@
 #include <map>
 
 #include "formats/calibration.h"
-#include "formats/yaml_util.h"
+#include "formats/stations.h"
 #include "stages/calibrate/inputs.h"
 #include "stages/calibrate/solver.h"
 #include "stages/common/geometry.h"
@@ -32,15 +32,11 @@ std::vector<double> StitchTruthDeg(const formats::SessionIndex& index,
   std::vector<double> out(stitched.ref_from_state.size(), NAN);
   const std::string spath = TruthFile(index, "stations.yaml", ctx);
   if (spath.empty()) return out;
-  const YAML::Node tn = formats::LoadYamlFile(spath);
+  const std::vector<formats::StationPoses> truth = formats::ReadStations(spath);
   ctx.AddInput(spath);
   std::map<int, Eigen::Isometry3d> map_from_lidar;
-  for (const auto& ts : tn["stations"]) {
-    if (formats::YamlString(ts["id"], spath, "stations[].id") != st.id) continue;
-    for (const auto& x : ts["states"]) {
-      map_from_lidar[int(formats::YamlInt(x["state"], spath, "states[].state"))] =
-          formats::YamlRigid(x["map_from_lidar"], spath, "map_from_lidar");
-    }
+  if (const formats::StationPoses* ts = formats::FindStation(truth, st.id)) {
+    for (const auto& x : ts->states) map_from_lidar[x.state] = x.map_from_lidar;
   }
   const auto ref = map_from_lidar.find(st.scans[size_t(reference)].state);
   for (size_t i = 0; i < out.size() && ref != map_from_lidar.end(); ++i) {

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "stages/calibrate/core.h"
+#include "stages/common/geometry.h"
 
 namespace hm::calibrate {
 namespace {
@@ -37,7 +38,7 @@ std::vector<char> VisibleFromCamera(const std::vector<Eigen::Vector3f>& cloud,
                                     double tolerance) {
   std::vector<char> visible(points.size(), 1);
   if (cloud.empty() || !(cell_deg > 0)) return visible;
-  const double cell = cell_deg * M_PI / 180;
+  const double cell = cell_deg * kDeg;
   const SphereGrid g{int(std::ceil(M_PI / cell)), int(std::ceil(2 * M_PI / cell)), cell};
   std::vector<float> nearest(size_t(g.rows) * g.cols, std::numeric_limits<float>::infinity());
   const Eigen::Matrix3d R = camera_from_lidar.linear();

@@ -67,7 +67,7 @@ TrajectoryErrors EvaluateTrajectory(const std::vector<formats::StampedPose>& est
     const double dist = s[j] - s[i];
     const double pct = 100.0 * err.translation().norm() / dist;
     sum_t += pct;
-    sum_r += Eigen::AngleAxisd(err.linear()).angle() * 180.0 / M_PI * rpe_distance_m / dist;
+    sum_r += Eigen::AngleAxisd(err.linear()).angle() / kDeg * rpe_distance_m / dist;
     e.rpe_trans_max_pct = std::max(e.rpe_trans_max_pct, pct);
     ++e.rpe_pairs;
   }

@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
+#include "formats/atomic_file.h"
+#include "formats/csv.h"
+#include "formats/ply.h"
+#include "stages/coarse/evaluation.h"
 #include "stages/common/cell_raster.h"
 
 namespace hm::coarse {
@@ -110,6 +115,58 @@ std::string TopViewSvg(const std::vector<Eigen::Vector3d>& map_points,
     << "\" stroke=\"black\" stroke-width=\"3\"/>\n<text x=\"20\" y=\"" << h - 28
     << "\" font-size=\"16\" font-family=\"sans-serif\">10 m</text>\n</svg>\n";
   return s.str();
+}
+
+std::vector<std::string> FramesCsvRow(const FrameResult& r, long long frame_id, size_t index) {
+  return {std::to_string(index),
+          std::to_string(frame_id),
+          formats::FormatFixed(r.stamp, 6),
+          std::to_string(r.points_in),
+          std::to_string(r.points_used),
+          std::to_string(r.matched),
+          std::to_string(r.iterations),
+          r.converged ? "1" : "0",
+          formats::FormatFixed(r.rms_residual_m, 5),
+          std::to_string(r.degenerate_dims)};
+}
+
+void WriteOutputs(const std::vector<formats::StampedPose>& traj, const OutputMap& map,
+                  const std::vector<std::vector<std::string>>& rows, double svg_cell_m,
+                  RunContext& ctx) {
+  formats::WriteTum(ctx.StagePath("trajectory.tum"), traj);
+  formats::WritePly(ctx.StagePath("map.ply"), map.ToCloud());
+  formats::WriteCsv(ctx.StagePath("frames.csv"),
+                    {"index", "frame_id", "stamp", "points", "points_used", "matched", "iterations",
+                     "converged", "rms_residual_m", "degenerate_dims"},
+                    rows);
+  std::vector<Eigen::Vector3d> path;
+  for (const auto& p : traj) path.push_back(p.pose.translation());
+  formats::WriteFileAtomic(ctx.StagePath("topview.svg"),
+                           TopViewSvg(map.points(), path, svg_cell_m));
+  for (const char* f : {"trajectory.tum", "map.ply", "frames.csv", "topview.svg"}) {
+    ctx.AddOutput(ctx.StagePath(f));
+  }
+}
+
+void TruthMetrics(const formats::SessionIndex& index, const std::vector<formats::StampedPose>& traj,
+                  double rpe_distance_m, RunContext& ctx) {
+  const std::string truth_path = index.truth_dir + "/trajectory.tum";
+  if (!index.has_truth || !std::filesystem::exists(truth_path)) return;
+  const auto truth = formats::ReadTum(truth_path);
+  ctx.AddInput(truth_path);
+  const TrajectoryErrors e = EvaluateTrajectory(traj, truth, rpe_distance_m);
+  auto& m = ctx.metrics();
+  m["truth"] = {
+      {"matched_poses", e.matched},       {"ate_rmse_m", e.ate_rmse_m},
+      {"ate_max_m", e.ate_max_m},         {"ate_unaligned_rmse_m", e.ate_unaligned_rmse_m},
+      {"rpe_distance_m", rpe_distance_m}, {"rpe_pairs", e.rpe_pairs},
+      {"rpe_trans_pct", e.rpe_trans_pct}, {"rpe_trans_max_pct", e.rpe_trans_max_pct},
+      {"rpe_rot_deg", e.rpe_rot_deg},     {"path_length_m", e.path_length_m}};
+  // Flat copies of the two headline figures (what the report's checks read).
+  m["ate_m"] = e.ate_rmse_m;
+  m["rpe_pct"] = e.rpe_trans_pct;
+  ctx.log().info("vs truth: ATE {:.4f} m (max {:.4f}), RPE {:.3f} % / {:.0f} m over {:.1f} m",
+                 e.ate_rmse_m, e.ate_max_m, e.rpe_trans_pct, rpe_distance_m, e.path_length_m);
 }
 
 }  // namespace hm::coarse

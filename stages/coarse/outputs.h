@@ -9,8 +9,12 @@
 #include <vector>
 
 #include "formats/point_cloud.h"
+#include "formats/session_index.h"
+#include "formats/tum.h"
 #include "stages/coarse/flat_index.h"
+#include "stages/coarse/odometry.h"
 #include "stages/coarse/voxel_map.h"
+#include "stages/common/stage.h"
 
 namespace hm::coarse {
 
@@ -45,5 +49,17 @@ class OutputMap {
 // a polyline with start and end marks, a 10 m scale bar.
 std::string TopViewSvg(const std::vector<Eigen::Vector3d>& map_points,
                        const std::vector<Eigen::Vector3d>& trajectory, double cell);
+
+// The adapter's writers (with paths).
+// frames.csv's row of frame `frame_id` at trajectory row `index`.
+std::vector<std::string> FramesCsvRow(const FrameResult& r, long long frame_id, size_t index);
+// W/coarse/: trajectory.tum, map.ply, frames.csv (rows of FramesCsvRow), topview.svg (cells of
+// `svg_cell_m` metres), each an output of the manifest.
+void WriteOutputs(const std::vector<formats::StampedPose>& traj, const OutputMap& map,
+                  const std::vector<std::vector<std::string>>& rows, double svg_cell_m,
+                  RunContext& ctx);
+// With truth/trajectory.tum: ATE and RPE over `rpe_distance_m` into the manifest's metrics.
+void TruthMetrics(const formats::SessionIndex& index, const std::vector<formats::StampedPose>& traj,
+                  double rpe_distance_m, RunContext& ctx);
 
 }  // namespace hm::coarse

@@ -8,6 +8,7 @@
 #include "formats/error.h"
 #include "formats/ply.h"
 #include "formats/session_index.h"
+#include "formats/stations.h"
 #include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "stages/common/geometry.h"
@@ -76,30 +77,20 @@ struct FineState {
 
 std::vector<FineState> ReadFineStations(const std::string& path,
                                         const formats::SessionIndex& index) {
-  const YAML::Node root = formats::LoadYamlFile(path);
-  const YAML::Node stations = root["stations"];
-  if (!stations || !stations.IsSequence()) {
-    throw formats::FormatError(path, formats::YamlLine(root), "stations: expected a list");
-  }
   std::vector<FineState> out;
-  for (const YAML::Node& s : stations) {
-    FineState fs;
-    fs.station = formats::YamlString(s["id"], path, "stations[].id");
+  for (const formats::StationPoses& s : formats::ReadStations(path)) {
     const formats::IndexedStation* ist = nullptr;
     for (const auto& x : index.stations) {
-      if (x.id == fs.station) ist = &x;
+      if (x.id == s.id) ist = &x;
     }
     if (!ist) {
-      throw formats::FormatError(path, formats::YamlLine(s),
-                                 "station " + fs.station + " is not in the session index");
+      throw formats::FormatError(path, s.line, "station " + s.id + " is not in the session index");
     }
-    const YAML::Node states = s["states"];
-    if (!states || !states.IsSequence()) {
-      throw formats::FormatError(path, formats::YamlLine(s), "states: expected a list");
-    }
-    for (const YAML::Node& st : states) {
-      fs.state = static_cast<int>(formats::YamlInt(st["state"], path, "states[].state"));
-      fs.map_from_lidar = formats::YamlRigid(st["map_from_lidar"], path, "states[].map_from_lidar");
+    for (const formats::StationStatePose& st : s.states) {
+      FineState fs;
+      fs.station = s.id;
+      fs.state = st.state;
+      fs.map_from_lidar = st.map_from_lidar;
       bool found = false;
       for (const auto& scan : ist->scans) {
         if (scan.state != fs.state) continue;
@@ -108,7 +99,7 @@ std::vector<FineState> ReadFineStations(const std::string& path,
         found = true;
       }
       if (!found) {
-        throw formats::FormatError(path, formats::YamlLine(st),
+        throw formats::FormatError(path, st.line,
                                    "station " + fs.station + " state " + std::to_string(fs.state) +
                                        " has no scan in the index");
       }

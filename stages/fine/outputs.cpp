@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "formats/atomic_file.h"
-#include "formats/yaml_util.h"
+#include "formats/stations.h"
 #include "stages/common/cell_raster.h"
 #include "stages/common/geometry.h"
 
@@ -14,27 +14,17 @@ namespace hm::fine {
 
 void WriteStationsYaml(const std::string& path, const std::vector<StationIn>& stations,
                        const std::vector<ScanIn>& scans, const FineResult& r) {
-  YAML::Node list;
+  std::vector<formats::StationPoses> out(stations.size());
   for (size_t b = 0; b < stations.size(); ++b) {
-    YAML::Node st;
-    st["id"] = stations[b].id;
-    st["map_from_base"] = formats::RigidToYaml(r.map_from_base[b]);
-    YAML::Node states;
+    out[b].id = stations[b].id;
+    out[b].map_from_base = r.map_from_base[b];
     for (size_t k = 0; k < scans.size(); ++k) {
       if (scans[k].station != static_cast<int>(b)) continue;
-      YAML::Node s;
-      s["state"] = scans[k].state;
-      s["pitch_deg"] = formats::YamlNum(r.pitch_deg[k]);
-      s["yaw_deg"] = formats::YamlNum(r.yaw_deg[k]);
-      s["map_from_lidar"] = formats::RigidToYaml(r.map_from_lidar[k]);
-      states.push_back(s);
+      out[b].states.push_back(
+          {scans[k].state, r.pitch_deg[k], r.yaw_deg[k], r.map_from_lidar[k], 0});
     }
-    st["states"] = states;
-    list.push_back(st);
   }
-  YAML::Node root;
-  root["stations"] = list;
-  formats::WriteFileAtomic(path, formats::YamlToString(root));
+  formats::WriteStations(path, out);
 }
 
 namespace {
@@ -103,28 +93,26 @@ void WriteSliceSvg(const std::string& path, const std::string& title,
 
 nlohmann::json PoseErrors(const std::string& truth_path, const std::vector<StationIn>& stations,
                           const std::vector<ScanIn>& scans, const FineResult& r) {
-  const YAML::Node root = formats::LoadYamlFile(truth_path);
+  const std::vector<formats::StationPoses> truth = formats::ReadStations(truth_path);
   nlohmann::json j, per_scan = nlohmann::json::array(), per_station = nlohmann::json::array();
   double max_scan_deg = 0, max_scan_mm = 0, max_st_deg = 0, max_st_mm = 0;
   double max_init_deg = 0, max_init_mm = 0;
-  for (const auto& st : root["stations"]) {
-    const std::string id = formats::YamlString(st["id"], truth_path, "id");
+  for (const formats::StationPoses& st : truth) {
+    const std::string& id = st.id;
     size_t b = 0;
     while (b < stations.size() && stations[b].id != id) ++b;
     if (b == stations.size()) continue;
-    const Eigen::Isometry3d tb =
-        formats::YamlRigid(st["map_from_base"], truth_path, "map_from_base");
+    const Eigen::Isometry3d& tb = st.map_from_base;
     const double sd = RotationAngle(tb, r.map_from_base[b]) * 180 / M_PI;
     const double sm = TranslationDistance(tb, r.map_from_base[b]) * 1e3;
     per_station.push_back({{"id", id}, {"rot_deg", sd}, {"trans_mm", sm}});
     max_st_deg = std::max(max_st_deg, sd);
     max_st_mm = std::max(max_st_mm, sm);
-    for (const auto& s : st["states"]) {
-      const int state = static_cast<int>(formats::YamlInt(s["state"], truth_path, "state"));
+    for (const formats::StationStatePose& s : st.states) {
+      const int state = s.state;
       for (size_t k = 0; k < scans.size(); ++k) {
         if (scans[k].station != static_cast<int>(b) || scans[k].state != state) continue;
-        const Eigen::Isometry3d tl =
-            formats::YamlRigid(s["map_from_lidar"], truth_path, "map_from_lidar");
+        const Eigen::Isometry3d& tl = s.map_from_lidar;
         const double d = RotationAngle(tl, r.map_from_lidar[k]) * 180 / M_PI;
         const double m = TranslationDistance(tl, r.map_from_lidar[k]) * 1e3;
         const double d0 = RotationAngle(tl, r.map_from_lidar_init[k]) * 180 / M_PI;

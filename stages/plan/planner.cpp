@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "stages/common/geometry.h"
+
 namespace hm::plan {
 namespace {
 
@@ -18,7 +20,9 @@ PlanResult Plan(const PlanInput& in, const PlannerOptions& opt,
                 const std::function<void(const std::string&)>& progress) {
   if (in.trajectory.empty()) throw std::invalid_argument("plan: empty trajectory");
   PlanResult r;
-  r.grid = BuildOccupancy(in.points, in.origins, opt.occupancy);
+  OccupancyOptions oo = opt.occupancy;
+  oo.margin_m = opt.floor.footprint_radius_m + oo.voxel_m;  // room for a footprint at the edge
+  r.grid = BuildOccupancy(in.points, in.origins, oo);
   progress("occupancy: " + std::to_string(r.grid.Count(Voxel::kOccupied)) + " occupied, " +
            std::to_string(r.grid.Count(Voxel::kFree)) + " free voxels of " +
            std::to_string(opt.occupancy.voxel_m) + " m");
@@ -56,7 +60,7 @@ PlanResult Plan(const PlanInput& in, const PlannerOptions& opt,
   if (r.candidates.empty()) throw std::invalid_argument("plan: no reachable floor near the ROI");
   std::vector<Eigen::Vector3d> sensors;
   for (const auto& c : r.candidates) {
-    sensors.push_back(c + Eigen::Vector3d(0, 0, opt.scan_centre_height_m));
+    sensors.push_back(c + Eigen::Vector3d(0, 0, in.scan_centre_height_m));
   }
   r.visibility = ComputeVisibility(opt.scanner, r.grid, sensors, r.samples);
   const int n = int(r.samples.size());
@@ -90,7 +94,7 @@ PlanResult Plan(const PlanInput& in, const PlannerOptions& opt,
     const auto& leg = r.route.legs[i];
     if (leg.size() >= 2) {
       const Eigen::Vector2d d = leg.back() - leg[leg.size() - std::min<size_t>(leg.size(), 4)];
-      v.yaw_deg = std::atan2(d.y(), d.x()) * 180.0 / M_PI;
+      v.yaw_deg = std::atan2(d.y(), d.x()) / kDeg;
     }
     const auto& vis = r.visibility[size_t(v.candidate)];
     v.covered = int(vis.size());

@@ -17,15 +17,14 @@
 namespace hm::plan {
 
 struct PlannerOptions {
-  OccupancyOptions occupancy;
-  FloorOptions floor;  // floor_z_m is set by Plan() from the trajectory
+  OccupancyOptions occupancy;  // margin_m is set by Plan(): floor.footprint_radius_m + voxel_m
+  FloorOptions floor;          // floor_z_m is set by Plan() from the trajectory
   SurfaceOptions surface;
   ScannerModel scanner;
   SelectionOptions selection;
-  double candidate_spacing_m;   // lattice of candidate viewpoints on the floor [m]
-  double candidate_margin_m;    // candidates lie within this distance of the ROI polygon [m]
-  double scan_centre_height_m;  // the stationary scan's centre above the base origin [m]
-  int max_grid_step;            // coarsest uniform grid tried for the baseline [candidate cells]
+  double candidate_spacing_m;  // lattice of candidate viewpoints on the floor [m]
+  double candidate_margin_m;   // candidates lie within this distance of the ROI polygon [m]
+  int max_grid_step;           // coarsest uniform grid tried for the baseline [candidate cells]
 };
 
 struct PlanInput {
@@ -33,6 +32,7 @@ struct PlanInput {
   std::vector<Eigen::Vector3d> origins;     // sensor position that measured each point [m]
   std::vector<Eigen::Vector3d> trajectory;  // base positions of the mobile run [m]
   RoiPrism roi;
+  double scan_centre_height_m = 0;  // the stationary scan's centre above the base origin [m]
 };
 
 struct PlannedViewpoint {

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "stages/common/geometry.h"
+
 namespace hm::plan {
-namespace {
-constexpr double kDegToRad = M_PI / 180.0;
-}
 
 double ExpectedSpacing(const ScannerModel& m, double range_m, double incidence_rad) {
-  return range_m * m.angular_step_deg * kDegToRad / std::max(std::cos(incidence_rad), 1e-9);
+  return range_m * m.angular_step_deg * kDeg / std::max(std::cos(incidence_rad), 1e-9);
 }
 
 bool GeometryCovers(const ScannerModel& m, const Eigen::Vector3d& sensor, const Eigen::Vector3d& p,
@@ -19,9 +18,9 @@ bool GeometryCovers(const ScannerModel& m, const Eigen::Vector3d& sensor, const 
   if (r < m.range_min_m || r > m.range_max_m) return false;
   // Blind cone: the angle between the ray and straight down.
   const double from_down = std::acos(std::clamp(-d.z() / r, -1.0, 1.0));
-  if (from_down < m.blind_cone_half_angle_deg * kDegToRad) return false;
+  if (from_down < m.blind_cone_half_angle_deg * kDeg) return false;
   const double incidence = std::acos(std::clamp(std::abs(d.dot(n)) / r, 0.0, 1.0));
-  if (incidence > m.max_incidence_deg * kDegToRad) return false;
+  if (incidence > m.max_incidence_deg * kDeg) return false;
   return ExpectedSpacing(m, r, incidence) <= m.max_point_spacing_m;
 }
 

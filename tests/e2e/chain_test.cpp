@@ -17,6 +17,7 @@
 #include "formats/e57.h"
 #include "formats/las.h"
 #include "formats/ply.h"
+#include "formats/stations.h"
 #include "formats/yaml_util.h"
 #include "tests/support/test_support.h"
 
@@ -120,9 +121,10 @@ TEST_F(Chain, TlsReferenceAndScansDeliverableAreE57) {
   const std::string out = Work() + "/export";
   const formats::E57Data e57 = formats::ReadE57(out + "/scans.e57");
   const formats::LasData las = formats::ReadLas(out + "/map.laz");
-  const YAML::Node fine = formats::LoadYamlFile(Work() + "/fine/stations.yaml");
   size_t states = 0;
-  for (const auto& st : fine["stations"]) states += st["states"].size();
+  for (const auto& st : formats::ReadStations(Work() + "/fine/stations.yaml")) {
+    states += st.states.size();
+  }
   EXPECT_EQ(e57.scans.size(), states);
   ASSERT_EQ(e57.cloud.size(), las.cloud.size());
   const auto d = nlohmann::json::parse(test::ReadText(out + "/deliverables.json"));

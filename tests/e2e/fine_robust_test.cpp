@@ -21,6 +21,7 @@
 
 #include "formats/csv.h"
 #include "formats/session.h"
+#include "formats/stations.h"
 #include "formats/yaml_util.h"
 #include "stages/common/geometry.h"
 #include "tests/support/test_support.h"
@@ -58,16 +59,12 @@ struct Station {
 };
 std::vector<Station> LoadStations(const std::string& path) {
   std::vector<Station> out;
-  for (const auto& s : formats::LoadYamlFile(path)["stations"]) {
+  for (const formats::StationPoses& s : formats::ReadStations(path)) {
     Station st;
-    st.id = s["id"].as<std::string>();
-    st.map_from_base = formats::YamlRigid(s["map_from_base"], path, "map_from_base");
-    for (const auto& k : s["states"]) {
-      State x;
-      x.pitch_deg = k["pitch_deg"].as<double>();
-      x.yaw_deg = k["yaw_deg"].as<double>();
-      x.map_from_lidar = formats::YamlRigid(k["map_from_lidar"], path, "map_from_lidar");
-      st.states[k["state"].as<int>()] = x;
+    st.id = s.id;
+    st.map_from_base = s.map_from_base;
+    for (const formats::StationStatePose& k : s.states) {
+      st.states[k.state] = State{k.pitch_deg, k.yaw_deg, k.map_from_lidar};
     }
     out.push_back(st);
   }

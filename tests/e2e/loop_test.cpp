@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "formats/stations.h"
 #include "formats/yaml_util.h"
 #include "tests/support/test_support.h"
 
@@ -36,10 +37,11 @@ TEST(Loop, CoarsePlanStationsAtTheViewpointsFine) {
                              " --set tls.count=0 --stations " + vp + " --mobile-from " +
                              (d / "M")));
   // The simulator put its stations where the plan said (truth, map frame).
-  const YAML::Node truth = formats::LoadYamlFile(d / "S/truth/stations.yaml")["stations"];
+  const std::vector<formats::StationPoses> truth =
+      formats::ReadStations(d / "S/truth/stations.yaml");
   ASSERT_EQ(truth.size(), plan.size());
   for (size_t i = 0; i < plan.size(); ++i) {
-    const Eigen::Isometry3d T = formats::YamlRigid(truth[i]["map_from_base"], "truth", "pose");
+    const Eigen::Isometry3d& T = truth[i].map_from_base;
     EXPECT_NEAR(T(0, 3), plan[i]["x"].as<double>(), 1e-6);
     EXPECT_NEAR(T(1, 3), plan[i]["y"].as<double>(), 1e-6);
   }

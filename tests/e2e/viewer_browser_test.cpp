@@ -72,7 +72,7 @@ void WriteMaps(const std::string& w) {
   formats::WritePly(w + "/register/tls_in_map.ply", tls);
   test::WriteText(w + "/fine/stations.yaml",
                   "stations:\n  - id: S01\n    map_from_base: {matrix: [1, 0, 0, 3, 0, 1, 0, 2, "
-                  "0, 0, 1, 0.3, 0, 0, 0, 1]}\n");
+                  "0, 0, 1, 0.3, 0, 0, 0, 1]}\n    states: []\n");
   test::WriteText(w + "/coarse/trajectory.tum",
                   "0 0.5 0.5 0.3 0 0 0 1\n1 5.5 0.5 0.3 0 0 0 1\n2 5.5 3.5 0.3 0 0 0 1\n");
 }

@@ -20,8 +20,8 @@
 #include "formats/ply.h"
 #include "formats/session.h"
 #include "formats/session_index.h"
+#include "formats/stations.h"
 #include "formats/tum.h"
-#include "formats/yaml_util.h"
 #include "stages/export/georef.h"
 #include "tests/support/ring_scene.h"
 #include "tests/support/test_support.h"
@@ -323,7 +323,8 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
   index.images.clear();
   formats::IndexedStation st;
   st.id = "S01";
-  YAML::Node states(YAML::NodeType::Sequence);
+  formats::StationPoses station;
+  station.id = "S01";
   formats::PointCloud fine;
   std::vector<double> sid;
   formats::MakeDirs(dir_ / "raw/S01");
@@ -340,10 +341,7 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
                   test::RenderRing(scene_, cal_, map_from_camera, gain));
       st.images.push_back({k, png, 4000 * gain});
     }
-    YAML::Node s;
-    s["state"] = k;
-    s["map_from_lidar"] = formats::RigidToYaml(map_from_lidar);
-    states.push_back(s);
+    station.states.push_back({k, 0.0, 90.0 * k, map_from_lidar, 0});
     for (const auto& p : test::ScanScene(scene_, map_from_lidar.translation(), 1.0, -50, 60)) {
       fine.xyz.push_back(p);
       sid.push_back(k);
@@ -351,12 +349,8 @@ TEST_F(ExportStageTest, FineMapColouredByStationBrackets) {
   }
   index.stations.push_back(st);
   formats::WriteSessionIndex(dir_ / "W/ingest/index.json", index);
-  YAML::Node root, station;
-  station["id"] = "S01";
-  station["states"] = states;
-  root["stations"].push_back(station);
   formats::MakeDirs(dir_ / "W/fine");
-  formats::WriteFileAtomic(dir_ / "W/fine/stations.yaml", formats::YamlToString(root));
+  formats::WriteStations(dir_ / "W/fine/stations.yaml", {station});
   fine.AddField("scan_id", formats::ScalarType::kInt32).values = sid;
   formats::WritePly(dir_ / "W/fine/map.ply", fine);
   const std::vector<Eigen::Vector3d> pts = formats::ReadPly(dir_ / "W/fine/map.ply").cloud.xyz;

@@ -13,6 +13,7 @@
 #include "formats/manifest.h"
 #include "formats/ply.h"
 #include "formats/session.h"
+#include "formats/stations.h"
 #include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "sim/ray_caster.h"
@@ -128,7 +129,7 @@ TEST(PlanTiny, CoverageAgreesWithBruteForceRayCastOnTheTrueMesh) {
   const formats::SessionMeta meta = Meta(p.work);
   const double centre = (meta.gimbal.base_from_yaw * meta.gimbal.yaw_from_pitch).translation().z();
   const auto opt = DefaultOptions<plan::PlanOptions>("plan");
-  const plan::ScannerModel model = opt.ToPlanner(centre).scanner;
+  const plan::ScannerModel model = opt.planner.scanner;
   const formats::PlyData samples = formats::ReadPly(p.work + "/plan/samples.ply");
   const auto* covered_by = samples.cloud.Find("covered_by");
   ASSERT_NE(covered_by, nullptr);
@@ -185,8 +186,7 @@ TEST(PlanTiny, TrueSurfaceCoverageByAreaMatchesThePlannedShare) {
   const double centre = (g.base_from_yaw * g.yaw_from_pitch).translation().z();
   const Isometry3d base_from_lidar =
       BaseFromLidar(g.base_from_yaw, g.yaw_from_pitch, g.pitch_from_lidar, 0, 0);
-  const plan::ScannerModel model =
-      DefaultOptions<plan::PlanOptions>("plan").ToPlanner(centre).scanner;
+  const plan::ScannerModel model = DefaultOptions<plan::PlanOptions>("plan").planner.scanner;
   plan::RoiPrism roi{meta.roi.polygon, meta.roi.z_min, meta.roi.z_max};
   std::vector<Eigen::Vector3d> run;  // mobile-run sensor positions every ~0.5 m
   for (const auto& q : formats::ReadTum(p.work + "/../S/truth/trajectory.tum")) {
@@ -256,12 +256,11 @@ TEST(PlanTiny, SimulatorAcceptsThePlannedViewpoints) {
                          "/plan/viewpoints.yaml" + " --set station.state_s=0.2 --set tls.count=0");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto vps = ReadVps(p.work + "/plan/viewpoints.yaml");
-  const YAML::Node st = formats::LoadYamlFile(out + "/truth/stations.yaml");
-  ASSERT_EQ(st["stations"].size(), vps.size());
+  const std::vector<formats::StationPoses> st = formats::ReadStations(out + "/truth/stations.yaml");
+  ASSERT_EQ(st.size(), vps.size());
   for (size_t i = 0; i < vps.size(); ++i) {
-    const auto m = st["stations"][i]["map_from_base"]["matrix"];
-    EXPECT_NEAR(m[3].as<double>(), vps[i].base.x(), 1e-6);
-    EXPECT_NEAR(m[7].as<double>(), vps[i].base.y(), 1e-6);
+    EXPECT_NEAR(st[i].map_from_base.translation().x(), vps[i].base.x(), 1e-6);
+    EXPECT_NEAR(st[i].map_from_base.translation().y(), vps[i].base.y(), 1e-6);
   }
 }
 

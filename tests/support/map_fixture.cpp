@@ -7,26 +7,23 @@
 
 #include "formats/pcd.h"
 #include "formats/ply.h"
-#include "formats/yaml_util.h"
+#include "formats/stations.h"
 
 namespace hm::test {
 
 size_t WriteStationMapFixture(const std::string& session_dir, const std::string& out_ply,
                               double voxel_m) {
   const std::string truth = session_dir + "/truth/stations.yaml";
-  const YAML::Node y = formats::LoadYamlFile(truth);
   formats::PointCloud out;
   out.position_type = formats::ScalarType::kFloat64;
   std::unordered_set<long long> seen;
-  for (const auto& st : y["stations"]) {
-    const std::string id = formats::YamlString(st["id"], truth, "id");
-    for (const auto& s : st["states"]) {
-      const long long k = formats::YamlInt(s["state"], truth, "state");
-      const Eigen::Isometry3d T = formats::YamlRigid(s["map_from_lidar"], truth, "map_from_lidar");
+  for (const formats::StationPoses& st : formats::ReadStations(truth)) {
+    for (const formats::StationStatePose& s : st.states) {
+      const Eigen::Isometry3d& T = s.map_from_lidar;
       char name[32];
-      std::snprintf(name, sizeof name, "state_%02lld.pcd", k);
+      std::snprintf(name, sizeof name, "state_%02d.pcd", s.state);
       const formats::PointCloud c =
-          formats::ReadPcd(session_dir + "/stations/" + id + "/scans/" + name);
+          formats::ReadPcd(session_dir + "/stations/" + st.id + "/scans/" + name);
       for (const auto& p : c.xyz) {
         const Eigen::Vector3d q = T * p;
         if (voxel_m > 0) {

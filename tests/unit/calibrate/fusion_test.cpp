@@ -9,11 +9,16 @@
 #include <cstdio>
 #include <random>
 
+#include "stages/calibrate/calibrate.h"
 #include "stages/calibrate/core.h"
 #include "stages/common/camera_model.h"
+#include "stages/common/options.h"
 
 namespace hm::calibrate {
 namespace {
+
+// The fusion weights of configs/defaults.yaml.
+FusionOptions Defaults() { return DefaultOptions<CalibrateOptions>("calibrate").fusion; }
 
 // A ring image geometry around the centre of a rows × cols image.
 formats::Calibration Ring(int rows, int cols) {
@@ -75,7 +80,7 @@ TEST(Fusion, GreyBracketsFuseAsOneChannelAndKeepTheWellExposedFrame) {
   const auto rgb = Bracket(rows, cols, 3, 8, 1);  // the same values in three channels
   EXPECT_TRUE(IsGreyFrame(grey[0]));
   EXPECT_TRUE(IsGreyFrame(rgb[0]));
-  const FusionOptions o;  // the defaults of configs/defaults.yaml
+  const FusionOptions o = Defaults();
   const Image8 a = FuseExposures(grey, o), b = FuseExposures(rgb, o);
   ASSERT_EQ(a.channels, 1);
   ASSERT_EQ(b.channels, 1);
@@ -103,7 +108,7 @@ TEST(Fusion, GreyBracketsFuseAsOneChannelAndKeepTheWellExposedFrame) {
 
 TEST(Fusion, SixteenBitBracketsFuseLikeTheirEightBitValues) {
   const auto b8 = Bracket(64, 80, 1, 8, 2), b16 = Bracket(64, 80, 1, 16, 2);
-  const Image8 a = FuseExposures(b8, {}), b = FuseExposures(b16, {});
+  const Image8 a = FuseExposures(b8, Defaults()), b = FuseExposures(b16, Defaults());
   ASSERT_EQ(a.data.size(), b.data.size());
   // 16-bit keeps the fraction the 8-bit codes round away, which moves the contrast weights a
   // little: equal on average, a few DN at most.
@@ -123,10 +128,10 @@ TEST(Fusion, ColourBracketsStayColourAndMismatchedBracketsThrow) {
   auto b = Bracket(32, 40, 3, 8, 3);
   b[1].data[4] += 7;  // one pixel with unequal channels: colour
   EXPECT_FALSE(IsGreyFrame(b[1]));
-  EXPECT_EQ(FuseExposures(b, {}).channels, 3);
+  EXPECT_EQ(FuseExposures(b, Defaults()).channels, 3);
   b[2].bits = 16;
-  EXPECT_THROW(FuseExposures(b, {}), std::invalid_argument);
-  EXPECT_THROW(FuseExposures({}, {}), std::invalid_argument);
+  EXPECT_THROW(FuseExposures(b, Defaults()), std::invalid_argument);
+  EXPECT_THROW(FuseExposures({}, Defaults()), std::invalid_argument);
 }
 
 // A vertical step of `contrast` DN in a noisy grey image, the ring about the centre.
@@ -152,6 +157,7 @@ TEST(CannyThresholds, FollowTheImageAndFindAStepTheFixedOnesMiss) {
   const formats::Calibration ring = Ring(rows, cols);
   CameraEdgeOptions fixed{30, 90, 0, 4};
   CameraEdgeOptions adaptive = fixed;
+  adaptive.thresholds = "gradient";
   adaptive.high_per_median = 3.56;
   adaptive.high_min = 12;
   adaptive.low_ratio = 1.0 / 3;

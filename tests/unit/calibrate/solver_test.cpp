@@ -5,31 +5,20 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 
 #include "formats/yaml_util.h"
+#include "stages/calibrate/calibrate.h"
 #include "stages/common/geometry.h"
+#include "stages/common/options.h"
 #include "tests/unit/calibrate/synthetic.h"
 
 namespace hm::calibrate {
 namespace {
 
-SolveOptions Defaults() {
-  SolveOptions o;
-  o.bandwidths_px = {16, 8, 4, 2, 1};  // the defaults scaled to 1024 rows
-  o.kernel = Kernel::kGaussian;
-  o.step_per_bandwidth = 0.25;
-  o.robust_loss = "cauchy";
-  o.robust_scale = 0.5;
-  o.max_iterations = 50;
-  o.poly_degree = 4;
-  o.bound_centre_px = 5;
-  o.bound_a = {160, 80, 40, 20, 10};
-  o.bound_affine = 0.01;
-  o.bound_translation_m = 0.05;
-  o.bound_rotation_deg = 8;
-  o.trim_fraction = 0.1;
-  return o;
-}
+// The solve's options of configs/defaults.yaml (bandwidths and bound_a given at 2048 rows;
+// Solve scales them to the image, as in the stage).
+SolveOptions Defaults() { return DefaultOptions<CalibrateOptions>("calibrate").solve; }
 
 formats::Calibration Perturbed(const formats::Calibration& truth) {
   formats::Calibration g = truth;
@@ -88,10 +77,8 @@ EdgeSet WithChainNormals(const Image8& edges) {
 TEST(Solve, PointToEdgeRefinementKeepsTheTruthOnSyntheticEdges) {
   const test::Synthetic s = test::MakeSynthetic(1024, 11, 0.002);
   const formats::Calibration guess = Perturbed(s.truth);
-  SolveOptions o = Defaults();
-  o.refine_iterations = 3;
-  o.refine_gate_bandwidths = 2;
-  o.refine_huber_px = 0.25;
+  const SolveOptions o = Defaults();
+  ASSERT_GT(o.refine_iterations, 0);
   const SolveResult r = Solve(WithChainNormals(s.camera_edges), s.points, guess, o);
   ASSERT_GT(r.rounds.size(), 5u);
   EXPECT_EQ(r.rounds.back().bandwidth_px, 0.0);  // the refinement ran
@@ -121,9 +108,7 @@ TEST(Solve, JointViewsOfSeveralGimbalStatesRecoverTheTruth) {
   }
   std::vector<View> views;
   for (size_t k = 0; k < edges.size(); ++k) views.push_back({&edges[k], lidar_from_ref[k]});
-  SolveOptions o = Defaults();
-  o.bandwidths_px = {8, 4, 2, 1, 1};  // the defaults scaled to 512 rows
-  const SolveResult r = Solve(views, s.points, guess, o);
+  const SolveResult r = Solve(views, s.points, guess, Defaults());
   ASSERT_EQ(r.view_projection_error_px.size(), 3u);
   const formats::Calibration est = CanonicalGauge(r.calibration), tru = CanonicalGauge(s.truth);
   EXPECT_LT(RotationAngle(est.camera_from_lidar, tru.camera_from_lidar) * 180 / M_PI, 0.1);
@@ -174,6 +159,25 @@ TEST(Solve, CostCurvesHaveTheirMinimumAtTheResult) {
     const size_t best = size_t(std::min_element(c.costs.begin(), c.costs.end()) - c.costs.begin());
     EXPECT_NEAR(c.offsets[best], 0.0, c.unit == "deg" ? 0.21 : 0.006) << c.parameter;
   }
+}
+
+// Bandwidths and r(θ)'s bounds are given at bandwidth_reference_rows and follow the image; the
+// bandwidths never drop below min_bandwidth_px; the centre's bound stays in pixels.
+TEST(Solve, OptionsScaleToTheImageRows) {
+  const SolveOptions o = Defaults();
+  ASSERT_EQ(o.bandwidth_reference_rows, 2048);
+  const SolveOptions s = ScaledToImage(o, 512);
+  ASSERT_EQ(s.bandwidths_px.size(), o.bandwidths_px.size());
+  for (size_t i = 0; i < s.bandwidths_px.size(); ++i) {
+    EXPECT_EQ(s.bandwidths_px[i], std::max(o.min_bandwidth_px, o.bandwidths_px[i] / 4));
+  }
+  EXPECT_EQ(s.bandwidths_px.back(), o.min_bandwidth_px);  // 2 px / 4 is below the floor
+  for (size_t i = 0; i < s.bound_a.size(); ++i) EXPECT_EQ(s.bound_a[i], o.bound_a[i] / 4);
+  EXPECT_EQ(s.bound_centre_px, o.bound_centre_px);
+  EXPECT_EQ(s.bandwidth_reference_rows, 0);
+  // Scaled options are final: scaling them again changes nothing.
+  EXPECT_EQ(ScaledToImage(s, 512).bandwidths_px, s.bandwidths_px);
+  EXPECT_EQ(ScaledBandwidth(o, 32, 1024), 16);
 }
 
 TEST(Solve, FailsWhenNothingProjectsIntoTheRing) {

@@ -13,6 +13,7 @@
 #include "formats/atomic_file.h"
 #include "formats/pcd.h"
 #include "formats/ply.h"
+#include "formats/stations.h"
 #include "formats/tum.h"
 #include "formats/yaml_util.h"
 #include "sim/ray_caster.h"
@@ -171,23 +172,22 @@ TEST(Session, StationTruthIsConsistentWithTheScansAndTheMesh) {
       formats::LoadYamlFile((s / "session.yaml").string()), "session.yaml", &diag);
   const Scene mesh = MeshScene(s / "truth/scene.ply");
   const RayCaster caster(mesh);
-  const YAML::Node st = formats::LoadYamlFile((s / "truth/stations.yaml").string())["stations"];
+  const std::vector<formats::StationPoses> st =
+      formats::ReadStations((s / "truth/stations.yaml").string());
   ASSERT_EQ(st.size(), 2u);
-  for (const auto& station : st) {
-    const Eigen::Isometry3d map_from_base =
-        formats::YamlRigid(station["map_from_base"], "stations.yaml", "map_from_base");
-    for (const auto& state : station["states"]) {
-      const double pitch = state["pitch_deg"].as<double>(), yaw = state["yaw_deg"].as<double>();
-      const Eigen::Isometry3d mfl =
-          formats::YamlRigid(state["map_from_lidar"], "stations.yaml", "map_from_lidar");
+  for (const formats::StationPoses& station : st) {
+    const Eigen::Isometry3d& map_from_base = station.map_from_base;
+    for (const formats::StationStatePose& state : station.states) {
+      const double pitch = state.pitch_deg, yaw = state.yaw_deg;
+      const Eigen::Isometry3d& mfl = state.map_from_lidar;
       // FRAMES.md kinematics with the rig of session.yaml and the true angles.
       const Eigen::Isometry3d expect =
           map_from_base * BaseFromLidar(m.gimbal.base_from_yaw, m.gimbal.yaw_from_pitch,
                                         m.gimbal.pitch_from_lidar, pitch * M_PI / 180,
                                         yaw * M_PI / 180);
       EXPECT_TRUE(mfl.isApprox(expect, 1e-9));
-      const std::string file = "stations/" + station["id"].as<std::string>() + "/scans/state_0" +
-                               std::to_string(state["state"].as<int>()) + ".pcd";
+      const std::string file =
+          "stations/" + station.id + "/scans/state_0" + std::to_string(state.state) + ".pcd";
       const formats::PointCloud c = formats::ReadPcd((s / file).string());
       int far = 0;
       for (const auto& p : c.xyz) far += caster.Distance(mfl * p) > 0.15;
@@ -237,10 +237,11 @@ TEST(Session, StationsFromAViewpointListAndAFailedRunLeavesNothing) {
   EXPECT_TRUE(fs::exists(out / "stations/A1/scans.csv"));
   // truth/stations.yaml holds the viewpoint exactly; station.yaml what the robot believed
   // (off by the configured 5 cm 1σ per axis, 1° in heading).
-  const YAML::Node truth = formats::LoadYamlFile((out / "truth/stations.yaml").string());
-  const Eigen::Isometry3d T =
-      formats::YamlRigid(truth["stations"][0]["map_from_base"], "stations.yaml", "map_from_base");
-  EXPECT_EQ(truth["stations"][0]["id"].as<std::string>(), "A1");
+  const std::vector<formats::StationPoses> truth =
+      formats::ReadStations((out / "truth/stations.yaml").string());
+  ASSERT_FALSE(truth.empty());
+  const Eigen::Isometry3d T = truth[0].map_from_base;
+  EXPECT_EQ(truth[0].id, "A1");
   EXPECT_NEAR(T.translation().x(), 0.5, 1e-12);
   EXPECT_NEAR(T.translation().y(), 1.5, 1e-12);
   const YAML::Node y = formats::LoadYamlFile((out / "stations/A1/station.yaml").string());
