@@ -279,8 +279,8 @@ int main(int argc, char** argv) {
 
   // The states: truth poses and the stage's GICP stitching.
   std::map<int, Eigen::Isometry3d> map_from_lidar;
-  const auto truth = formats::ReadStations(index.truth_dir + "/stations.yaml");
-  if (const formats::StationPoses* ts = formats::FindStation(truth, st->id)) {
+  const auto truth_stations = formats::ReadStations(index.truth_dir + "/stations.yaml");
+  if (const formats::StationPoses* ts = formats::FindStation(truth_stations, st->id)) {
     for (const auto& x : ts->states) map_from_lidar[x.state] = x.map_from_lidar;
   }
   std::vector<StateCloud> states;
