@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "stages/calibrate/calibrate.h"
 #include "stages/calibrate/core.h"
 #include "stages/calibrate/outputs.h"
+#include "stages/common/options.h"
 
 namespace {
 
@@ -36,7 +38,8 @@ int main(int argc, char** argv) {
   const double r_min = std::atof(argv[3]), r_max = std::atof(argv[4]);
   std::vector<Frame> bracket;
   for (int i = 5; i < argc; ++i) bracket.push_back(ReadImage(argv[i]));
-  FusionOptions whole;  // the defaults of configs/defaults.yaml's calibrate fusion_* keys
+  // The defaults of configs/defaults.yaml's calibrate fusion_* keys.
+  const FusionOptions whole = hm::DefaultOptions<CalibrateOptions>("calibrate").fusion;
   FusionOptions ring = whole;
   ring.ring_u0 = u0;
   ring.ring_v0 = v0;
