@@ -44,7 +44,7 @@ add_executable(raycast_bench raycast_bench.cpp)
 target_link_libraries(raycast_bench PRIVATE hm_sim OpenMP::OpenMP_CXX hm_warnings)
 
 # calibrate_probe: the data's pull at the simulator's true calibration (debug tool).
-add_executable(calibrate_probe calibrate_probe.cpp)
+add_executable(calibrate_probe calibrate_probe.cpp calibrate_probe_analysis.cpp)
 target_link_libraries(calibrate_probe PRIVATE hm_stage_calibrate hm_sim ${OpenCV_LIBS} OpenMP::OpenMP_CXX
                       hm_warnings)
 target_include_directories(calibrate_probe SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
