@@ -1,9 +1,12 @@
 # Instrumented checks (docs/fuzzing.md), each in its own build folder beside build/:
-#   make fuzz [FUZZ_S=60] [FUZZERS="pcd las"]   libFuzzer + ASan + UBSan (clang) on every parser
-#       of outside data, FUZZ_S seconds each (tests/fuzz/run_fuzzers.sh); exits 1 on a finding.
+#   make fuzz [FUZZ_S=60] [FUZZERS="pcd las"] [FUZZ_SEED=1]   libFuzzer + ASan + UBSan (clang) on
+#       every parser of outside data, FUZZ_S seconds each (tests/fuzz/run_fuzzers.sh); exits 1 on
+#       a finding. FUZZ_SEED 0 lets libFuzzer pick a seed per run; CI fixes it, so that its run
+#       repeats the start of a longer local run with the same seed instead of a new random walk.
 #   make sanitize   ASan + UBSan build running the unit, stage and fuzz-corpus tests (not e2e).
 FUZZ_BUILD ?= build-fuzz
 FUZZ_S ?= 60
+FUZZ_SEED ?= 0
 FUZZERS ?=
 FUZZ_PACKAGES := clang libfuzzer-14-dev
 SANITIZE_BUILD ?= build-sanitize
@@ -23,7 +26,7 @@ fuzz-build:
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target hm_fuzzers
 
 fuzz: fuzz-build
-	tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) $(FUZZ_S) $(FUZZERS)
+	FUZZ_SEED=$(FUZZ_SEED) tests/fuzz/run_fuzzers.sh $(FUZZ_BUILD) $(FUZZ_S) $(FUZZERS)
 
 # Not -Werror (the last -D wins over CI's): g++ 12 with -fsanitize at -O3 warns
 # maybe-uninitialized inside libstdc++'s <regex> (false positives of the instrumented code);

@@ -30,7 +30,8 @@ for name in "${names[@]}"; do
   mkdir -p "$out/corpus/$name" "$out/artifacts/$name"
   log=$out/$name.log
   # One thread (ingest's OpenMP loops), 10 s per input is a hang, 2 GiB is a memory blow-up.
-  OMP_NUM_THREADS=1 "$exe" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+  # FUZZ_SEED (0: libFuzzer picks one) makes a run repeatable (tests/checks.mk).
+  OMP_NUM_THREADS=1 "$exe" -seed="${FUZZ_SEED:-0}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$out/artifacts/$name/" \
     "$out/corpus/$name" "$seeds" >"$log" 2>&1
   status=$?
