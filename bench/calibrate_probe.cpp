@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string W = argv[1];
-  g_orient = std::getenv("PROBE_ORIENT") != nullptr;
+  const bool orient = std::getenv("PROBE_ORIENT") != nullptr;
   const auto index = formats::ReadSessionIndex(W + "/ingest/index.json");
   if (!index.has_truth) {
     std::fprintf(stderr, "no truth/\n");
@@ -301,21 +301,22 @@ int main(int argc, char** argv) {
       for (const auto& x : row) ix.push_back(x.first), ii.push_back(x.second);
     const LidarEdges le_ideal = ExtractLidarEdges(ix, ii, leo);
     std::printf("ideal LiDAR edge points: %zu from %zu rays\n", le_ideal.points.size(), ix.size());
-    Analyze("ideal P, sub-pixel Q", q_sub, grad, le_ideal.points, truth);
-    Analyze("ideal P, ideal Q", q_ideal, grad, le_ideal.points, truth);
+    Analyze("ideal P, sub-pixel Q", q_sub, grad, le_ideal.points, truth, orient);
+    Analyze("ideal P, ideal Q", q_ideal, grad, le_ideal.points, truth, orient);
   }
   Analyze("GICP-stitched P without those far from ideal edges, sub-pixel Q", q_sub, grad,
-          p_no_yellow, truth);
+          p_no_yellow, truth, orient);
   Analyze("GICP-stitched P without those on edges the image misses, sub-pixel Q", q_sub, grad,
-          p_no_red, truth);
-  Analyze("GICP-stitched P matched (diagnostic), sub-pixel Q", q_sub, grad, p_matched, truth);
-  Analyze("GICP-stitched P, ideal Q", q_ideal, grad, le_gicp.points, truth);
-  Analyze("truth-stitched P, true range, ideal Q", q_ideal, grad, r_t, truth);
-  Analyze("GICP-stitched P, sub-pixel Q", q_sub, grad, le_gicp.points, truth);
-  Analyze("GICP-stitched P, whole-pixel Q", q_int, grad, le_gicp.points, truth);
-  Analyze("truth-stitched P, sub-pixel Q", q_sub, grad, le_truth.points, truth);
-  Analyze("truth-stitched P with true range, sub-pixel Q", q_sub, grad, r_t, truth);
-  Analyze("truth-stitched P seen by the camera, sub-pixel Q", q_sub, grad, v_t, truth);
-  Analyze("truth-stitched P seen, true range, sub-pixel Q", q_sub, grad, rv_t, truth);
+          p_no_red, truth, orient);
+  Analyze("GICP-stitched P matched (diagnostic), sub-pixel Q", q_sub, grad, p_matched, truth,
+          orient);
+  Analyze("GICP-stitched P, ideal Q", q_ideal, grad, le_gicp.points, truth, orient);
+  Analyze("truth-stitched P, true range, ideal Q", q_ideal, grad, r_t, truth, orient);
+  Analyze("GICP-stitched P, sub-pixel Q", q_sub, grad, le_gicp.points, truth, orient);
+  Analyze("GICP-stitched P, whole-pixel Q", q_int, grad, le_gicp.points, truth, orient);
+  Analyze("truth-stitched P, sub-pixel Q", q_sub, grad, le_truth.points, truth, orient);
+  Analyze("truth-stitched P with true range, sub-pixel Q", q_sub, grad, r_t, truth, orient);
+  Analyze("truth-stitched P seen by the camera, sub-pixel Q", q_sub, grad, v_t, truth, orient);
+  Analyze("truth-stitched P seen, true range, sub-pixel Q", q_sub, grad, rv_t, truth, orient);
   return 0;
 }

@@ -28,6 +28,7 @@ formats::Calibration Apply(const formats::Calibration& c, const Eigen::Matrix<do
 bool Proj(const formats::Calibration& c, const Eigen::Vector3d& p, Eigen::Vector2d* uv);
 std::vector<Eigen::Vector3d> Tangents(const std::vector<Eigen::Vector3d>& P, double radius);
 void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
-             const std::vector<Eigen::Vector3d>& P, const formats::Calibration& truth);
+             const std::vector<Eigen::Vector3d>& P, const formats::Calibration& truth,
+             bool orient);  // orient: pair only edges of matching orientation (PROBE_ORIENT)
 
 }  // namespace hm::calibrate::probe

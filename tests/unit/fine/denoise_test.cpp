@@ -11,6 +11,7 @@
 #include <cstring>
 #include <random>
 
+#include "sim/config.h"
 #include "sim/lidar.h"
 #include "sim/ray_caster.h"
 #include "sim/scene.h"
@@ -52,9 +53,10 @@ struct SimMap {
 
 SimMap SimulateRoom() {
   SimMap m;
-  m.scene = sim::BuildScene(sim::SceneOptions());
+  const sim::SimOptions sim_defaults = sim::DefaultSimOptions();  // configs/simulate.yaml
+  m.scene = sim::BuildScene(sim_defaults.scene);
   const sim::RayCaster caster(m.scene);
-  const sim::LidarOptions lidar;
+  const sim::LidarOptions& lidar = sim_defaults.lidar;
   const Eigen::Vector3d stations[2] = {{2.0, 3.0, 0.72}, {4.0, 5.5, 0.72}};
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < 5; ++k) {
