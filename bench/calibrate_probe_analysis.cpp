@@ -85,7 +85,7 @@ std::vector<Eigen::Vector3d> Tangents(const std::vector<Eigen::Vector3d>& P, dou
 // Signed offsets at `cal` and the point-to-edge (normal distance) IRLS optimum from it.
 void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
              const std::vector<Eigen::Vector3d>& P, const formats::Calibration& truth,
-             bool orient) {
+             bool orient_pairs) {
   const EdgeDistance dist = BuildEdgeDistance(q);
   int used = 0;
   const double pe = ProjectionError(dist, P, truth, 0.1, &used);
@@ -136,7 +136,7 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
   // IRLS on the normal distances (Huber 0.5 px), re-associating every iteration.
   Eigen::Matrix<double, 8, 1> d = Eigen::Matrix<double, 8, 1>::Zero();
   const std::vector<Eigen::Vector3d> tang =
-      orient ? Tangents(P, 0.08) : std::vector<Eigen::Vector3d>();
+      orient_pairs ? Tangents(P, 0.08) : std::vector<Eigen::Vector3d>();
   int rejected = 0;
   for (int it = 0; it < 15; ++it) {
     rejected = 0;
@@ -153,7 +153,7 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
       Eigen::Vector2d n = grad.At(qk);
       if (n.norm() < 1e-6) continue;
       n.normalize();
-      if (orient) {
+      if (orient_pairs) {
         const size_t ip = size_t(&p - P.data());
         if (tang[ip].isZero()) {
           ++rejected;
@@ -214,7 +214,8 @@ void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
         h, rot, TranslationDistance(r.calibration.camera_from_lidar, truth.camera_from_lidar),
         IntrinsicsDifferencePx(truth, r.calibration.intrinsics, 1));
   }
-  if (orient) std::printf("   orientation: %d pairs rejected in the last iteration\n", rejected);
+  if (orient_pairs)
+    std::printf("   orientation: %d pairs rejected in the last iteration\n", rejected);
   std::printf(
       "   point-to-edge optimum from the truth: rot %.3f deg [%.3f %.3f %.3f], t %.4f m "
       "[%.4f %.4f %.4f], centre [%.2f %.2f] px\n",

@@ -29,6 +29,6 @@ bool Proj(const formats::Calibration& c, const Eigen::Vector3d& p, Eigen::Vector
 std::vector<Eigen::Vector3d> Tangents(const std::vector<Eigen::Vector3d>& P, double radius);
 void Analyze(const std::string& name, const EdgeSet& q, const Gradient& grad,
              const std::vector<Eigen::Vector3d>& P, const formats::Calibration& truth,
-             bool orient);  // orient: pair only edges of matching orientation (PROBE_ORIENT)
+             bool orient_pairs);  // orient: pair only edges of matching orientation (PROBE_ORIENT)
 
 }  // namespace hm::calibrate::probe
