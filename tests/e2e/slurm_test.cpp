@@ -191,9 +191,10 @@ TEST(SlurmNightly, TwoGoodOneBrokenThenOnlyWhatChanged) {
 
 // With accounting storage on (slurmdbd, MariaDB), the summary takes each task's state, node,
 // elapsed time and MaxRSS from sacct, and they are what sacct itself reports for the tasks.
-// DISABLED: on the merged main it fails (the summary finds sacct's rows, yet every task's
-// .job.json says source "scontrol", rss_source "sstat"); it passed on its own branch. Not yet
-// understood; kept visible rather than loosened.
+// DISABLED: flaky under load. Twice in a loaded ctest run every task's .job.json said source
+// "scontrol", rss_source "sstat", although the summary found sacct's rows; it passes when run
+// alone on an idle machine. Suspected: slurmdbd gets the tasks' records after summary.sh's 30 s
+// wait. Kept visible rather than loosened.
 TEST(SlurmNightly, DISABLED_AccountingStatesComeFromSacct) {
   const std::string missing =
       MissingSlurmTools() + MissingTools({"slurmdbd", "sacctmgr", "mariadbd", "mariadb"});
