@@ -4,6 +4,8 @@
 #include <cstring>
 #include <map>
 
+#include "formats/binary_io.h"
+
 namespace hm::formats {
 namespace {
 
@@ -169,50 +171,9 @@ double PointCloud2Value(const PointCloud2Msg& m, const RosPointField& f, size_t 
     throw RosDecodeError("PointCloud2: field '" + f.name + "' of point " + std::to_string(i) +
                          " lies outside data");
   }
-  uint8_t b[8];
-  std::memcpy(b, m.data + at, sz);
-  if (m.is_bigendian) {
-    for (int k = 0; k < sz / 2; ++k) std::swap(b[k], b[sz - 1 - k]);
-  }
-  switch (f.datatype) {
-    case 1: {
-      int8_t v;
-      std::memcpy(&v, b, 1);
-      return v;
-    }
-    case 2:
-      return b[0];
-    case 3: {
-      int16_t v;
-      std::memcpy(&v, b, 2);
-      return v;
-    }
-    case 4: {
-      uint16_t v;
-      std::memcpy(&v, b, 2);
-      return v;
-    }
-    case 5: {
-      int32_t v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    case 6: {
-      uint32_t v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    case 7: {
-      float v;
-      std::memcpy(&v, b, 4);
-      return v;
-    }
-    default: {
-      double v;
-      std::memcpy(&v, b, 8);
-      return v;
-    }
-  }
+  // PointField's datatypes 1..8 (INT8 ... FLOAT64) are ScalarType's order.
+  const auto type = static_cast<ScalarType>(f.datatype - 1);
+  return internal::LoadScalar(m.data + at, type, m.is_bigendian);
 }
 
 LivoxCustomMsg DecodeLivoxCustomMsg(const uint8_t* data, size_t size, RosWire wire) {
